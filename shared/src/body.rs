@@ -1,0 +1,108 @@
+//! The 17-sensor body model: which segments carry a sensor and how they are numbered.
+//!
+//! Sensor `i` sits on segment `i`; the numbering is part of the wire protocol.
+
+/// Number of body-worn sensors (and of segments that carry one).
+pub const SEGMENT_COUNT: usize = 17;
+
+/// A body segment that carries a sensor. The discriminant is its index on the wire.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+#[repr(u8)]
+pub enum Segment {
+    Pelvis = 0,
+    /// T8, representing the trunk above L5.
+    Sternum = 1,
+    Head = 2,
+    RightShoulder = 3,
+    RightUpperArm = 4,
+    RightForearm = 5,
+    RightHand = 6,
+    LeftShoulder = 7,
+    LeftUpperArm = 8,
+    LeftForearm = 9,
+    LeftHand = 10,
+    RightUpperLeg = 11,
+    RightLowerLeg = 12,
+    RightFoot = 13,
+    LeftUpperLeg = 14,
+    LeftLowerLeg = 15,
+    LeftFoot = 16,
+}
+
+impl Segment {
+    pub const ALL: [Segment; SEGMENT_COUNT] = [
+        Segment::Pelvis,
+        Segment::Sternum,
+        Segment::Head,
+        Segment::RightShoulder,
+        Segment::RightUpperArm,
+        Segment::RightForearm,
+        Segment::RightHand,
+        Segment::LeftShoulder,
+        Segment::LeftUpperArm,
+        Segment::LeftForearm,
+        Segment::LeftHand,
+        Segment::RightUpperLeg,
+        Segment::RightLowerLeg,
+        Segment::RightFoot,
+        Segment::LeftUpperLeg,
+        Segment::LeftLowerLeg,
+        Segment::LeftFoot,
+    ];
+
+    pub const fn index(self) -> usize {
+        self as usize
+    }
+
+    pub fn from_index(i: usize) -> Option<Segment> {
+        Segment::ALL.get(i).copied()
+    }
+
+    /// Snake-case name, as used in CSV and report column labels.
+    pub const fn name(self) -> &'static str {
+        match self {
+            Segment::Pelvis => "pelvis",
+            Segment::Sternum => "sternum",
+            Segment::Head => "head",
+            Segment::RightShoulder => "right_shoulder",
+            Segment::RightUpperArm => "right_upper_arm",
+            Segment::RightForearm => "right_forearm",
+            Segment::RightHand => "right_hand",
+            Segment::LeftShoulder => "left_shoulder",
+            Segment::LeftUpperArm => "left_upper_arm",
+            Segment::LeftForearm => "left_forearm",
+            Segment::LeftHand => "left_hand",
+            Segment::RightUpperLeg => "right_upper_leg",
+            Segment::RightLowerLeg => "right_lower_leg",
+            Segment::RightFoot => "right_foot",
+            Segment::LeftUpperLeg => "left_upper_leg",
+            Segment::LeftLowerLeg => "left_lower_leg",
+            Segment::LeftFoot => "left_foot",
+        }
+    }
+}
+
+/// Body dimensions the hub is told by the host (`SetBodyDimensions`).
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct BodyDimensions {
+    /// Body height in m.
+    pub height_m: f32,
+    /// Body mass in kg.
+    pub mass_kg: f32,
+}
+
+impl Default for BodyDimensions {
+    fn default() -> Self {
+        BodyDimensions {
+            height_m: 1.75,
+            mass_kg: 72.0,
+        }
+    }
+}
+
+impl BodyDimensions {
+    /// Plausible human dimensions (finite, 0.5–2.5 m, 10–300 kg).
+    pub fn is_plausible(&self) -> bool {
+        (0.5..=2.5).contains(&self.height_m) && (10.0..=300.0).contains(&self.mass_kg)
+    }
+}

@@ -1,0 +1,184 @@
+//! The hub's application logic above the pipeline: commands, streaming state, sequence numbers
+//! and status reports. Board code does only I/O: it hands sample sets and host messages in and
+//! writes out the bytes this module emits. The firmware and the in-process run share it, so the
+//! same inputs give the same bytes.
+
+use crate::body::{BodyDimensions, SEGMENT_COUNT};
+use crate::imu::SampleSet;
+use crate::pipeline::{Pipeline, PipelineConfig};
+use crate::protocol::{self, DeviceInfo, HostMessage, HubMessage, Status, MAX_WIRE};
+use crate::time::Instant;
+
+/// What the hub says about itself in `DeviceInfo`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct HubIdentity {
+    pub firmware_version: &'static str,
+    pub board: &'static str,
+}
+
+/// Frames between periodic `Status` messages while streaming (1 s at 240 Hz).
+pub const STATUS_EVERY_FRAMES: u32 = 240;
+
+/// The hub: pipeline plus protocol state.
+pub struct Hub {
+    identity: HubIdentity,
+    pipeline: Pipeline,
+    seq: u32,
+    streaming: bool,
+    body: BodyDimensions,
+    sensors_present: u32,
+    commands: u16,
+    commands_rejected: u16,
+    frames_since_status: u32,
+    last_t: Instant,
+    encode_failures: u32,
+}
+
+impl Hub {
+    pub fn new(identity: HubIdentity, cfg: PipelineConfig) -> Self {
+        Hub {
+            identity,
+            pipeline: Pipeline::new(cfg),
+            seq: 0,
+            streaming: false,
+            body: BodyDimensions::default(),
+            sensors_present: (1 << SEGMENT_COUNT) - 1,
+            commands: 0,
+            commands_rejected: 0,
+            frames_since_status: 0,
+            last_t: Instant::ZERO,
+            encode_failures: 0,
+        }
+    }
+
+    pub fn pipeline(&self) -> &Pipeline {
+        &self.pipeline
+    }
+    pub fn is_streaming(&self) -> bool {
+        self.streaming
+    }
+    /// Messages that could not be encoded (a bug if ever non-zero; counted, never a panic).
+    pub fn encode_failures(&self) -> u32 {
+        self.encode_failures
+    }
+
+    /// Records which sensors answered at start-up (bit `i` for sensor `i`).
+    pub fn set_sensors_present(&mut self, mask: u32) {
+        self.sensors_present = mask & ((1 << SEGMENT_COUNT) - 1);
+    }
+
+    fn send(&mut self, msg: &HubMessage, emit: &mut impl FnMut(&[u8])) {
+        let mut out = [0u8; MAX_WIRE];
+        match protocol::encode(msg, self.seq, &mut out) {
+            Ok(n) => {
+                self.seq = self.seq.wrapping_add(1);
+                emit(&out[..n]);
+            }
+            Err(_) => self.encode_failures = self.encode_failures.wrapping_add(1),
+        }
+    }
+
+    pub fn device_info(&self) -> DeviceInfo {
+        let mut fw = heapless::String::new();
+        let mut board = heapless::String::new();
+        // Truncation keeps the message valid; identities are short by construction.
+        for c in self.identity.firmware_version.chars() {
+            if fw.push(c).is_err() {
+                break;
+            }
+        }
+        for c in self.identity.board.chars() {
+            if board.push(c).is_err() {
+                break;
+            }
+        }
+        DeviceInfo {
+            firmware_version: fw,
+            board,
+            protocol_version: protocol::PROTOCOL_VERSION,
+            sample_rate_hz: 1000,
+            frame_rate_hz: self.pipeline.config().frame_rate_hz as u16,
+            body: self.body,
+            sensors_present: self.sensors_present,
+        }
+    }
+
+    pub fn status(&self) -> Status {
+        let c = self.pipeline.counters();
+        Status {
+            t_us: self.last_t.micros,
+            streaming: self.streaming,
+            calibrated: self.pipeline.is_calibrated(),
+            sample_sets: c.sample_sets,
+            frames: c.frames,
+            frames_skipped: c.frames_skipped,
+            sensor_errors: c.sensor_errors,
+            commands: self.commands,
+            commands_rejected: self.commands_rejected,
+            supply_mv: 0,
+        }
+    }
+
+    /// Announces the hub after boot.
+    pub fn boot(&mut self, emit: &mut impl FnMut(&[u8])) {
+        let info = HubMessage::DeviceInfo(self.device_info());
+        self.send(&info, emit);
+    }
+
+    /// Handles one host command received at hub time `now`.
+    pub fn on_command(&mut self, cmd: HostMessage, now: Instant, emit: &mut impl FnMut(&[u8])) {
+        self.commands = self.commands.wrapping_add(1);
+        match cmd {
+            HostMessage::Start => self.streaming = true,
+            HostMessage::Stop => self.streaming = false,
+            HostMessage::Calibrate {
+                start_us,
+                window_us,
+            } => {
+                let start = Instant::from_micros(start_us.max(now.micros));
+                self.pipeline.calibrate(start, window_us);
+            }
+            HostMessage::SetBodyDimensions(b) => {
+                if b.is_plausible() {
+                    self.body = b;
+                    let info = HubMessage::DeviceInfo(self.device_info());
+                    self.send(&info, emit);
+                } else {
+                    self.commands_rejected = self.commands_rejected.wrapping_add(1);
+                }
+            }
+            HostMessage::Ping { token } => self.send(&HubMessage::Pong { token }, emit),
+        }
+        let status = HubMessage::Status(self.status());
+        self.send(&status, emit);
+    }
+
+    /// Counts a command frame that could not be decoded.
+    pub fn on_bad_command(&mut self) {
+        self.commands_rejected = self.commands_rejected.wrapping_add(1);
+    }
+
+    /// Ingests one tick's samples; emits a frame when one is due and streaming is on.
+    pub fn on_samples(&mut self, set: &SampleSet, emit: &mut impl FnMut(&[u8])) {
+        self.last_t = set.time();
+        let Some(frame) = self.pipeline.push(set) else {
+            return;
+        };
+        if !self.streaming {
+            return;
+        }
+        self.send(&HubMessage::Frame(frame), emit);
+        self.frames_since_status += 1;
+        if self.frames_since_status >= STATUS_EVERY_FRAMES {
+            self.frames_since_status = 0;
+            let status = HubMessage::Status(self.status());
+            self.send(&status, emit);
+        }
+    }
+
+    /// The sample stream ended: a last status.
+    pub fn on_end(&mut self, emit: &mut impl FnMut(&[u8])) {
+        let status = HubMessage::Status(self.status());
+        self.send(&status, emit);
+    }
+}

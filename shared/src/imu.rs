@@ -1,0 +1,155 @@
+//! IMU samples: the raw register counts a node delivers, their scale, and SI samples.
+//!
+//! The parts assumed are the ICM-42688-P (6-axis, ±16 g, ±2000 °/s, 16-bit) and the MMC5983MA
+//! magnetometer (16-bit output mode, ±8 G). Conversion from counts to SI lives here, in one place,
+//! so the firmware and the in-process run convert identically.
+
+use crate::body::SEGMENT_COUNT;
+use crate::math::{Sensor, Vector};
+use crate::time::Instant;
+use serde::{Deserialize, Serialize};
+
+/// Standard gravity, m/s² (CGPM 1901), used for sensor scale factors.
+pub const STANDARD_GRAVITY: f32 = 9.80665;
+
+/// One node's raw reading at one tick.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub struct RawImuSample {
+    /// Accelerometer counts, sensor axes.
+    pub acc: [i16; 3],
+    /// Gyroscope counts, sensor axes.
+    pub gyr: [i16; 3],
+    /// Magnetometer counts (unsigned, offset binary as the MMC5983MA delivers them).
+    pub mag: [u16; 3],
+    /// True when `mag` holds a new magnetometer measurement (it runs slower than the IMU).
+    pub mag_fresh: bool,
+}
+
+/// Scale factors from counts to SI.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ImuScale {
+    /// m/s² per accelerometer count.
+    pub acc_per_count: f32,
+    /// rad/s per gyroscope count.
+    pub gyr_per_count: f32,
+    /// µT per magnetometer count.
+    pub mag_per_count: f32,
+    /// Magnetometer count that means zero field.
+    pub mag_zero: u16,
+}
+
+impl ImuScale {
+    /// ICM-42688-P at ±16 g (2048 LSB/g) and ±2000 °/s (16.4 LSB/(°/s)), datasheet DS-000347
+    /// Table 1–2; MMC5983MA in 16-bit mode: 4096 counts/G, null field at 32768 (datasheet, p. 2).
+    pub const ICM42688_MMC5983: ImuScale = ImuScale {
+        acc_per_count: STANDARD_GRAVITY / 2048.0,
+        gyr_per_count: (core::f32::consts::PI / 180.0) / 16.4,
+        mag_per_count: 100.0 / 4096.0,
+        mag_zero: 32768,
+    };
+
+    /// Accelerometer full scale in m/s².
+    pub fn acc_full_scale(&self) -> f32 {
+        self.acc_per_count * 32768.0
+    }
+    /// Gyroscope full scale in rad/s.
+    pub fn gyr_full_scale(&self) -> f32 {
+        self.gyr_per_count * 32768.0
+    }
+}
+
+/// A reading in SI units, sensor axes.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ImuSample {
+    /// Specific force, m/s² (gravity included: a sensor at rest reads +g upwards).
+    pub acc: Vector<Sensor>,
+    /// Angular rate, rad/s.
+    pub gyr: Vector<Sensor>,
+    /// Magnetic field, µT, when a new one was measured.
+    pub mag: Option<Vector<Sensor>>,
+    /// An accelerometer axis is at full scale.
+    pub acc_saturated: bool,
+    /// A gyroscope axis is at full scale.
+    pub gyr_saturated: bool,
+}
+
+fn at_rail(c: i16) -> bool {
+    c == i16::MIN || c == i16::MAX
+}
+
+impl ImuSample {
+    pub fn from_raw(raw: &RawImuSample, scale: &ImuScale) -> ImuSample {
+        let conv =
+            |c: [i16; 3], k: f32| Vector::new(c[0] as f32 * k, c[1] as f32 * k, c[2] as f32 * k);
+        let mag = if raw.mag_fresh {
+            let m = |c: u16| (c as i32 - scale.mag_zero as i32) as f32 * scale.mag_per_count;
+            Some(Vector::new(m(raw.mag[0]), m(raw.mag[1]), m(raw.mag[2])))
+        } else {
+            None
+        };
+        ImuSample {
+            acc: conv(raw.acc, scale.acc_per_count),
+            gyr: conv(raw.gyr, scale.gyr_per_count),
+            mag,
+            acc_saturated: raw.acc.iter().any(|&c| at_rail(c)),
+            gyr_saturated: raw.gyr.iter().any(|&c| at_rail(c)),
+        }
+    }
+}
+
+/// The readings of all nodes at one 1 kHz tick.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub struct SampleSet {
+    /// Hub time of the tick.
+    pub t_us: u64,
+    /// Bit `i` set: node `i` delivered `raw[i]` at this tick.
+    pub present: u32,
+    pub raw: [RawImuSample; SEGMENT_COUNT],
+}
+
+impl SampleSet {
+    pub fn time(&self) -> Instant {
+        Instant::from_micros(self.t_us)
+    }
+    pub fn is_present(&self, i: usize) -> bool {
+        i < SEGMENT_COUNT && self.present & (1 << i) != 0
+    }
+    pub fn get(&self, i: usize) -> Option<&RawImuSample> {
+        if self.is_present(i) {
+            self.raw.get(i)
+        } else {
+            None
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn one_g_reads_as_standard_gravity() {
+        let raw = RawImuSample {
+            acc: [0, 0, 2048],
+            ..Default::default()
+        };
+        let s = ImuSample::from_raw(&raw, &ImuScale::ICM42688_MMC5983);
+        assert!((s.acc.v.z - STANDARD_GRAVITY).abs() < 1e-6);
+        assert!(!s.acc_saturated);
+        assert!(s.mag.is_none());
+    }
+
+    #[test]
+    fn rails_flag_saturation() {
+        let raw = RawImuSample {
+            gyr: [0, i16::MAX, 0],
+            mag_fresh: true,
+            mag: [32768 + 4096, 32768, 0],
+            ..Default::default()
+        };
+        let s = ImuSample::from_raw(&raw, &ImuScale::ICM42688_MMC5983);
+        assert!(s.gyr_saturated);
+        let m = s.mag.map(|m| m.to_array()).unwrap_or_default();
+        assert!((m[0] - 100.0).abs() < 1e-4 && m[1] == 0.0 && (m[2] + 800.0).abs() < 1e-3);
+    }
+}

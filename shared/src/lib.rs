@@ -1,0 +1,12 @@
+#![no_std]
+#![doc = include_str!("../README.md")]
+#![forbid(unsafe_code)]
+
+pub mod body;
+pub mod fusion;
+pub mod hub;
+pub mod imu;
+pub mod math;
+pub mod pipeline;
+pub mod protocol;
+pub mod time;

@@ -1,0 +1,313 @@
+//! The messages of protocol v1, as the hub and the host see them (SI values), and their
+//! quantised wire form.
+
+use super::quantize::{dq16, dq16x3, dq32, q16, q16x3, q32, Fx16, Fx32, Fxu64, PackedQuat};
+use crate::body::{BodyDimensions, SEGMENT_COUNT};
+use crate::math::{Rotation, Segment, Vector, World};
+use crate::time::Instant;
+use serde::{Deserialize, Serialize};
+
+/// Resolution of each quantised quantity (one count).
+pub mod resolution {
+    /// Angular velocity: 0.1 °/s, in rad/s (range ±3276 °/s).
+    pub const ANGULAR_VELOCITY: f32 = 0.1 * core::f32::consts::PI / 180.0;
+    /// Acceleration: 0.005 m/s² (range ±163 m/s², beyond ±16 g).
+    pub const ACCELERATION: f32 = 0.005;
+    /// Force: 0.5 N (range ±16 kN).
+    pub const FORCE: f32 = 0.5;
+    /// Centre of pressure, relative to the pelvis' horizontal position: 1 mm (range ±32 m).
+    pub const COP: f32 = 0.001;
+    /// Free moment: 0.01 N·m (range ±327 N·m).
+    pub const FREE_MOMENT: f32 = 0.01;
+    /// Pelvis position: 0.1 mm (range ±214 km).
+    pub const POSITION: f32 = 1e-4;
+    /// Worst-case orientation error of the packed quaternion, degrees.
+    pub const ORIENTATION_DEG: f32 = 0.005;
+}
+
+/// One segment's kinematics in a frame.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct SegmentState {
+    /// Segment-to-world orientation.
+    pub orientation: Rotation<World, Segment>,
+    /// Angular velocity in the segment's frame, rad/s.
+    pub angular_velocity: Vector<Segment>,
+    /// Linear acceleration (gravity removed) of the segment's sensor, world frame, m/s².
+    pub acceleration: Vector<World>,
+}
+
+/// Foot contact state.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[repr(u8)]
+pub enum Contact {
+    /// No estimate (not calibrated, or no contact detector running).
+    #[default]
+    Unknown = 0,
+    Swing = 1,
+    Stance = 2,
+}
+
+impl Contact {
+    fn from_u8(v: u8) -> Contact {
+        match v {
+            1 => Contact::Swing,
+            2 => Contact::Stance,
+            _ => Contact::Unknown,
+        }
+    }
+}
+
+/// One foot's ground reaction force and moment estimate.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FootLoad {
+    /// Ground reaction force on the foot, world frame, N (NaN: no estimate).
+    pub force: Vector<World>,
+    /// Centre of pressure on the floor (world X, Z) relative to the pelvis' X, Z, m.
+    pub cop: [f32; 2],
+    /// Free moment about the floor normal (world Y), N·m.
+    pub free_moment: f32,
+    pub contact: Contact,
+}
+
+impl Default for FootLoad {
+    fn default() -> Self {
+        FootLoad {
+            force: Vector::new(f32::NAN, f32::NAN, f32::NAN),
+            cop: [f32::NAN; 2],
+            free_moment: f32::NAN,
+            contact: Contact::Unknown,
+        }
+    }
+}
+
+/// Per-sensor status bits, carried in every frame (4 bits per sensor on the wire).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct SensorStatus(pub u8);
+
+impl SensorStatus {
+    /// The sensor delivered at least one valid sample since the previous frame.
+    pub const FRESH: u8 = 1;
+    /// A sample since the previous frame was at full scale (accelerometer or gyroscope).
+    pub const SATURATED: u8 = 2;
+    /// The magnetometer reading is being rejected as disturbed.
+    pub const MAG_DISTURBED: u8 = 4;
+    /// The sensor has failed or is absent (no sample for longer than the hold-off).
+    pub const FAILED: u8 = 8;
+
+    pub fn has(self, bit: u8) -> bool {
+        self.0 & bit != 0
+    }
+}
+
+/// Frame-level flags.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct FrameFlags(pub u8);
+
+impl FrameFlags {
+    /// N-pose calibration done: orientations are segment-to-world; otherwise sensor-to-earth.
+    pub const CALIBRATED: u8 = 1;
+    /// At least one frame time was skipped before this one (a gap in the samples).
+    pub const AFTER_GAP: u8 = 2;
+
+    pub fn has(self, bit: u8) -> bool {
+        self.0 & bit != 0
+    }
+}
+
+/// A 240 Hz segment frame.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct SegmentFrame {
+    pub t: Instant,
+    pub flags: FrameFlags,
+    pub segments: [SegmentState; SEGMENT_COUNT],
+    /// Pelvis position in the world frame, m (NaN: not tracked).
+    pub pelvis_position: Vector<World>,
+    /// Right foot (0) and left foot (1).
+    pub feet: [FootLoad; 2],
+    pub sensors: [SensorStatus; SEGMENT_COUNT],
+}
+
+/// Sent once after boot and on request: what the hub is.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct DeviceInfo {
+    pub firmware_version: heapless::String<24>,
+    pub board: heapless::String<16>,
+    pub protocol_version: u8,
+    pub sample_rate_hz: u16,
+    pub frame_rate_hz: u16,
+    pub body: BodyDimensions,
+    /// Bit `i`: sensor `i` answered at start-up.
+    pub sensors_present: u32,
+}
+
+/// Health and counters, sent once a second while streaming and in reply to `Ping`.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct Status {
+    pub t_us: u64,
+    pub streaming: bool,
+    pub calibrated: bool,
+    /// Sample sets ingested.
+    pub sample_sets: u32,
+    /// Frames sent.
+    pub frames: u32,
+    /// Frame times skipped because no samples arrived for them.
+    pub frames_skipped: u32,
+    /// Samples rejected per sensor (absent, non-finite, or out of order).
+    pub sensor_errors: [u16; SEGMENT_COUNT],
+    pub commands: u16,
+    pub commands_rejected: u16,
+    /// Supply voltage in mV, 0 when the board cannot measure it.
+    pub supply_mv: u16,
+}
+
+/// Hub → host.
+#[derive(Clone, Debug, PartialEq)]
+pub enum HubMessage {
+    DeviceInfo(DeviceInfo),
+    Frame(SegmentFrame),
+    Status(Status),
+    Pong { token: u32 },
+}
+
+/// Host → hub.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub enum HostMessage {
+    /// Start streaming frames.
+    Start,
+    /// Stop streaming.
+    Stop,
+    /// The subject stands in N-pose from hub time `start_us` for `window_us`: calibrate on it.
+    /// A start in the past means "now".
+    Calibrate {
+        start_us: u64,
+        window_us: u32,
+    },
+    SetBodyDimensions(BodyDimensions),
+    /// Asks for a `Pong` with the same token (and a `Status`).
+    Ping {
+        token: u32,
+    },
+}
+
+// ---- wire form ----
+
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub(crate) struct WireSegment {
+    q: PackedQuat,
+    w: [Fx16; 3],
+    a: [Fx16; 3],
+}
+
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub(crate) struct WireFoot {
+    force: [Fx16; 3],
+    cop: [Fx16; 2],
+    free_moment: Fx16,
+    contact: u8,
+}
+
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub(crate) struct WireFrame {
+    t_us: Fxu64,
+    flags: u8,
+    segments: [WireSegment; SEGMENT_COUNT],
+    pelvis: [Fx32; 3],
+    feet: [WireFoot; 2],
+    /// Two sensors per byte, sensor `2k` in the low nibble.
+    sensors: [u8; SEGMENT_COUNT.div_ceil(2)],
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub(crate) enum HubWire {
+    DeviceInfo(DeviceInfo),
+    Frame(WireFrame),
+    Status(Status),
+    Pong { token: u32 },
+}
+
+use resolution as res;
+
+impl WireFrame {
+    pub(crate) fn from_frame(f: &SegmentFrame) -> WireFrame {
+        let mut w = WireFrame {
+            t_us: Fxu64(f.t.micros),
+            flags: f.flags.0,
+            pelvis: [
+                q32(f.pelvis_position.v.x, res::POSITION),
+                q32(f.pelvis_position.v.y, res::POSITION),
+                q32(f.pelvis_position.v.z, res::POSITION),
+            ],
+            ..Default::default()
+        };
+        for (ws, s) in w.segments.iter_mut().zip(f.segments.iter()) {
+            *ws = WireSegment {
+                q: PackedQuat::pack(s.orientation.q),
+                w: q16x3(s.angular_velocity.to_array(), res::ANGULAR_VELOCITY),
+                a: q16x3(s.acceleration.to_array(), res::ACCELERATION),
+            };
+        }
+        for (wf, foot) in w.feet.iter_mut().zip(f.feet.iter()) {
+            *wf = WireFoot {
+                force: q16x3(foot.force.to_array(), res::FORCE),
+                cop: [q16(foot.cop[0], res::COP), q16(foot.cop[1], res::COP)],
+                free_moment: q16(foot.free_moment, res::FREE_MOMENT),
+                contact: foot.contact as u8,
+            };
+        }
+        for (i, s) in f.sensors.iter().enumerate() {
+            w.sensors[i / 2] |= (s.0 & 0x0f) << (4 * (i % 2));
+        }
+        w
+    }
+
+    pub(crate) fn to_frame(&self) -> SegmentFrame {
+        let mut f = SegmentFrame {
+            t: Instant::from_micros(self.t_us.0),
+            flags: FrameFlags(self.flags),
+            pelvis_position: Vector::new(
+                dq32(self.pelvis[0], res::POSITION),
+                dq32(self.pelvis[1], res::POSITION),
+                dq32(self.pelvis[2], res::POSITION),
+            ),
+            ..Default::default()
+        };
+        for (s, ws) in f.segments.iter_mut().zip(self.segments.iter()) {
+            *s = SegmentState {
+                orientation: Rotation::from_quat_unchecked(ws.q.unpack()),
+                angular_velocity: Vector::from_array(dq16x3(ws.w, res::ANGULAR_VELOCITY)),
+                acceleration: Vector::from_array(dq16x3(ws.a, res::ACCELERATION)),
+            };
+        }
+        for (foot, wf) in f.feet.iter_mut().zip(self.feet.iter()) {
+            *foot = FootLoad {
+                force: Vector::from_array(dq16x3(wf.force, res::FORCE)),
+                cop: [dq16(wf.cop[0], res::COP), dq16(wf.cop[1], res::COP)],
+                free_moment: dq16(wf.free_moment, res::FREE_MOMENT),
+                contact: Contact::from_u8(wf.contact),
+            };
+        }
+        for (i, s) in f.sensors.iter_mut().enumerate() {
+            *s = SensorStatus((self.sensors[i / 2] >> (4 * (i % 2))) & 0x0f);
+        }
+        f
+    }
+}
+
+impl HubMessage {
+    pub(crate) fn to_wire(&self) -> HubWire {
+        match self {
+            HubMessage::DeviceInfo(d) => HubWire::DeviceInfo(d.clone()),
+            HubMessage::Frame(f) => HubWire::Frame(WireFrame::from_frame(f)),
+            HubMessage::Status(s) => HubWire::Status(s.clone()),
+            HubMessage::Pong { token } => HubWire::Pong { token: *token },
+        }
+    }
+    pub(crate) fn from_wire(w: HubWire) -> HubMessage {
+        match w {
+            HubWire::DeviceInfo(d) => HubMessage::DeviceInfo(d),
+            HubWire::Frame(f) => HubMessage::Frame(f.to_frame()),
+            HubWire::Status(s) => HubMessage::Status(s),
+            HubWire::Pong { token } => HubMessage::Pong { token },
+        }
+    }
+}

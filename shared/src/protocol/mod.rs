@@ -1,0 +1,352 @@
+//! Wire protocol v1: postcard messages in COBS frames with a CRC-32, a schema key and a
+//! sequence number.
+//!
+//! A frame on the wire is `COBS(payload ‖ crc32(payload)) ‖ 0x00`, where
+//! `payload = key (u16 LE) ‖ seq (u32 LE) ‖ postcard(message)`. Each direction (hub → host,
+//! host → hub, and the simulator's sensor link) is a [`Channel`] with its own schema key, so a
+//! peer speaking another schema or another channel is reported, never mis-parsed. Sequence numbers
+//! count every message of a channel from 0; the [`Decoder`] counts gaps as lost frames.
+//!
+//! Layers, as in smoltcp: [`quantize`] (fixed-size wire integers), [`messages`] (what is said),
+//! this module (framing and the streaming decoder), [`link`] (the simulator's sensor tunnel).
+
+pub mod link;
+pub mod messages;
+pub mod quantize;
+
+pub use messages::{
+    resolution, Contact, DeviceInfo, FootLoad, FrameFlags, HostMessage, HubMessage, SegmentFrame,
+    SegmentState, SensorStatus, Status,
+};
+
+use crc::{Crc, CRC_32_ISO_HDLC};
+
+/// Protocol version carried in `DeviceInfo`.
+pub const PROTOCOL_VERSION: u8 = 1;
+
+/// Largest payload (key, sequence number and message, before CRC and COBS) of any channel.
+pub const MAX_PAYLOAD: usize = 1024;
+/// Largest frame on the wire for a payload of [`MAX_PAYLOAD`] bytes.
+pub const MAX_WIRE: usize = cobs::max_encoding_length(MAX_PAYLOAD + 4) + 1;
+
+const HEADER: usize = 6;
+const CRC_LEN: usize = 4;
+const CRC32: Crc<u32> = Crc::<u32>::new(&CRC_32_ISO_HDLC);
+
+/// The wire size of a segment frame: every field is fixed-size, so this is exact before COBS.
+pub const SEGMENT_FRAME_PAYLOAD: usize = HEADER + 1 /* variant */ + 8 + 1
+    + 17 * 18 + 12 + 2 * 13 + 9;
+/// The most bytes a segment frame takes on the wire, COBS overhead and delimiter included.
+pub const SEGMENT_FRAME_MAX_WIRE: usize =
+    cobs::max_encoding_length(SEGMENT_FRAME_PAYLOAD + CRC_LEN) + 1;
+const _: () = assert!(
+    SEGMENT_FRAME_MAX_WIRE <= 384,
+    "a segment frame must fit 384 bytes"
+);
+
+/// FNV-1a over a text, folded to 16 bits: the schema key of a channel's layout description.
+pub const fn schema_key(text: &str) -> u16 {
+    let b = text.as_bytes();
+    let mut h: u32 = 0x811c_9dc5;
+    let mut i = 0;
+    while i < b.len() {
+        h ^= b[i] as u32;
+        h = h.wrapping_mul(0x0100_0193);
+        i += 1;
+    }
+    ((h >> 16) ^ (h & 0xffff)) as u16
+}
+
+/// A direction of the protocol: its schema key and how its messages map to postcard.
+pub trait Channel: Sized {
+    /// Schema key; change the layout text and the key changes.
+    const KEY: u16;
+    fn encode_body(&self, buf: &mut [u8]) -> Result<usize, EncodeError>;
+    fn decode_body(buf: &[u8]) -> Result<Self, postcard::Error>;
+}
+
+impl Channel for HubMessage {
+    const KEY: u16 = schema_key(
+        "stride hub->host v1: DeviceInfo{fw str24,board str16,proto u8,sample u16,frame u16,\
+         body{h f32,m f32},present u32} | Frame{t u64le,flags u8,17x{quat smallest3 6B,\
+         w 3xi16le 0.1deg/s,a 3xi16le 5mm/s2},pelvis 3xi32le 0.1mm,2x{F 3xi16le 0.5N,\
+         cop 2xi16le 1mm,Mfree i16le 0.01Nm,contact u8},status 9B nibbles} | Status{t u64,\
+         streaming,calibrated,sets u32,frames u32,skipped u32,errors 17xu16,cmds u16,\
+         rejected u16,supply u16} | Pong{token u32}",
+    );
+    fn encode_body(&self, buf: &mut [u8]) -> Result<usize, EncodeError> {
+        postcard::to_slice(&self.to_wire(), buf)
+            .map(|s| s.len())
+            .map_err(|_| EncodeError::BufferTooSmall)
+    }
+    fn decode_body(buf: &[u8]) -> Result<Self, postcard::Error> {
+        postcard::from_bytes(buf).map(HubMessage::from_wire)
+    }
+}
+
+impl Channel for HostMessage {
+    const KEY: u16 = schema_key(
+        "stride host->hub v1: Start | Stop | Calibrate{start u64,window u32} | \
+         SetBodyDimensions{h f32,m f32} | Ping{token u32}",
+    );
+    fn encode_body(&self, buf: &mut [u8]) -> Result<usize, EncodeError> {
+        postcard::to_slice(self, buf)
+            .map(|s| s.len())
+            .map_err(|_| EncodeError::BufferTooSmall)
+    }
+    fn decode_body(buf: &[u8]) -> Result<Self, postcard::Error> {
+        postcard::from_bytes(buf)
+    }
+}
+
+/// Why a message could not be encoded.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum EncodeError {
+    /// The output (or the scratch payload) buffer is too small.
+    BufferTooSmall,
+}
+
+impl core::fmt::Display for EncodeError {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        match self {
+            EncodeError::BufferTooSmall => f.write_str("output buffer too small for the frame"),
+        }
+    }
+}
+
+/// Encodes `msg` with sequence number `seq` into `out` as one complete wire frame (delimiter
+/// included). Returns the number of bytes written.
+pub fn encode<M: Channel>(msg: &M, seq: u32, out: &mut [u8]) -> Result<usize, EncodeError> {
+    let mut payload = [0u8; MAX_PAYLOAD + CRC_LEN];
+    payload[0..2].copy_from_slice(&M::KEY.to_le_bytes());
+    payload[2..6].copy_from_slice(&seq.to_le_bytes());
+    let body = msg.encode_body(&mut payload[HEADER..MAX_PAYLOAD])?;
+    let n = HEADER + body;
+    let crc = CRC32.checksum(&payload[..n]);
+    payload[n..n + CRC_LEN].copy_from_slice(&crc.to_le_bytes());
+    let len = n + CRC_LEN;
+    if out.len() < cobs::max_encoding_length(len) + 1 {
+        return Err(EncodeError::BufferTooSmall);
+    }
+    let written = cobs::encode(&payload[..len], out);
+    out[written] = 0;
+    Ok(written + 1)
+}
+
+/// Why a delimited frame was rejected.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum FrameError {
+    /// Longer than the decoder's buffer before a delimiter came.
+    TooLong,
+    /// Not valid COBS.
+    Cobs,
+    /// Shorter than a header and CRC.
+    TooShort,
+    /// The CRC does not match.
+    Crc,
+    /// A valid frame of another schema (another version, or another channel).
+    SchemaMismatch { found: u16, expected: u16 },
+    /// CRC and key are right but the message does not parse: a bug on one side.
+    Malformed,
+}
+
+/// A rejected frame and where in the stream it ended.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct DecodeError {
+    pub kind: FrameError,
+    /// Byte offset in the stream of the delimiter that ended the frame.
+    pub offset: u64,
+}
+
+impl core::fmt::Display for DecodeError {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        let at = self.offset;
+        match self.kind {
+            FrameError::TooLong => {
+                write!(f, "frame ending at byte {at} is too long (no delimiter)")
+            }
+            FrameError::Cobs => write!(f, "frame ending at byte {at} is not valid COBS"),
+            FrameError::TooShort => write!(f, "frame ending at byte {at} is too short"),
+            FrameError::Crc => write!(f, "frame ending at byte {at} fails its CRC"),
+            FrameError::SchemaMismatch { found, expected } => write!(
+                f,
+                "frame ending at byte {at} has schema key {found:#06x}, expected {expected:#06x}: \
+                 the peer speaks another protocol version"
+            ),
+            FrameError::Malformed => write!(
+                f,
+                "frame ending at byte {at} has a valid CRC but does not parse"
+            ),
+        }
+    }
+}
+
+/// A good message with its sequence number.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Received<M> {
+    pub seq: u32,
+    pub msg: M,
+}
+
+/// What a decoder has seen so far. Every byte and frame is accounted for.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct DecoderStats {
+    /// Bytes fed.
+    pub bytes: u64,
+    /// Messages decoded.
+    pub ok: u64,
+    /// Sequence numbers skipped: messages that never arrived intact (dropped or corrupt).
+    pub lost: u64,
+    /// Delimited frames rejected as damaged (COBS, length or CRC).
+    pub corrupt: u64,
+    /// Frames of another schema.
+    pub schema_mismatch: u64,
+    /// Frames with a good CRC that did not parse.
+    pub malformed: u64,
+    /// Messages whose sequence number went backwards (duplicates or reordering).
+    pub out_of_order: u64,
+    /// Times the peer restarted its sequence at 0.
+    pub restarts: u64,
+}
+
+/// Streaming decoder for one channel, with an `N`-byte frame buffer and no allocation.
+pub struct Decoder<M, const N: usize = MAX_WIRE> {
+    buf: [u8; N],
+    len: usize,
+    overflow: bool,
+    next_seq: Option<u32>,
+    stats: DecoderStats,
+    _m: core::marker::PhantomData<M>,
+}
+
+impl<M: Channel, const N: usize> Default for Decoder<M, N> {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+impl<M: Channel, const N: usize> Decoder<M, N> {
+    pub const fn new() -> Self {
+        Decoder {
+            buf: [0; N],
+            len: 0,
+            overflow: false,
+            next_seq: None,
+            stats: DecoderStats {
+                bytes: 0,
+                ok: 0,
+                lost: 0,
+                corrupt: 0,
+                schema_mismatch: 0,
+                malformed: 0,
+                out_of_order: 0,
+                restarts: 0,
+            },
+            _m: core::marker::PhantomData,
+        }
+    }
+
+    pub fn stats(&self) -> DecoderStats {
+        self.stats
+    }
+
+    /// Bytes buffered of a frame not yet delimited (a truncated tail, at the end of a stream).
+    pub fn pending(&self) -> usize {
+        self.len
+    }
+
+    /// Feeds one byte; a delimiter completes a frame and gives its result.
+    pub fn feed(&mut self, byte: u8) -> Option<Result<Received<M>, DecodeError>> {
+        let offset = self.stats.bytes;
+        self.stats.bytes += 1;
+        if byte != 0 {
+            if self.len < N {
+                self.buf[self.len] = byte;
+                self.len += 1;
+            } else {
+                self.overflow = true;
+            }
+            return None;
+        }
+        if self.len == 0 && !self.overflow {
+            return None; // idle delimiter
+        }
+        let result = self.finish().map_err(|kind| DecodeError { kind, offset });
+        match &result {
+            Err(DecodeError {
+                kind: FrameError::SchemaMismatch { .. },
+                ..
+            }) => self.stats.schema_mismatch += 1,
+            Err(DecodeError {
+                kind: FrameError::Malformed,
+                ..
+            }) => self.stats.malformed += 1,
+            Err(_) => self.stats.corrupt += 1,
+            Ok(r) => {
+                self.stats.ok += 1;
+                self.account_seq(r.seq);
+            }
+        }
+        self.len = 0;
+        self.overflow = false;
+        Some(result)
+    }
+
+    /// Feeds a slice, handing each completed frame's result to `f`.
+    pub fn feed_slice(
+        &mut self,
+        bytes: &[u8],
+        mut f: impl FnMut(Result<Received<M>, DecodeError>),
+    ) {
+        for &b in bytes {
+            if let Some(r) = self.feed(b) {
+                f(r);
+            }
+        }
+    }
+
+    fn finish(&mut self) -> Result<Received<M>, FrameError> {
+        if self.overflow {
+            return Err(FrameError::TooLong);
+        }
+        let n = cobs::decode_in_place(&mut self.buf[..self.len]).map_err(|_| FrameError::Cobs)?;
+        if n < HEADER + CRC_LEN {
+            return Err(FrameError::TooShort);
+        }
+        let (payload, crc) = self.buf[..n].split_at(n - CRC_LEN);
+        let crc = u32::from_le_bytes([crc[0], crc[1], crc[2], crc[3]]);
+        if CRC32.checksum(payload) != crc {
+            return Err(FrameError::Crc);
+        }
+        let key = u16::from_le_bytes([payload[0], payload[1]]);
+        if key != M::KEY {
+            return Err(FrameError::SchemaMismatch {
+                found: key,
+                expected: M::KEY,
+            });
+        }
+        let seq = u32::from_le_bytes([payload[2], payload[3], payload[4], payload[5]]);
+        let msg = M::decode_body(&payload[HEADER..]).map_err(|_| FrameError::Malformed)?;
+        Ok(Received { seq, msg })
+    }
+
+    fn account_seq(&mut self, seq: u32) {
+        if let Some(expected) = self.next_seq {
+            let gap = seq.wrapping_sub(expected);
+            if seq == 0 && expected != 0 {
+                self.stats.restarts += 1;
+            } else if gap >= 1 << 31 {
+                self.stats.out_of_order += 1;
+                return; // keep expecting the newer number
+            } else {
+                self.stats.lost += gap as u64;
+            }
+        } else if seq != 0 {
+            // Joined a running stream: what came before was not ours to lose.
+        }
+        self.next_seq = Some(seq.wrapping_add(1));
+    }
+}
+
+#[cfg(test)]
+mod tests;

@@ -1,0 +1,190 @@
+//! Fixed-size integers on the wire, and the quantisation from SI values to them.
+//!
+//! postcard writes integers as varints, whose worst case (3 bytes for an `i16`) would break the
+//! 384-byte frame budget, so quantised values travel as fixed little-endian bytes.
+//! A value that is not finite travels as the integer's minimum ("not available") and comes back
+//! as NaN; finite values outside the range saturate.
+
+use crate::math::Quat;
+use serde::{Deserialize, Deserializer, Serialize, Serializer};
+
+/// A 16-bit signed quantity, 2 bytes little-endian on the wire.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Fx16(pub i16);
+/// A 32-bit signed quantity, 4 bytes little-endian on the wire.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Fx32(pub i32);
+/// A 64-bit unsigned quantity, 8 bytes little-endian on the wire.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Fxu64(pub u64);
+
+macro_rules! fixed_le {
+    ($t:ident, $inner:ty, $n:expr) => {
+        impl Serialize for $t {
+            fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+                self.0.to_le_bytes().serialize(s)
+            }
+        }
+        impl<'de> Deserialize<'de> for $t {
+            fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+                <[u8; $n]>::deserialize(d).map(|b| $t(<$inner>::from_le_bytes(b)))
+            }
+        }
+    };
+}
+fixed_le!(Fx16, i16, 2);
+fixed_le!(Fx32, i32, 4);
+fixed_le!(Fxu64, u64, 8);
+
+/// Quantises `x` to steps of `step`; NaN/Inf become `i16::MIN` (not available).
+pub fn q16(x: f32, step: f32) -> Fx16 {
+    if !x.is_finite() {
+        return Fx16(i16::MIN);
+    }
+    let r = libm::roundf(x / step);
+    Fx16(if r >= i16::MAX as f32 {
+        i16::MAX
+    } else if r <= (i16::MIN + 1) as f32 {
+        i16::MIN + 1
+    } else {
+        r as i16
+    })
+}
+
+/// Inverse of [`q16`]; `i16::MIN` gives NaN.
+pub fn dq16(v: Fx16, step: f32) -> f32 {
+    if v.0 == i16::MIN {
+        f32::NAN
+    } else {
+        v.0 as f32 * step
+    }
+}
+
+/// Quantises `x` to steps of `step` in 32 bits; NaN/Inf become `i32::MIN`.
+pub fn q32(x: f32, step: f32) -> Fx32 {
+    if !x.is_finite() {
+        return Fx32(i32::MIN);
+    }
+    let r = libm::roundf(x / step);
+    // f32 cannot hold i32::MAX exactly; 2^31 - 128 is the largest f32 below it.
+    Fx32(if r >= 2_147_483_520.0 {
+        2_147_483_520
+    } else if r <= -2_147_483_520.0 {
+        -2_147_483_520
+    } else {
+        r as i32
+    })
+}
+
+/// Inverse of [`q32`]; `i32::MIN` gives NaN.
+pub fn dq32(v: Fx32, step: f32) -> f32 {
+    if v.0 == i32::MIN {
+        f32::NAN
+    } else {
+        (v.0 as f64 * step as f64) as f32
+    }
+}
+
+pub fn q16x3(v: [f32; 3], step: f32) -> [Fx16; 3] {
+    [q16(v[0], step), q16(v[1], step), q16(v[2], step)]
+}
+pub fn dq16x3(v: [Fx16; 3], step: f32) -> [f32; 3] {
+    [dq16(v[0], step), dq16(v[1], step), dq16(v[2], step)]
+}
+
+/// A unit quaternion in 6 bytes: "smallest three". The largest component is dropped (made
+/// positive, its index in 2 bits); the other three, each within ±1/√2, take 15 bits each.
+/// Worst-case rotation error about 0.005° (each component off by at most half of √2/32767).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub struct PackedQuat(pub [u8; 6]);
+
+const QMAX: f32 = 32767.0;
+const INV_SQRT2: f32 = core::f32::consts::FRAC_1_SQRT_2;
+const SQRT2: f32 = core::f32::consts::SQRT_2;
+
+impl PackedQuat {
+    pub fn pack(q: Quat) -> PackedQuat {
+        let q = q.normalized();
+        let c = q.to_array();
+        let mut largest = 0;
+        for i in 1..4 {
+            if libm::fabsf(c[i]) > libm::fabsf(c[largest]) {
+                largest = i;
+            }
+        }
+        let sign = if c[largest] < 0.0 { -1.0 } else { 1.0 };
+        let mut bits: u64 = largest as u64;
+        let mut shift = 2;
+        for (i, &ci) in c.iter().enumerate() {
+            if i == largest {
+                continue;
+            }
+            let u = libm::roundf((ci * sign + INV_SQRT2) / SQRT2 * QMAX);
+            let u = if u < 0.0 {
+                0
+            } else if u > QMAX {
+                QMAX as u64
+            } else {
+                u as u64
+            };
+            bits |= u << shift;
+            shift += 15;
+        }
+        let b = bits.to_le_bytes();
+        PackedQuat([b[0], b[1], b[2], b[3], b[4], b[5]])
+    }
+
+    pub fn unpack(self) -> Quat {
+        let b = self.0;
+        let bits = u64::from_le_bytes([b[0], b[1], b[2], b[3], b[4], b[5], 0, 0]);
+        let largest = (bits & 3) as usize;
+        let mut c = [0.0f32; 4];
+        let mut shift = 2;
+        let mut sum = 0.0;
+        for (i, ci) in c.iter_mut().enumerate() {
+            if i == largest {
+                continue;
+            }
+            let u = ((bits >> shift) & 0x7fff) as f32;
+            *ci = u / QMAX * SQRT2 - INV_SQRT2;
+            sum += *ci * *ci;
+            shift += 15;
+        }
+        c[largest] = libm::sqrtf(if sum < 1.0 { 1.0 - sum } else { 0.0 });
+        Quat::from_array(c).normalized()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::math::Vec3;
+
+    #[test]
+    fn sentinel_and_saturation() {
+        assert_eq!(q16(f32::NAN, 0.1), Fx16(i16::MIN));
+        assert!(dq16(Fx16(i16::MIN), 0.1).is_nan());
+        assert_eq!(q16(1e9, 0.1), Fx16(i16::MAX));
+        assert_eq!(q16(-1e9, 0.1), Fx16(i16::MIN + 1));
+        assert_eq!(q32(f32::INFINITY, 1.0), Fx32(i32::MIN));
+        assert_eq!(q32(-3.0e10, 1.0), Fx32(-2_147_483_520));
+    }
+
+    #[test]
+    fn packed_quaternion_error_is_below_a_hundredth_degree() {
+        let axes = [
+            Vec3::new(1.0, 0.0, 0.0),
+            Vec3::new(0.3, -0.8, 0.52),
+            Vec3::new(0.0, 0.0, 1.0),
+        ];
+        for axis in axes {
+            let axis = axis.normalized().unwrap_or(Vec3::new(1.0, 0.0, 0.0));
+            for k in 0..64 {
+                let q = Quat::from_axis_angle(axis, k as f32 * 0.1);
+                let back = PackedQuat::pack(q).unpack();
+                let err = (back * q.conj()).angle().to_degrees();
+                assert!(err < 0.01, "error {err}° at k={k}");
+            }
+        }
+    }
+}
