@@ -1,1 +1,8 @@
+#![doc = include_str!("../README.md")]
 
+pub mod imu;
+pub mod qemu;
+pub mod walker;
+
+pub use imu::{NoiseModel, SimConfig, Truth, VirtualImus};
+pub use walker::{Walker, WalkerParams};

@@ -158,7 +158,7 @@ impl Pipeline {
         self.next_frame = k_now + 1;
         self.counters.frames_skipped = self.counters.frames_skipped.wrapping_add(skipped);
         self.counters.frames = self.counters.frames.wrapping_add(1);
-        Some(self.build_frame(self.frame_time(t0, k_now), t, skipped > 0))
+        Some(self.build_frame(t, skipped > 0))
     }
 
     fn ingest(&mut self, i: usize, set: &SampleSet, t: Instant) {
@@ -261,9 +261,11 @@ impl Pipeline {
         self.calibrated = true;
     }
 
-    fn build_frame(&mut self, frame_t: Instant, now: Instant, after_gap: bool) -> SegmentFrame {
+    /// The frame carries the time of the sample that completed it: its orientations are the
+    /// filters' state at that instant.
+    fn build_frame(&mut self, now: Instant, after_gap: bool) -> SegmentFrame {
         let mut frame = SegmentFrame {
-            t: frame_t,
+            t: now,
             flags: FrameFlags(
                 if self.calibrated {
                     FrameFlags::CALIBRATED

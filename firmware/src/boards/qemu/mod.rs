@@ -1,0 +1,24 @@
+//! QEMU's `mps2-an386` machine (Cortex-M4F on the ARM MPS2 FPGA board, AN386 image).
+//!
+//! There are no sensors: the simulator (stride-sim) streams sample sets over UART1 as
+//! [`LinkMessage`](stride_core::protocol::link::LinkMessage) frames, while UART0 carries the stride
+//! protocol to and from the host. Memory map and UART addresses follow QEMU's `hw/arm/mps2.c`.
+
+mod uart;
+
+pub use uart::{Uart, Uarts};
+
+use stride_core::hub::HubIdentity;
+
+/// The board name in `DeviceInfo`.
+pub const BOARD: &str = "qemu-mps2-an386";
+
+/// What the hub reports about itself on this board. The in-process run on the host uses the same
+/// two strings, so its bytes match the firmware's.
+pub const IDENTITY: HubIdentity = HubIdentity {
+    firmware_version: crate::FIRMWARE_VERSION,
+    board: BOARD,
+};
+
+/// Peripheral clock of the MPS2 FPGA images (25 MHz), which QEMU models for the UART baud rate.
+pub const PCLK_HZ: u32 = 25_000_000;

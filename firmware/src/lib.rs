@@ -1,0 +1,23 @@
+//! The stride hub's firmware.
+//!
+//! Split in two so the logic can be tested without a board:
+//!
+//! - [`app`]: the application loop around [`stride_core::hub::Hub`] — command decoding, the
+//!   sensor link, what is written back. Board-agnostic, generic over `embedded-io` byte ports, so
+//!   host tests drive it with buffers.
+//! - [`boards`]: one module per board with its drivers and its [`HubIdentity`]; the only place
+//!   with `unsafe` (register access).
+//!
+//! The binaries in `src/bin/` only wire a board to the app and define what a panic does.
+//!
+//! [`HubIdentity`]: stride_core::hub::HubIdentity
+
+#![cfg_attr(not(test), no_std)]
+#![deny(unsafe_code)]
+#![warn(missing_docs)]
+
+pub mod app;
+pub mod boards;
+
+/// The firmware version every board reports in `DeviceInfo` (the crate version).
+pub const FIRMWARE_VERSION: &str = env!("CARGO_PKG_VERSION");
