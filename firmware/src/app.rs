@@ -8,9 +8,12 @@
 //!
 //! Order matters for byte-identity. Each [`App::poll`] first takes every command byte that is
 //! waiting on the host port, and only then, and only while the hub is streaming, reads the link
-//! up to the end of one link frame. Commands the host sends before the simulator starts
-//! streaming are therefore all applied before the first sample set, and link bytes that arrive
-//! before `Start` stay in the link's backend instead of being consumed.
+//! up to the end of one link frame. Link bytes that arrive before `Start` stay in the link's
+//! backend instead of being consumed, and a command that has fully arrived is applied before the
+//! next link frame. "Fully arrived" is the catch: a UART hands over one byte at a time, so a
+//! command still on its way when the samples flow lands between two arbitrary sample sets. A
+//! driver that wants the same bytes on every run waits for the hub's `Status` reply to its last
+//! command before it lets the simulator stream.
 //!
 //! The ports are `embedded-io` traits, so host tests drive the loop with buffers.
 
@@ -205,5 +208,204 @@ impl<'a, W: Write> Emitter<'a, W> {
             Some(e) => Err(e),
             None => Ok(()),
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    //! Host tests: `cargo test --lib --target x86_64-unknown-linux-gnu` (from `firmware/`).
+
+    use super::*;
+    use core::convert::Infallible;
+    use stride_core::body::SEGMENT_COUNT;
+    use stride_core::imu::{RawImuSample, SampleSet};
+    use stride_core::protocol::{self, Channel, HubMessage, MAX_WIRE};
+
+    const IDENTITY: HubIdentity = crate::boards::qemu::IDENTITY;
+
+    /// A byte port like the UART: bytes are "ready" only while input is left.
+    struct Port<'a> {
+        input: &'a [u8],
+        output: Vec<u8>,
+    }
+
+    impl<'a> Port<'a> {
+        fn new(input: &'a [u8]) -> Self {
+            Port {
+                input,
+                output: Vec::new(),
+            }
+        }
+    }
+
+    impl embedded_io::ErrorType for Port<'_> {
+        type Error = Infallible;
+    }
+    impl ReadReady for Port<'_> {
+        fn read_ready(&mut self) -> Result<bool, Infallible> {
+            Ok(!self.input.is_empty())
+        }
+    }
+    impl Read for Port<'_> {
+        fn read(&mut self, buf: &mut [u8]) -> Result<usize, Infallible> {
+            let n = buf.len().min(self.input.len());
+            buf[..n].copy_from_slice(&self.input[..n]);
+            self.input = &self.input[n..];
+            Ok(n)
+        }
+    }
+    impl Write for Port<'_> {
+        fn write(&mut self, buf: &[u8]) -> Result<usize, Infallible> {
+            self.output.extend_from_slice(buf);
+            Ok(buf.len())
+        }
+        fn flush(&mut self) -> Result<(), Infallible> {
+            Ok(())
+        }
+    }
+
+    fn wire<M: Channel>(msg: &M, seq: u32) -> Vec<u8> {
+        let mut buf = [0u8; MAX_WIRE];
+        let n = protocol::encode(msg, seq, &mut buf).expect("encodes");
+        buf[..n].to_vec()
+    }
+
+    /// A hub at rest, all sensors present, 1 g on every sensor's z axis.
+    fn sample_set(t_us: u64) -> SampleSet {
+        let k = (t_us / 1000) as i16;
+        let raw = RawImuSample {
+            acc: [k % 7, -(k % 5), 2048],
+            gyr: [k % 3, 0, -(k % 2)],
+            mag: [32768 + 800, 32768 - 200, 32768 - 1600],
+            mag_fresh: t_us.is_multiple_of(10_000),
+        };
+        SampleSet {
+            t_us,
+            present: (1 << SEGMENT_COUNT) - 1,
+            raw: [raw; SEGMENT_COUNT],
+        }
+    }
+
+    /// `n` sample sets at 1 kHz and then `End`, as the simulator sends them.
+    fn link_stream(n: u32) -> Vec<u8> {
+        let mut out = Vec::new();
+        for i in 0..n {
+            let set = sample_set(u64::from(i) * 1000);
+            out.extend(wire(&LinkMessage::Samples(set), i));
+        }
+        out.extend(wire(&LinkMessage::End, n));
+        out
+    }
+
+    fn hub_messages(bytes: &[u8]) -> Vec<HubMessage> {
+        let mut decoder = Decoder::<HubMessage>::new();
+        let mut out = Vec::new();
+        decoder.feed_slice(bytes, |r| out.push(r.expect("hub frames decode").msg));
+        out
+    }
+
+    #[test]
+    fn writes_the_same_bytes_as_the_hub_driven_directly() {
+        let commands = [
+            wire(&HostMessage::Start, 0),
+            wire(&HostMessage::Ping { token: 7 }, 1),
+        ]
+        .concat();
+        let link_bytes = link_stream(1200);
+
+        let mut app = App::new(IDENTITY);
+        let mut host = Port::new(&commands);
+        let mut link = Port::new(&link_bytes);
+        let Ok(()) = app.boot(&mut host);
+        let Ok(()) = app.run_until_end(&mut host, &mut link);
+
+        // The in-process run: the same hub, commands at time zero, then every sample set.
+        let mut expected = Vec::new();
+        let mut emit = |b: &[u8]| expected.extend_from_slice(b);
+        let mut hub = Hub::new(IDENTITY, PipelineConfig::default());
+        hub.boot(&mut emit);
+        hub.on_command(HostMessage::Start, Instant::ZERO, &mut emit);
+        hub.on_command(HostMessage::Ping { token: 7 }, Instant::ZERO, &mut emit);
+        for i in 0..1200 {
+            hub.on_samples(&sample_set(i * 1000), &mut emit);
+        }
+        hub.on_end(&mut emit);
+
+        assert_eq!(host.output, expected);
+        let frames = hub_messages(&host.output)
+            .iter()
+            .filter(|m| matches!(m, HubMessage::Frame(_)))
+            .count();
+        assert_eq!(frames, 288, "1.2 s at 240 Hz");
+        assert_eq!(app.link_errors(), 0);
+        assert!(link.input.is_empty());
+    }
+
+    #[test]
+    fn leaves_the_link_alone_until_start() {
+        let link_bytes = link_stream(10);
+        let mut app = App::new(IDENTITY);
+        let mut link = Port::new(&link_bytes);
+
+        let mut idle_host = Port::new(&[]);
+        assert_eq!(app.poll(&mut idle_host, &mut link), Ok(Poll::Idle));
+        assert_eq!(link.input.len(), link_bytes.len(), "no link byte taken");
+
+        let start = wire(&HostMessage::Start, 0);
+        let mut host = Port::new(&start);
+        assert_eq!(app.poll(&mut host, &mut link), Ok(Poll::Busy));
+        assert!(app.hub().is_streaming());
+        assert_eq!(
+            app.hub().pipeline().counters().sample_sets,
+            1,
+            "one link frame per poll"
+        );
+    }
+
+    #[test]
+    fn commands_use_the_time_of_the_last_sample_set() {
+        let start = wire(&HostMessage::Start, 0);
+        let mut link_bytes = Vec::new();
+        for i in 0..3u32 {
+            link_bytes.extend(wire(
+                &LinkMessage::Samples(sample_set(5000 + u64::from(i) * 1000)),
+                i,
+            ));
+        }
+        let mut app = App::new(IDENTITY);
+        let mut host = Port::new(&start);
+        let mut link = Port::new(&link_bytes);
+        while app.poll(&mut host, &mut link) != Ok(Poll::Idle) {}
+
+        let ping = wire(&HostMessage::Ping { token: 1 }, 1);
+        let mut host = Port::new(&ping);
+        let Ok(_) = app.poll(&mut host, &mut link);
+        let Some(HubMessage::Status(status)) = hub_messages(&host.output).pop() else {
+            panic!("a command is answered with a status");
+        };
+        assert_eq!(status.t_us, 7000);
+    }
+
+    #[test]
+    fn counts_damaged_input_and_carries_on() {
+        let mut commands = vec![0x55; 40];
+        commands.push(0);
+        commands.extend(wire(&HostMessage::Start, 0));
+        let mut link_bytes = vec![1, 2, 3, 0];
+        link_bytes.extend(vec![0xAA; 3000]); // longer than any frame
+        link_bytes.push(0);
+        link_bytes.extend(link_stream(5));
+
+        let mut app = App::new(IDENTITY);
+        let mut host = Port::new(&commands);
+        let mut link = Port::new(&link_bytes);
+        let Ok(()) = app.run_until_end(&mut host, &mut link);
+
+        assert_eq!(app.link_errors(), 2);
+        assert_eq!(app.hub().pipeline().counters().sample_sets, 5);
+        let Some(HubMessage::Status(last)) = hub_messages(&host.output).pop() else {
+            panic!("the run ends with a status");
+        };
+        assert_eq!((last.commands, last.commands_rejected), (1, 1));
     }
 }

@@ -10,6 +10,10 @@
 //!
 //! The binaries in `src/bin/` only wire a board to the app and define what a panic does.
 //!
+//! Build from this folder (`cargo build --release`; `.cargo/config.toml` picks the target).
+//! The library also builds for the host, where its tests run:
+//! `cargo test --lib --target x86_64-unknown-linux-gnu`.
+//!
 //! [`HubIdentity`]: stride_core::hub::HubIdentity
 
 #![cfg_attr(not(test), no_std)]

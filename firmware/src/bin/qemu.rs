@@ -2,10 +2,15 @@
 //! sensor link. Runs until the link sends `End`, then exits QEMU through semihosting.
 //!
 //! ```text
-//! qemu-system-arm -machine mps2-an386 -cpu cortex-m4 -nographic \
+//! qemu-system-arm -machine mps2-an386 -cpu cortex-m4 -nographic -monitor none \
 //!     -semihosting-config enable=on,target=native \
 //!     -serial tcp:127.0.0.1:P0 -serial tcp:127.0.0.1:P1 -kernel qemu
 //! ```
+//!
+//! QEMU connects to both ports as a client at start-up, so the host and the simulator listen
+//! first. `-monitor none` keeps QEMU's monitor off stdio (with `-nographic` and explicit
+//! `-serial`s it would otherwise print a prompt there and read stdin). The exit status is 0 after
+//! `End`, 1 after a panic or fault.
 //!
 //! Diagnostics (the end-of-run summary, panics, faults) go to the QEMU console through
 //! semihosting, never to UART0, which carries only protocol frames. Semihosting must be enabled:
@@ -35,13 +40,7 @@ fn main() -> ! {
 
     // The UARTs cannot fail, so neither can these.
     let Ok(()) = app.boot(&mut host);
-    loop {
-        match app.poll(&mut host, &mut link) {
-            Ok(stride_firmware::app::Poll::Ended) => break,
-            Ok(stride_firmware::app::Poll::Idle) => for _ in 0..2000 { cortex_m::asm::nop(); },
-            Ok(_) => {}
-        }
-    }
+    let Ok(()) = app.run_until_end(&mut host, &mut link);
     let Ok(()) = host.flush();
     // `flush` returns once QEMU has handed the last byte to its character backend; give the
     // backend a moment before QEMU exits and closes the socket.
