@@ -248,8 +248,7 @@ impl VirtualImus {
             set.raw[i] = RawImuSample {
                 acc: [0, 1, 2].map(|a| to_counts(f[a], s.acc_per_count as f64)),
                 gyr: [0, 1, 2].map(|a| to_counts(w[a], s.gyr_per_count as f64)),
-                mag: [mag(m.x), mag(m.y), mag(m.z)],
-                mag_fresh,
+                mag: mag_fresh.then(|| [mag(m.x), mag(m.y), mag(m.z)]),
             };
         }
         (set, truth)

@@ -2,7 +2,9 @@
 
 pub mod imu;
 pub mod qemu;
+pub mod session;
 pub mod walker;
 
 pub use imu::{NoiseModel, SimConfig, Truth, VirtualImus};
+pub use session::Scenario;
 pub use walker::{Walker, WalkerParams};

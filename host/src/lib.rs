@@ -1,1 +1,6 @@
+#![doc = include_str!("../README.md")]
 
+pub mod cli;
+pub mod demo;
+pub mod segments_csv;
+pub mod stream;

@@ -16,8 +16,10 @@ pub struct FilterParams {
     pub k_mag: f32,
     /// Gyro-bias integral gain, rad/s² per unit of error.
     pub k_bias: f32,
-    /// Acceleration gate: the correction fades to zero as | |a| − g | reaches this, m/s².
-    pub acc_gate: f32,
+    /// Samples with | |a| − g | above this (impacts) give no tilt correction, m/s². A softer
+    /// gate would bias the tilt: which phases of the gait pass it correlates with their
+    /// horizontal acceleration.
+    pub acc_reject: f32,
     /// Magnetic gate: readings whose norm differs from the reference by more than this are
     /// rejected as disturbed, µT.
     pub mag_gate: f32,
@@ -28,19 +30,31 @@ pub struct FilterParams {
     pub startup_s: f32,
     /// A time step longer than this is a gap: the state is kept, not integrated, s.
     pub max_dt: f32,
+    /// Rest detection: gyro rate below this, rad/s …
+    pub rest_gyr: f32,
+    /// … and | |a| − g | below this, m/s² …
+    pub rest_acc: f32,
+    /// … for this long, s, means the sensor is still: the gyro then reads its bias.
+    pub rest_time_s: f32,
+    /// Time constant of the at-rest bias estimate, s.
+    pub rest_bias_tau_s: f32,
 }
 
 impl Default for FilterParams {
     fn default() -> Self {
         FilterParams {
-            k_acc: 0.6,
+            k_acc: 0.2,
             k_mag: 0.3,
-            k_bias: 0.02,
-            acc_gate: 2.5,
+            k_bias: 0.005,
+            acc_reject: 20.0,
             mag_gate: 8.0,
             startup_boost: 10.0,
             startup_s: 1.0,
             max_dt: 0.1,
+            rest_gyr: 0.05,
+            rest_acc: 0.3,
+            rest_time_s: 1.0,
+            rest_bias_tau_s: 0.5,
         }
     }
 }
@@ -67,6 +81,7 @@ pub struct OrientationFilter {
     mag_ref_norm: f32,
     mag_disturbed: bool,
     samples_without_mag: u32,
+    rest_s: f32,
     pub counters: FilterCounters,
 }
 
@@ -81,6 +96,7 @@ impl OrientationFilter {
             mag_ref_norm: 0.0,
             mag_disturbed: false,
             samples_without_mag: 0,
+            rest_s: 0.0,
             counters: FilterCounters {
                 non_finite: 0,
                 time_gaps: 0,
@@ -97,6 +113,9 @@ impl OrientationFilter {
     }
     pub fn is_initialised(&self) -> bool {
         self.initialised
+    }
+    pub fn at_rest(&self) -> bool {
+        self.rest_s > self.params.rest_time_s
     }
     pub fn mag_disturbed(&self) -> bool {
         self.mag_disturbed
@@ -124,22 +143,26 @@ impl OrientationFilter {
         };
         self.elapsed_s += dt;
 
+        // At rest the gyro reads its bias directly.
+        let still = s.gyr.v.norm() < p.rest_gyr && libm::fabsf(s.acc.v.norm() - STANDARD_GRAVITY) < p.rest_acc;
+        self.rest_s = if still { self.rest_s + dt } else { 0.0 };
+        if self.rest_s > p.rest_time_s {
+            self.bias = self.bias + (s.gyr.v - self.bias).scale(dt / p.rest_bias_tau_s);
+        }
+
         let mut correction = Vec3::ZERO;
         let mut bias_error = Vec3::ZERO;
         let conj = self.q.conj();
 
-        // Tilt: pull the estimated "up" (in sensor axes) towards the measured specific force,
-        // less as the measurement departs from 1 g (motion acceleration).
+        // Tilt: pull the estimated "up" (in sensor axes) towards the measured specific force.
+        // The error is linear in the measurement (not normalised per sample): motion
+        // acceleration averages out over a gait cycle, but its normalised direction does not.
         if !s.acc_saturated {
-            let n = s.acc.v.norm();
-            let gate = 1.0 - libm::fabsf(n - STANDARD_GRAVITY) / p.acc_gate;
-            if gate > 0.0 {
-                if let Some(a) = s.acc.v.normalized() {
-                    let up = conj.rotate(Vec3::new(0.0, 0.0, 1.0));
-                    let e = a.cross(up);
-                    correction += e.scale(p.k_acc * gate * boost);
-                    bias_error += e.scale(gate);
-                }
+            if libm::fabsf(s.acc.v.norm() - STANDARD_GRAVITY) < p.acc_reject {
+                let up = conj.rotate(Vec3::new(0.0, 0.0, 1.0));
+                let e = s.acc.v.cross(up).scale(1.0 / STANDARD_GRAVITY);
+                correction += e.scale(p.k_acc * boost);
+                bias_error += e;
             }
         }
 
@@ -162,7 +185,7 @@ impl OrientationFilter {
         }
 
         // No bias learning while the start-up error is large: it would wind the integrator up.
-        if self.elapsed_s > p.startup_s {
+        if self.elapsed_s > p.startup_s && self.rest_s <= p.rest_time_s {
             self.bias = self.bias - bias_error.scale(p.k_bias * dt);
         }
         let w = s.gyr.v - self.bias + correction;

@@ -19,10 +19,9 @@ pub struct RawImuSample {
     pub acc: [i16; 3],
     /// Gyroscope counts, sensor axes.
     pub gyr: [i16; 3],
-    /// Magnetometer counts (unsigned, offset binary as the MMC5983MA delivers them).
-    pub mag: [u16; 3],
-    /// True when `mag` holds a new magnetometer measurement (it runs slower than the IMU).
-    pub mag_fresh: bool,
+    /// Magnetometer counts (unsigned, offset binary as the MMC5983MA delivers them), when a new
+    /// measurement came at this tick (the magnetometer runs slower than the IMU).
+    pub mag: Option<[u16; 3]>,
 }
 
 /// Scale factors from counts to SI.
@@ -81,12 +80,8 @@ impl ImuSample {
     pub fn from_raw(raw: &RawImuSample, scale: &ImuScale) -> ImuSample {
         let conv =
             |c: [i16; 3], k: f32| Vector::new(c[0] as f32 * k, c[1] as f32 * k, c[2] as f32 * k);
-        let mag = if raw.mag_fresh {
-            let m = |c: u16| (c as i32 - scale.mag_zero as i32) as f32 * scale.mag_per_count;
-            Some(Vector::new(m(raw.mag[0]), m(raw.mag[1]), m(raw.mag[2])))
-        } else {
-            None
-        };
+        let m = |c: u16| (c as i32 - scale.mag_zero as i32) as f32 * scale.mag_per_count;
+        let mag = raw.mag.map(|c| Vector::new(m(c[0]), m(c[1]), m(c[2])));
         ImuSample {
             acc: conv(raw.acc, scale.acc_per_count),
             gyr: conv(raw.gyr, scale.gyr_per_count),

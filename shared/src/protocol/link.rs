@@ -16,7 +16,7 @@ pub enum LinkMessage {
 
 impl Channel for LinkMessage {
     const KEY: u16 = super::schema_key(
-        "stride sim link v1: Samples{t u64,present u32,17x{acc 3xi16,gyr 3xi16,mag 3xu16,fresh bool}} | End",
+        "stride sim link v1: Samples{t u64,present u32,17x{acc 3xi16,gyr 3xi16,mag option 3xu16}} | End",
     );
     fn encode_body(&self, buf: &mut [u8]) -> Result<usize, EncodeError> {
         postcard::to_slice(self, buf)

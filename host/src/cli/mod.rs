@@ -1,0 +1,47 @@
+//! The `stride` command line: one module per subcommand.
+//!
+//! Exit codes: 0 success; 1 an error (file, network, firmware); 2 bad usage; 3 the input was read
+//! but is not valid stride data (another protocol version, nothing decodable).
+
+pub mod decode;
+pub mod demo;
+
+use clap::{Parser, Subcommand};
+
+#[derive(Parser, Debug)]
+#[command(name = "stride", version, about = "Gait kinetics from 17 body-worn IMUs", long_about = None)]
+pub struct Cli {
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+#[derive(Subcommand, Debug)]
+pub enum Command {
+    Decode(decode::Args),
+    Demo(demo::Args),
+}
+
+/// An error with the exit code it maps to.
+#[derive(Debug, thiserror::Error)]
+pub enum CliError {
+    #[error("{0}")]
+    Failed(String),
+    #[error("{0}")]
+    InvalidData(String),
+}
+
+impl CliError {
+    pub fn exit_code(&self) -> u8 {
+        match self {
+            CliError::Failed(_) => 1,
+            CliError::InvalidData(_) => 3,
+        }
+    }
+}
+
+pub fn run(cli: Cli) -> Result<(), CliError> {
+    match cli.command {
+        Command::Decode(a) => decode::run(a),
+        Command::Demo(a) => demo::run(a),
+    }
+}
