@@ -29,7 +29,15 @@ impl Scenario {
     /// A walk of `seconds`: the subject stands in N-pose for 2 s (calibrated over 1.0–1.5 s,
     /// once the filters have converged), then starts walking.
     pub fn walk(seconds: f64, seed: u64) -> Scenario {
-        let walker = WalkerParams::default();
+        Scenario::walk_after(2.0, seconds, seed)
+    }
+
+    /// A walk of `seconds` that starts after `stand_s` of standing in N-pose; calibration
+    /// covers the middle of the standing time.
+    pub fn walk_after(stand_s: f64, seconds: f64, seed: u64) -> Scenario {
+        let walker = WalkerParams { stand_s, ..WalkerParams::default() };
+        let start_us = (stand_s * 0.5e6) as u64;
+        let window_us = (stand_s * 0.25e6) as u32;
         Scenario {
             walker,
             sim: SimConfig { seed, ..SimConfig::default() },
@@ -39,7 +47,7 @@ impl Scenario {
                     height_m: walker.height_m as f32,
                     mass_kg: walker.mass_kg as f32,
                 }),
-                HostMessage::Calibrate { start_us: 1_000_000, window_us: 500_000 },
+                HostMessage::Calibrate { start_us, window_us },
                 HostMessage::Start,
             ],
         }

@@ -169,6 +169,12 @@ fn rz(a: f64) -> Q {
     Q::from_axis_angle(&V3::z_axis(), a)
 }
 
+/// Smooth minimum (log-sum-exp) of two values with softness `s`: never above the smaller.
+fn soft_min(a: f64, b: f64, s: f64) -> f64 {
+    let m = a.min(b);
+    m - s * ((-(a - m) / s).exp() + (-(b - m) / s).exp()).ln()
+}
+
 /// Smooth step from 0 to 1 over [0, 1].
 fn smoothstep(x: f64) -> f64 {
     let x = x.clamp(0.0, 1.0);
@@ -214,6 +220,10 @@ fn eval_fourier(coef: &[(f64, f64)], phi: f64) -> f64 {
         })
         .sum()
 }
+
+/// Softness of the hand-over of support height between the feet (m): the pelvis settles onto
+/// the new stance foot over about this much of its descent.
+const SUPPORT_SOFTNESS: f64 = 0.012;
 
 /// Harmonics kept in the pelvis' horizontal motion.
 const FORWARD_HARMONICS: usize = 24;
@@ -327,33 +337,21 @@ impl Walker {
         [(pts[0], w[0] / sum), (pts[1], w[1] / sum)]
     }
 
-    /// One foot's contact height and forward position relative to the pelvis.
+    /// One foot's contact height (a soft minimum of heel and toe, never above the lower) and
+    /// forward position (weighted) relative to the pelvis.
     fn foot_contact(&self, pose: &SegmentPose) -> (f64, f64) {
         let p = self.foot_points_weighted(pose);
-        (p[0].1 * p[0].0.y + p[1].1 * p[1].0.y, p[0].1 * p[0].0.x + p[1].1 * p[1].0.x)
+        (soft_min(p[0].0.y, p[1].0.y, CONTACT_SOFTNESS), p[0].1 * p[0].0.x + p[1].1 * p[1].0.x)
     }
 
-    /// Height and forward position of the support, relative to the pelvis: the stance feet's
-    /// contact points weighted by their share. The height is also kept from letting any foot
-    /// point go below the floor (which the phase-based share alone allows while the gait ramps up).
+    /// Height and forward position of the support, relative to the pelvis. The height is a
+    /// soft minimum of the two feet's contact heights (smooth, and never letting a foot go
+    /// below the floor); the forward position weights the feet by their share of support.
     fn contact(&self, poses: &[SegmentPose; SEGMENT_COUNT], phi: f64) -> (f64, f64) {
-        let right = &poses[Segment::RightFoot.index()];
-        let left = &poses[Segment::LeftFoot.index()];
-        let r = self.foot_contact(right);
-        let l = self.foot_contact(left);
+        let r = self.foot_contact(&poses[Segment::RightFoot.index()]);
+        let l = self.foot_contact(&poses[Segment::LeftFoot.index()]);
         let w = Self::right_share(phi);
-        let y_share = w * r.0 + (1.0 - w) * l.0;
-        let lowest = self
-            .foot_points_weighted(right)
-            .iter()
-            .chain(self.foot_points_weighted(left).iter())
-            .map(|(p, _)| p.y)
-            .fold(f64::INFINITY, f64::min);
-        // Soft minimum of the two, so the switch adds no kink.
-        let s = 0.5 * CONTACT_SOFTNESS;
-        let m = y_share.min(lowest);
-        let y = m - s * ((-(y_share - m) / s).exp() + (-(lowest - m) / s).exp()).ln();
-        (y, w * r.1 + (1.0 - w) * l.1)
+        (soft_min(r.0, l.0, SUPPORT_SOFTNESS), w * r.1 + (1.0 - w) * l.1)
     }
 
     /// Fits the pelvis' forward motion over one cycle so the support does not slide:
@@ -434,7 +432,8 @@ mod tests {
             assert!(p.rotation.angle() < 1e-12);
         }
         let pelvis = poses[Segment::Pelvis.index()].origin;
-        assert!((pelvis.y - w.dims.hip_height()).abs() < 0.01, "hip height {}", pelvis.y);
+        // Standing on both flat feet, the soft contact floats them by about a centimetre.
+        assert!((pelvis.y - w.dims.hip_height()).abs() < 0.015, "hip height {}", pelvis.y);
     }
 
     #[test]
@@ -467,7 +466,7 @@ mod tests {
     }
 
     #[test]
-    fn feet_never_go_below_the_floor() {
+    fn feet_stay_on_the_floor_and_the_pelvis_moves_smoothly() {
         let w = Walker::new(WalkerParams::default());
         for k in 0..2000 {
             let t = k as f64 * 0.005;
@@ -476,9 +475,17 @@ mod tests {
                 let p = poses[foot.index()];
                 for fp in w.foot_points() {
                     let y = (p.origin + p.rotation * fp).y;
-                    assert!(y > -1e-6, "foot at {y} m at t={t}");
+                    assert!(y > -1e-9, "foot at {y} m at t={t}");
                 }
             }
+        }
+        // No jumps: the pelvis' acceleration stays within what walking produces (< 2 g).
+        let h = 1e-3;
+        for k in 1..12_000 {
+            let t = k as f64 * h;
+            let p = |t: f64| w.poses(t)[Segment::Pelvis.index()].origin;
+            let a = (p(t + h) - 2.0 * p(t) + p(t - h)) / (h * h);
+            assert!(a.norm() < 20.0, "pelvis acceleration {} m/s² at t={t}", a.norm());
         }
     }
 }

@@ -46,7 +46,8 @@ pub struct DemoResult {
     pub stats: DecoderStats,
     pub pending: usize,
     pub error: OrientationError,
-    pub bytes: usize,
+    /// The raw hub → host stream.
+    pub stream: Vec<u8>,
     /// "firmware under QEMU" or "in process".
     pub ran_on: String,
 }
@@ -62,5 +63,5 @@ pub fn run(scenario: &Scenario, firmware: Option<&Path>) -> Result<DemoResult, s
     };
     let (decoded, stats, pending) = decode_all(&bytes);
     let error = orientation_error(scenario, &decoded);
-    Ok(DemoResult { decoded, stats, pending, error, bytes: bytes.len(), ran_on })
+    Ok(DemoResult { decoded, stats, pending, error, stream: bytes, ran_on })
 }

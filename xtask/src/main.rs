@@ -1,1 +1,257 @@
-fn main() {}
+//! stride's build tasks.
+//!
+//! - `cargo xtask test`: every check CI runs, ending with one line `N passed, N failed`.
+//! - `cargo xtask demo [--qemu] [--seconds S]`: simulated walking through the chain.
+
+use std::io::{BufRead, BufReader};
+use std::path::{Path, PathBuf};
+use std::process::{Command, ExitCode, Stdio};
+use std::time::Instant;
+
+const THUMB: &str = "thumbv7em-none-eabihf";
+
+fn root() -> PathBuf {
+    // xtask lives in <root>/xtask.
+    Path::new(env!("CARGO_MANIFEST_DIR")).parent().map(Path::to_path_buf).unwrap_or_else(|| PathBuf::from("."))
+}
+
+fn firmware_elf() -> PathBuf {
+    root().join("firmware/target").join(THUMB).join("release/qemu")
+}
+
+/// Tally of checks: test counts from cargo's summaries, one each for builds and lints.
+#[derive(Default)]
+struct Tally {
+    passed: u64,
+    failed: u64,
+    failures: Vec<String>,
+}
+
+impl Tally {
+    fn check(&mut self, name: &str, ok: bool) {
+        if ok {
+            self.passed += 1;
+            println!("xtask: ok      {name}");
+        } else {
+            self.failed += 1;
+            self.failures.push(name.to_string());
+            println!("xtask: FAILED  {name}");
+        }
+    }
+}
+
+/// Runs a command, echoing its output; returns (success, captured stdout+stderr lines).
+fn run(name: &str, cmd: &mut Command) -> (bool, Vec<String>) {
+    println!("\nxtask: == {name}: {:?}", cmd);
+    let start = Instant::now();
+    cmd.stdout(Stdio::piped()).stderr(Stdio::piped());
+    let mut child = match cmd.spawn() {
+        Ok(c) => c,
+        Err(e) => {
+            println!("xtask: cannot start {name}: {e}");
+            return (false, Vec::new());
+        }
+    };
+    let stderr = child.stderr.take();
+    let err_thread = std::thread::spawn(move || {
+        let mut lines = Vec::new();
+        if let Some(e) = stderr {
+            for line in BufReader::new(e).lines().map_while(Result::ok) {
+                eprintln!("{line}");
+                lines.push(line);
+            }
+        }
+        lines
+    });
+    let mut lines = Vec::new();
+    if let Some(o) = child.stdout.take() {
+        for line in BufReader::new(o).lines().map_while(Result::ok) {
+            println!("{line}");
+            lines.push(line);
+        }
+    }
+    lines.extend(err_thread.join().unwrap_or_default());
+    let ok = child.wait().map(|s| s.success()).unwrap_or(false);
+    println!("xtask: {name} took {:.1} s", start.elapsed().as_secs_f64());
+    (ok, lines)
+}
+
+/// Adds cargo test's `test result:` counts. A run that failed with no failing test counted (a
+/// build error, a crash) counts as one failure, and so does a run that ran no test binary.
+fn count_tests(t: &mut Tally, name: &str, ok: bool, lines: &[String]) {
+    let (mut passed, mut failed, mut summaries) = (0, 0, 0);
+    for l in lines {
+        let Some(rest) = l.trim().strip_prefix("test result: ") else { continue };
+        summaries += 1;
+        for part in rest.split(';') {
+            let words: Vec<&str> = part.split_whitespace().collect();
+            // "ok. 20 passed" / "FAILED. 1 passed" / "2 failed"
+            if let [.., n, kind] = words.as_slice() {
+                let n: u64 = n.parse().unwrap_or(0);
+                match *kind {
+                    "passed" => passed += n,
+                    "failed" => failed += n,
+                    _ => {}
+                }
+            }
+        }
+    }
+    for l in lines {
+        if let Some(test) = l.strip_prefix("test ").and_then(|r| r.strip_suffix(" ... FAILED")) {
+            t.failures.push(format!("{name}: {test}"));
+        }
+    }
+    if summaries == 0 || (!ok && failed == 0) {
+        failed += 1;
+        t.failures.push(format!("{name}: did not build or run"));
+    }
+    t.passed += passed;
+    t.failed += failed;
+    println!("xtask: {name}: {passed} passed, {failed} failed");
+}
+
+fn cargo() -> Command {
+    Command::new(std::env::var("CARGO").unwrap_or_else(|_| "cargo".into()))
+}
+
+fn is_root() -> bool {
+    Command::new("id").arg("-u").output().map(|o| o.stdout.starts_with(b"0")).unwrap_or(false)
+}
+
+fn have_qemu() -> bool {
+    Command::new("qemu-system-arm").arg("--version").stdout(Stdio::null()).stderr(Stdio::null()).status().map(|s| s.success()).unwrap_or(false)
+}
+
+/// Makes sure qemu-system-arm is there: installs it with apt-get when running as root.
+fn ensure_qemu() -> Result<(), String> {
+    if have_qemu() {
+        return Ok(());
+    }
+    if !is_root() {
+        return Err("qemu-system-arm is not installed; install it with `sudo apt-get install qemu-system-arm` and run again".into());
+    }
+    println!("xtask: qemu-system-arm missing; installing it with apt-get");
+    let update = Command::new("apt-get").args(["update", "-qq"]).status();
+    let install = Command::new("apt-get")
+        .args(["install", "-y", "-qq", "--no-install-recommends", "qemu-system-arm"])
+        .env("DEBIAN_FRONTEND", "noninteractive")
+        .status();
+    match (update, install) {
+        (Ok(_), Ok(s)) if s.success() && have_qemu() => Ok(()),
+        _ => Err("apt-get could not install qemu-system-arm".into()),
+    }
+}
+
+fn test() -> ExitCode {
+    let start = Instant::now();
+    let root = root();
+    let mut t = Tally::default();
+
+    let (ok, lines) = run("host workspace tests", cargo().current_dir(&root).args(["test", "--workspace", "--no-fail-fast"]));
+    count_tests(&mut t, "host workspace tests", ok, &lines);
+
+    let (ok, _) = run(
+        "stride-core for thumbv7em-none-eabihf without allocator or std",
+        cargo().current_dir(root.join("xtask/core-check")).args(["build", "--release", "--target", THUMB]),
+    );
+    t.check("stride-core builds for thumbv7em-none-eabihf with no allocator", ok);
+
+    let fw = root.join("firmware");
+    let (fw_ok, _) = run("firmware release build", cargo().current_dir(&fw).args(["build", "--release"]));
+    t.check("firmware release build", fw_ok);
+
+    let (ok, lines) = run(
+        "firmware app logic on the host",
+        cargo().current_dir(&fw).args(["test", "--lib", "--target", "x86_64-unknown-linux-gnu"]),
+    );
+    count_tests(&mut t, "firmware app logic on the host", ok, &lines);
+
+    match ensure_qemu() {
+        Err(e) => {
+            println!("xtask: {e}");
+            t.check("QEMU available for the firmware tests", false);
+        }
+        Ok(()) if fw_ok => {
+            let (ok, lines) = run(
+                "firmware under QEMU",
+                cargo()
+                    .current_dir(&root)
+                    .env("STRIDE_FIRMWARE_ELF", firmware_elf())
+                    .args(["test", "--release", "-p", "stride-tests", "--test", "qemu", "--", "--ignored", "--test-threads", "1"]),
+            );
+            count_tests(&mut t, "firmware under QEMU", ok, &lines);
+        }
+        Ok(()) => t.check("firmware under QEMU (firmware did not build)", false),
+    }
+
+    let (ok, _) = run(
+        "clippy (workspace)",
+        cargo().current_dir(&root).args(["clippy", "--workspace", "--all-targets", "--", "-D", "warnings"]),
+    );
+    t.check("clippy, workspace, warnings denied", ok);
+    let (ok, _) = run("clippy (firmware)", cargo().current_dir(&fw).args(["clippy", "--release", "--", "-D", "warnings"]));
+    t.check("clippy, firmware, warnings denied", ok);
+
+    println!("\nxtask: finished in {:.0} s", start.elapsed().as_secs_f64());
+    for f in &t.failures {
+        println!("xtask: failed: {f}");
+    }
+    println!("{} passed, {} failed", t.passed, t.failed);
+    if t.failed == 0 {
+        ExitCode::SUCCESS
+    } else {
+        ExitCode::FAILURE
+    }
+}
+
+fn demo(args: &[String]) -> ExitCode {
+    let root = root();
+    let mut qemu = false;
+    let mut seconds = "20".to_string();
+    let mut it = args.iter();
+    while let Some(a) = it.next() {
+        match a.as_str() {
+            "--qemu" => qemu = true,
+            "--seconds" => match it.next() {
+                Some(s) => seconds = s.clone(),
+                None => {
+                    eprintln!("xtask demo: --seconds needs a value");
+                    return ExitCode::from(2);
+                }
+            },
+            other => {
+                eprintln!("xtask demo: unknown argument {other}; use [--qemu] [--seconds S]");
+                return ExitCode::from(2);
+            }
+        }
+    }
+    let mut stride = cargo();
+    stride.current_dir(&root).args(["run", "--quiet", "--release", "-p", "stride-host", "--bin", "stride", "--", "demo", "--seconds", &seconds, "--out"]).arg(root.join("out/demo"));
+    if qemu {
+        if let Err(e) = ensure_qemu() {
+            eprintln!("xtask demo: {e}");
+            return ExitCode::FAILURE;
+        }
+        let (ok, _) = run("firmware release build", cargo().current_dir(root.join("firmware")).args(["build", "--release"]));
+        if !ok {
+            return ExitCode::FAILURE;
+        }
+        stride.arg("--firmware").arg(firmware_elf());
+    }
+    match stride.status() {
+        Ok(s) if s.success() => ExitCode::SUCCESS,
+        _ => ExitCode::FAILURE,
+    }
+}
+
+fn main() -> ExitCode {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    match args.first().map(String::as_str) {
+        Some("test") => test(),
+        Some("demo") => demo(&args[1..]),
+        _ => {
+            eprintln!("usage: cargo xtask test | cargo xtask demo [--qemu] [--seconds S]");
+            ExitCode::from(2)
+        }
+    }
+}

@@ -40,6 +40,7 @@ pub fn run(a: Args) -> Result<(), CliError> {
     crate::segments_csv::write(&mut std::io::BufWriter::new(f), &r.decoded.frames)
         .map_err(|e| CliError::Failed(format!("writing {}: {e}", csv.display())))?;
     let stream_path = a.out.join("stream.bin");
+    std::fs::write(&stream_path, &r.stream).map_err(|e| CliError::Failed(format!("writing {}: {e}", stream_path.display())))?;
     let frames = r.decoded.frames.len();
     let fb = &r.decoded.frame_bytes;
     let (min_b, max_b) = (fb.iter().min().copied().unwrap_or(0), fb.iter().max().copied().unwrap_or(0));
@@ -64,7 +65,6 @@ pub fn run(a: Args) -> Result<(), CliError> {
             .unwrap_or(0)]
         .name()
     );
-    println!("  wrote             {}", csv.display());
-    let _ = stream_path;
+    println!("  wrote             {} and {}", csv.display(), stream_path.display());
     Ok(())
 }

@@ -1,0 +1,61 @@
+//! The `stride` binary on small inputs.
+
+use std::process::Command;
+
+fn stride() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_stride"))
+}
+
+fn tmp(name: &str) -> std::path::PathBuf {
+    let dir = std::env::temp_dir().join(format!("stride-cli-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("temp dir");
+    dir.join(name)
+}
+
+#[test]
+fn decode_summarises_a_stream_as_json_and_writes_csv() {
+    let stream = tmp("walk.bin");
+    let mut bytes = stride_sim::Scenario::walk(3.0, 2).run_in_process();
+    bytes.truncate(bytes.len() - 5); // a cut cable: the last frame is incomplete
+    std::fs::write(&stream, &bytes).expect("write");
+    let csv = tmp("walk.csv");
+    let out = stride().arg("decode").arg(&stream).arg("--csv").arg(&csv).arg("--json").output().expect("runs");
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(text.contains("\"frames\":720"), "{text}");
+    assert!(text.contains("\"lost\":0") && text.contains("\"corrupt\":0"), "{text}");
+    assert!(text.contains("\"truncated_tail_bytes\":"), "{text}");
+    assert!(!text.contains("\"truncated_tail_bytes\":0"), "the cut frame is reported: {text}");
+    let rows = std::fs::read_to_string(&csv).expect("csv");
+    assert!(rows.starts_with(stride_host::segments_csv::HEADER));
+    assert_eq!(rows.lines().count(), 1 + 720 * 17);
+}
+
+#[test]
+fn decode_rejects_a_file_that_is_not_a_stride_stream() {
+    let path = tmp("noise.bin");
+    std::fs::write(&path, b"this is not a stride stream\0at all\0").expect("write");
+    let out = stride().arg("decode").arg(&path).output().expect("runs");
+    assert_eq!(out.status.code(), Some(3));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("noise.bin") && err.contains("no valid stride message"), "{err}");
+}
+
+#[test]
+fn decode_names_a_missing_file() {
+    let out = stride().args(["decode", "/nonexistent/capture.bin"]).output().expect("runs");
+    assert_eq!(out.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("/nonexistent/capture.bin"));
+}
+
+#[test]
+fn demo_writes_segments_csv_and_prints_the_summary() {
+    let dir = tmp("demo");
+    let out = stride().args(["demo", "--seconds", "4"]).arg("--out").arg(&dir).output().expect("runs");
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let text = String::from_utf8_lossy(&out.stdout);
+    for needle in ["frames received   960", "lost / corrupt    0 / 0", "bytes per frame   375.0", "orientation error"] {
+        assert!(text.contains(needle), "missing {needle:?} in {text}");
+    }
+    assert!(dir.join("segments.csv").is_file());
+}
