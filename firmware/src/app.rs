@@ -276,7 +276,9 @@ mod tests {
         let raw = RawImuSample {
             acc: [k % 7, -(k % 5), 2048],
             gyr: [k % 3, 0, -(k % 2)],
-            mag: t_us.is_multiple_of(10_000).then_some([32768 + 800, 32768 - 200, 32768 - 1600]),
+            mag: t_us
+                .is_multiple_of(10_000)
+                .then_some([32768 + 800, 32768 - 200, 32768 - 1600]),
         };
         SampleSet {
             t_us,

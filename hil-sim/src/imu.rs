@@ -23,7 +23,9 @@ pub struct Mount {
 /// Segment-from-sensor rotation with the sensor's x and z axes given in segment coordinates.
 fn axes(x: V3, z: V3) -> Q {
     let y = z.cross(&x);
-    Q::from_rotation_matrix(&Rotation3::from_matrix_unchecked(Matrix3::from_columns(&[x, y, z])))
+    Q::from_rotation_matrix(&Rotation3::from_matrix_unchecked(Matrix3::from_columns(&[
+        x, y, z,
+    ])))
 }
 
 /// Nominal placements, like an inertial suit's: the sensor's z axis out of the skin, x along the
@@ -33,27 +35,76 @@ pub fn nominal_mounts(d: &Dimensions) -> [Mount; SEGMENT_COUNT] {
     let y = V3::y();
     let z = V3::z();
     let p = PELVIS_SENSOR_MOUNT.q;
-    let pelvis_rot = Q::from_quaternion(nalgebra::Quaternion::new(p.w as f64, p.x as f64, p.y as f64, p.z as f64));
-    let mut m = [Mount { offset: V3::zeros(), rotation: Q::identity() }; SEGMENT_COUNT];
-    m[Segment::Pelvis.index()] = Mount { offset: V3::new(-0.12, 0.05, 0.0), rotation: pelvis_rot };
-    m[Segment::Sternum.index()] = Mount { offset: V3::new(0.10, 0.05, 0.0), rotation: axes(y, x) };
-    m[Segment::Head.index()] = Mount { offset: V3::new(0.09, 0.10, 0.0), rotation: axes(y, x) };
+    let pelvis_rot = Q::from_quaternion(nalgebra::Quaternion::new(
+        p.w as f64, p.x as f64, p.y as f64, p.z as f64,
+    ));
+    let mut m = [Mount {
+        offset: V3::zeros(),
+        rotation: Q::identity(),
+    }; SEGMENT_COUNT];
+    m[Segment::Pelvis.index()] = Mount {
+        offset: V3::new(-0.12, 0.05, 0.0),
+        rotation: pelvis_rot,
+    };
+    m[Segment::Sternum.index()] = Mount {
+        offset: V3::new(0.10, 0.05, 0.0),
+        rotation: axes(y, x),
+    };
+    m[Segment::Head.index()] = Mount {
+        offset: V3::new(0.09, 0.10, 0.0),
+        rotation: axes(y, x),
+    };
     for side in [1.0, -1.0] {
         let (sh, ua, fa, ha, th, sk, ft) = if side > 0.0 {
-            (Segment::RightShoulder, Segment::RightUpperArm, Segment::RightForearm, Segment::RightHand,
-             Segment::RightUpperLeg, Segment::RightLowerLeg, Segment::RightFoot)
+            (
+                Segment::RightShoulder,
+                Segment::RightUpperArm,
+                Segment::RightForearm,
+                Segment::RightHand,
+                Segment::RightUpperLeg,
+                Segment::RightLowerLeg,
+                Segment::RightFoot,
+            )
         } else {
-            (Segment::LeftShoulder, Segment::LeftUpperArm, Segment::LeftForearm, Segment::LeftHand,
-             Segment::LeftUpperLeg, Segment::LeftLowerLeg, Segment::LeftFoot)
+            (
+                Segment::LeftShoulder,
+                Segment::LeftUpperArm,
+                Segment::LeftForearm,
+                Segment::LeftHand,
+                Segment::LeftUpperLeg,
+                Segment::LeftLowerLeg,
+                Segment::LeftFoot,
+            )
         };
         let lateral = z * side;
-        m[sh.index()] = Mount { offset: V3::new(-0.08, 0.0, side * 0.08), rotation: axes(y, -x) };
-        m[ua.index()] = Mount { offset: V3::new(0.0, -0.4 * d.upper_arm, side * 0.05), rotation: axes(y, lateral) };
-        m[fa.index()] = Mount { offset: V3::new(0.0, -0.7 * d.forearm, side * 0.035), rotation: axes(y, lateral) };
-        m[ha.index()] = Mount { offset: V3::new(0.0, -0.4 * d.hand, side * 0.025), rotation: axes(y, lateral) };
-        m[th.index()] = Mount { offset: V3::new(0.0, -0.5 * d.thigh, side * 0.08), rotation: axes(y, lateral) };
-        m[sk.index()] = Mount { offset: V3::new(0.04, -0.4 * d.shank, 0.0), rotation: axes(y, x) };
-        m[ft.index()] = Mount { offset: V3::new(0.07, -0.02, 0.0), rotation: axes(x, y) };
+        m[sh.index()] = Mount {
+            offset: V3::new(-0.08, 0.0, side * 0.08),
+            rotation: axes(y, -x),
+        };
+        m[ua.index()] = Mount {
+            offset: V3::new(0.0, -0.4 * d.upper_arm, side * 0.05),
+            rotation: axes(y, lateral),
+        };
+        m[fa.index()] = Mount {
+            offset: V3::new(0.0, -0.7 * d.forearm, side * 0.035),
+            rotation: axes(y, lateral),
+        };
+        m[ha.index()] = Mount {
+            offset: V3::new(0.0, -0.4 * d.hand, side * 0.025),
+            rotation: axes(y, lateral),
+        };
+        m[th.index()] = Mount {
+            offset: V3::new(0.0, -0.5 * d.thigh, side * 0.08),
+            rotation: axes(y, lateral),
+        };
+        m[sk.index()] = Mount {
+            offset: V3::new(0.04, -0.4 * d.shank, 0.0),
+            rotation: axes(y, x),
+        };
+        m[ft.index()] = Mount {
+            offset: V3::new(0.07, -0.02, 0.0),
+            rotation: axes(x, y),
+        };
     }
     m
 }
@@ -162,7 +213,9 @@ pub struct VirtualImus {
 const DIFF_H: f64 = 5e-4;
 
 fn to_counts(v: f64, per_count: f64) -> i16 {
-    (v / per_count).round().clamp(i16::MIN as f64, i16::MAX as f64) as i16
+    (v / per_count)
+        .round()
+        .clamp(i16::MIN as f64, i16::MAX as f64) as i16
 }
 
 impl VirtualImus {
@@ -174,7 +227,11 @@ impl VirtualImus {
             if a == 0.0 {
                 V3::zeros()
             } else {
-                V3::new(r.random_range(-a..a), r.random_range(-a..a), r.random_range(-a..a))
+                V3::new(
+                    r.random_range(-a..a),
+                    r.random_range(-a..a),
+                    r.random_range(-a..a),
+                )
             }
         };
         let mut gyr_bias = [V3::zeros(); SEGMENT_COUNT];
@@ -185,7 +242,7 @@ impl VirtualImus {
             let tilt = uniform3(&mut rng, n.misalignment);
             // The pelvis mounting fixes the world heading at calibration: keep it nominal.
             if i != Segment::Pelvis.index() {
-                mounts[i].rotation = mounts[i].rotation * Q::from_scaled_axis(tilt);
+                mounts[i].rotation *= Q::from_scaled_axis(tilt);
             }
         }
         // World X (walking direction) at `heading` east of north, Y up, Z = X × Y.
@@ -194,8 +251,19 @@ impl VirtualImus {
         let yw = V3::z();
         let zw = xw.cross(&yw);
         let enu_from_world =
-            Q::from_rotation_matrix(&Rotation3::from_matrix_unchecked(Matrix3::from_columns(&[xw, yw, zw])));
-        VirtualImus { walker, config, mounts, enu_from_world, gyr_bias, acc_bias, rng, scale: ImuScale::ICM42688_MMC5983 }
+            Q::from_rotation_matrix(&Rotation3::from_matrix_unchecked(Matrix3::from_columns(&[
+                xw, yw, zw,
+            ])));
+        VirtualImus {
+            walker,
+            config,
+            mounts,
+            enu_from_world,
+            gyr_bias,
+            acc_bias,
+            rng,
+            scale: ImuScale::ICM42688_MMC5983,
+        }
     }
 
     fn sensor_pose(&self, poses: &[SegmentPose; SEGMENT_COUNT], i: usize) -> (V3, Q) {
@@ -235,16 +303,26 @@ impl VirtualImus {
         let gyr_sigma = n.gyr_density * n.bandwidth_hz.sqrt();
         let acc_sigma = n.acc_density * n.bandwidth_hz.sqrt();
         let mag_every = (self.config.rate_hz / self.config.mag_rate_hz.max(1)).max(1) as u64;
-        let mag_fresh = k % mag_every == 0;
+        let mag_fresh = k.is_multiple_of(mag_every);
         let g_world = V3::new(0.0, -STANDARD_GRAVITY as f64, 0.0);
-        let mut set = SampleSet { t_us: k * 1_000_000 / self.config.rate_hz as u64, present: (1 << SEGMENT_COUNT) - 1, raw: [RawImuSample::default(); SEGMENT_COUNT] };
+        let mut set = SampleSet {
+            t_us: k * 1_000_000 / self.config.rate_hz as u64,
+            present: (1 << SEGMENT_COUNT) - 1,
+            raw: [RawImuSample::default(); SEGMENT_COUNT],
+        };
         for i in 0..SEGMENT_COUNT {
             let q_ws = self.enu_from_world.inverse() * truth.sensor_enu[i];
-            let f = q_ws.inverse() * (truth.sensor_acc_world[i] - g_world) + self.acc_bias[i] + self.gauss3(acc_sigma);
+            let f = q_ws.inverse() * (truth.sensor_acc_world[i] - g_world)
+                + self.acc_bias[i]
+                + self.gauss3(acc_sigma);
             let w = truth.sensor_rate[i] + self.gyr_bias[i] + self.gauss3(gyr_sigma);
-            let m = truth.sensor_enu[i].inverse() * self.config.field_enu + self.gauss3(n.mag_noise);
+            let m =
+                truth.sensor_enu[i].inverse() * self.config.field_enu + self.gauss3(n.mag_noise);
             let s = &self.scale;
-            let mag = |v: f64| ((v / s.mag_per_count as f64).round() + s.mag_zero as f64).clamp(0.0, u16::MAX as f64) as u16;
+            let mag = |v: f64| {
+                ((v / s.mag_per_count as f64).round() + s.mag_zero as f64)
+                    .clamp(0.0, u16::MAX as f64) as u16
+            };
             set.raw[i] = RawImuSample {
                 acc: [0, 1, 2].map(|a| to_counts(f[a], s.acc_per_count as f64)),
                 gyr: [0, 1, 2].map(|a| to_counts(w[a], s.gyr_per_count as f64)),
@@ -259,7 +337,11 @@ impl VirtualImus {
             return V3::zeros();
         }
         match Normal::new(0.0, sigma) {
-            Ok(d) => V3::new(d.sample(&mut self.rng), d.sample(&mut self.rng), d.sample(&mut self.rng)),
+            Ok(d) => V3::new(
+                d.sample(&mut self.rng),
+                d.sample(&mut self.rng),
+                d.sample(&mut self.rng),
+            ),
             Err(_) => V3::zeros(),
         }
     }
@@ -272,10 +354,23 @@ mod tests {
 
     #[test]
     fn a_standing_sensor_reads_gravity_and_earth_field() {
-        let mut imus = VirtualImus::new(Walker::new(WalkerParams::default()), SimConfig { noise: NoiseModel::NONE, ..Default::default() });
+        let mut imus = VirtualImus::new(
+            Walker::new(WalkerParams::default()),
+            SimConfig {
+                noise: NoiseModel::NONE,
+                ..Default::default()
+            },
+        );
         let (set, truth) = imus.sample(500);
-        let s = stride_core::imu::ImuSample::from_raw(&set.raw[Segment::Sternum.index()], &ImuScale::ICM42688_MMC5983);
-        assert!((s.acc.norm() - STANDARD_GRAVITY).abs() < 0.01, "{:?}", s.acc);
+        let s = stride_core::imu::ImuSample::from_raw(
+            &set.raw[Segment::Sternum.index()],
+            &ImuScale::ICM42688_MMC5983,
+        );
+        assert!(
+            (s.acc.norm() - STANDARD_GRAVITY).abs() < 0.01,
+            "{:?}",
+            s.acc
+        );
         assert!(s.gyr.norm() < 0.002);
         let m = s.mag.map(|m| m.norm()).unwrap_or(0.0);
         assert!((m - 48.26).abs() < 0.1, "field {m}");

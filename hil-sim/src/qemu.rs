@@ -19,16 +19,24 @@ use stride_core::protocol::{encode, Decoder, HubMessage, Received, MAX_WIRE};
 pub enum QemuError {
     #[error("qemu-system-arm not found ({0}); install it with `apt-get install qemu-system-arm`")]
     NotFound(std::io::Error),
-    #[error("firmware image {0} does not exist; build it with `cargo build --release` in firmware/")]
+    #[error(
+        "firmware image {0} does not exist; build it with `cargo build --release` in firmware/"
+    )]
     NoFirmware(PathBuf),
     #[error("I/O with QEMU failed while {what}: {source}")]
-    Io { what: &'static str, source: std::io::Error },
+    Io {
+        what: &'static str,
+        source: std::io::Error,
+    },
     #[error("QEMU did not connect its {0} within 10 s")]
     NoConnection(&'static str),
     #[error("the firmware did not finish within {0:?}; stderr: {1}")]
     Timeout(Duration, String),
     #[error("the firmware exited with {status}; its console said: {stderr}")]
-    Failed { status: std::process::ExitStatus, stderr: String },
+    Failed {
+        status: std::process::ExitStatus,
+        stderr: String,
+    },
     #[error("could not encode a message: {0}")]
     Encode(stride_core::protocol::EncodeError),
 }
@@ -48,12 +56,14 @@ fn io(what: &'static str) -> impl FnOnce(std::io::Error) -> QemuError {
 }
 
 fn accept(l: &TcpListener, name: &'static str) -> Result<TcpStream, QemuError> {
-    l.set_nonblocking(true).map_err(io("configuring a listener"))?;
+    l.set_nonblocking(true)
+        .map_err(io("configuring a listener"))?;
     let deadline = Instant::now() + Duration::from_secs(10);
     loop {
         match l.accept() {
             Ok((s, _)) => {
-                s.set_nonblocking(false).map_err(io("configuring a socket"))?;
+                s.set_nonblocking(false)
+                    .map_err(io("configuring a socket"))?;
                 s.set_nodelay(true).map_err(io("configuring a socket"))?;
                 return Ok(s);
             }
@@ -63,7 +73,12 @@ fn accept(l: &TcpListener, name: &'static str) -> Result<TcpStream, QemuError> {
                 }
                 thread::sleep(Duration::from_millis(5));
             }
-            Err(e) => return Err(QemuError::Io { what: "accepting QEMU's connection", source: e }),
+            Err(e) => {
+                return Err(QemuError::Io {
+                    what: "accepting QEMU's connection",
+                    source: e,
+                })
+            }
         }
     }
 }
@@ -79,8 +94,15 @@ impl Drop for KillOnDrop {
 /// The `qemu-system-arm` arguments for a firmware image with UART0/UART1 on two TCP ports.
 pub fn qemu_args(elf: &Path, uart0: u16, uart1: u16) -> Vec<String> {
     [
-        "-machine", "mps2-an386", "-cpu", "cortex-m4", "-nographic", "-monitor", "none",
-        "-semihosting-config", "enable=on,target=native",
+        "-machine",
+        "mps2-an386",
+        "-cpu",
+        "cortex-m4",
+        "-nographic",
+        "-monitor",
+        "none",
+        "-semihosting-config",
+        "enable=on,target=native",
     ]
     .iter()
     .map(|s| s.to_string())
@@ -129,7 +151,11 @@ pub fn run(elf: &Path, scenario: &Scenario, timeout: Duration) -> Result<QemuRun
                 Ok(0) => break,
                 Ok(n) => {
                     for &b in &buf[..n] {
-                        if let Some(Ok(Received { msg: HubMessage::Status(_), .. })) = decoder.feed(b) {
+                        if let Some(Ok(Received {
+                            msg: HubMessage::Status(_),
+                            ..
+                        })) = decoder.feed(b)
+                        {
                             seen.fetch_add(1, Ordering::SeqCst);
                         }
                     }
@@ -145,7 +171,9 @@ pub fn run(elf: &Path, scenario: &Scenario, timeout: Duration) -> Result<QemuRun
     let mut wire = [0u8; MAX_WIRE];
     for (seq, cmd) in scenario.commands.iter().enumerate() {
         let n = encode(cmd, seq as u32, &mut wire).map_err(QemuError::Encode)?;
-        uart0.write_all(&wire[..n]).map_err(io("sending a command"))?;
+        uart0
+            .write_all(&wire[..n])
+            .map_err(io("sending a command"))?;
     }
     uart0.flush().map_err(io("sending commands"))?;
     // The hub answers every command with a Status. Stream samples only once all are answered, so
@@ -153,7 +181,10 @@ pub fn run(elf: &Path, scenario: &Scenario, timeout: Duration) -> Result<QemuRun
     let deadline = Instant::now() + Duration::from_secs(30);
     while statuses.load(Ordering::SeqCst) < scenario.commands.len() {
         if Instant::now() > deadline {
-            return Err(QemuError::Timeout(Duration::from_secs(30), "no Status reply to the commands".into()));
+            return Err(QemuError::Timeout(
+                Duration::from_secs(30),
+                "no Status reply to the commands".into(),
+            ));
         }
         thread::sleep(Duration::from_millis(2));
     }
@@ -161,7 +192,11 @@ pub fn run(elf: &Path, scenario: &Scenario, timeout: Duration) -> Result<QemuRun
     // Batch writes: one syscall per ~64 KiB, not per sample.
     let mut batch = Vec::with_capacity(1 << 16);
     let mut seq = 0u32;
-    for set in scenario.sample_sets().map(LinkMessage::Samples).chain(std::iter::once(LinkMessage::End)) {
+    for set in scenario
+        .sample_sets()
+        .map(LinkMessage::Samples)
+        .chain(std::iter::once(LinkMessage::End))
+    {
         let n = encode(&set, seq, &mut wire).map_err(QemuError::Encode)?;
         seq = seq.wrapping_add(1);
         batch.extend_from_slice(&wire[..n]);
@@ -199,7 +234,14 @@ pub fn run(elf: &Path, scenario: &Scenario, timeout: Duration) -> Result<QemuRun
         let _ = e.read_to_string(&mut console);
     }
     if !status.success() {
-        return Err(QemuError::Failed { status, stderr: console });
+        return Err(QemuError::Failed {
+            status,
+            stderr: console,
+        });
     }
-    Ok(QemuRun { stream, console, wall: start.elapsed() })
+    Ok(QemuRun {
+        stream,
+        console,
+        wall: start.elapsed(),
+    })
 }

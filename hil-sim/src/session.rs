@@ -12,7 +12,10 @@ use stride_core::protocol::HostMessage;
 use stride_core::time::Instant;
 
 /// The identity the QEMU firmware reports; the in-process hub uses the same so bytes match.
-pub const QEMU_IDENTITY: HubIdentity = HubIdentity { firmware_version: "0.1.0", board: "qemu-mps2-an386" };
+pub const QEMU_IDENTITY: HubIdentity = HubIdentity {
+    firmware_version: "0.1.0",
+    board: "qemu-mps2-an386",
+};
 
 /// What to simulate.
 #[derive(Clone, Debug, PartialEq)]
@@ -35,19 +38,28 @@ impl Scenario {
     /// A walk of `seconds` that starts after `stand_s` of standing in N-pose; calibration
     /// covers the middle of the standing time.
     pub fn walk_after(stand_s: f64, seconds: f64, seed: u64) -> Scenario {
-        let walker = WalkerParams { stand_s, ..WalkerParams::default() };
+        let walker = WalkerParams {
+            stand_s,
+            ..WalkerParams::default()
+        };
         let start_us = (stand_s * 0.5e6) as u64;
         let window_us = (stand_s * 0.25e6) as u32;
         Scenario {
             walker,
-            sim: SimConfig { seed, ..SimConfig::default() },
+            sim: SimConfig {
+                seed,
+                ..SimConfig::default()
+            },
             seconds,
             commands: vec![
                 HostMessage::SetBodyDimensions(BodyDimensions {
                     height_m: walker.height_m as f32,
                     mass_kg: walker.mass_kg as f32,
                 }),
-                HostMessage::Calibrate { start_us, window_us },
+                HostMessage::Calibrate {
+                    start_us,
+                    window_us,
+                },
                 HostMessage::Start,
             ],
         }

@@ -25,7 +25,11 @@ pub fn orientation_error(scenario: &Scenario, decoded: &Decoded) -> OrientationE
     let imus = scenario.imus();
     let mut sum = [0.0f64; SEGMENT_COUNT];
     let mut n = 0usize;
-    for f in decoded.frames.iter().filter(|f| f.flags.has(FrameFlags::CALIBRATED)) {
+    for f in decoded
+        .frames
+        .iter()
+        .filter(|f| f.flags.has(FrameFlags::CALIBRATED))
+    {
         let truth = imus.truth(f.t.micros as f64 * 1e-6);
         for seg in Segment::ALL {
             let q = truth.segments[seg.index()].rotation.quaternion();
@@ -37,7 +41,11 @@ pub fn orientation_error(scenario: &Scenario, decoded: &Decoded) -> OrientationE
     }
     let per_segment_deg = sum.map(|s| if n > 0 { s / n as f64 } else { f64::NAN });
     let mean_deg = per_segment_deg.iter().sum::<f64>() / SEGMENT_COUNT as f64;
-    OrientationError { mean_deg, per_segment_deg, frames: n }
+    OrientationError {
+        mean_deg,
+        per_segment_deg,
+        frames: n,
+    }
 }
 
 /// A demo run's results.
@@ -53,15 +61,28 @@ pub struct DemoResult {
 }
 
 /// Runs the scenario on the firmware if `firmware` is given, else in process.
-pub fn run(scenario: &Scenario, firmware: Option<&Path>) -> Result<DemoResult, stride_sim::qemu::QemuError> {
+pub fn run(
+    scenario: &Scenario,
+    firmware: Option<&Path>,
+) -> Result<DemoResult, stride_sim::qemu::QemuError> {
     let (bytes, ran_on) = match firmware {
         Some(elf) => {
             let run = stride_sim::qemu::run(elf, scenario, std::time::Duration::from_secs(600))?;
-            (run.stream, format!("firmware under QEMU ({:.1} s wall)", run.wall.as_secs_f64()))
+            (
+                run.stream,
+                format!("firmware under QEMU ({:.1} s wall)", run.wall.as_secs_f64()),
+            )
         }
         None => (scenario.run_in_process(), "in process".to_string()),
     };
     let (decoded, stats, pending) = decode_all(&bytes);
     let error = orientation_error(scenario, &decoded);
-    Ok(DemoResult { decoded, stats, pending, error, stream: bytes, ran_on })
+    Ok(DemoResult {
+        decoded,
+        stats,
+        pending,
+        error,
+        stream: bytes,
+        ran_on,
+    })
 }

@@ -5,7 +5,8 @@ use std::io::Write;
 use stride_core::body::Segment;
 use stride_core::protocol::SegmentFrame;
 
-pub const HEADER: &str = "time_s,segment,qw,qx,qy,qz,wx_rad_s,wy_rad_s,wz_rad_s,ax_m_s2,ay_m_s2,az_m_s2";
+pub const HEADER: &str =
+    "time_s,segment,qw,qx,qy,qz,wx_rad_s,wy_rad_s,wz_rad_s,ax_m_s2,ay_m_s2,az_m_s2";
 
 pub fn write(out: &mut impl Write, frames: &[SegmentFrame]) -> std::io::Result<()> {
     writeln!(out, "{HEADER}")?;
@@ -19,7 +20,17 @@ pub fn write(out: &mut impl Write, frames: &[SegmentFrame]) -> std::io::Result<(
             writeln!(
                 out,
                 "{t:.6},{},{:.6},{:.6},{:.6},{:.6},{:.4},{:.4},{:.4},{:.3},{:.3},{:.3}",
-                seg.name(), q.w, q.x, q.y, q.z, w.x, w.y, w.z, a.x, a.y, a.z
+                seg.name(),
+                q.w,
+                q.x,
+                q.y,
+                q.z,
+                w.x,
+                w.y,
+                w.z,
+                a.x,
+                a.y,
+                a.z
             )?;
         }
     }

@@ -1,7 +1,7 @@
 //! Decoding a hub's byte stream into messages, with every lost or damaged frame counted.
 
 use stride_core::protocol::{
-    Decoder, DecodeError, DecoderStats, DeviceInfo, FrameError, HubMessage, SegmentFrame, Status,
+    DecodeError, Decoder, DecoderStats, DeviceInfo, FrameError, HubMessage, SegmentFrame, Status,
 };
 
 /// Everything decoded from a stream so far.
@@ -34,7 +34,9 @@ impl StreamDecoder {
     pub fn feed(&mut self, bytes: &[u8]) -> usize {
         let mut n = 0;
         for &b in bytes {
-            let Some(r) = self.inner.feed(b) else { continue };
+            let Some(r) = self.inner.feed(b) else {
+                continue;
+            };
             let end = self.inner.stats().bytes;
             let size = (end - self.frame_start) as usize;
             self.frame_start = end;
@@ -101,5 +103,7 @@ pub fn describe_losses(stats: &DecoderStats, pending: usize) -> String {
 
 /// Whether a stream's schema errors mean the peer speaks another protocol version.
 pub fn schema_error(errors: &[DecodeError]) -> Option<&DecodeError> {
-    errors.iter().find(|e| matches!(e.kind, FrameError::SchemaMismatch { .. }))
+    errors
+        .iter()
+        .find(|e| matches!(e.kind, FrameError::SchemaMismatch { .. }))
 }

@@ -19,13 +19,30 @@ fn decode_summarises_a_stream_as_json_and_writes_csv() {
     bytes.truncate(bytes.len() - 5); // a cut cable: the last frame is incomplete
     std::fs::write(&stream, &bytes).expect("write");
     let csv = tmp("walk.csv");
-    let out = stride().arg("decode").arg(&stream).arg("--csv").arg(&csv).arg("--json").output().expect("runs");
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let out = stride()
+        .arg("decode")
+        .arg(&stream)
+        .arg("--csv")
+        .arg(&csv)
+        .arg("--json")
+        .output()
+        .expect("runs");
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let text = String::from_utf8_lossy(&out.stdout);
     assert!(text.contains("\"frames\":720"), "{text}");
-    assert!(text.contains("\"lost\":0") && text.contains("\"corrupt\":0"), "{text}");
+    assert!(
+        text.contains("\"lost\":0") && text.contains("\"corrupt\":0"),
+        "{text}"
+    );
     assert!(text.contains("\"truncated_tail_bytes\":"), "{text}");
-    assert!(!text.contains("\"truncated_tail_bytes\":0"), "the cut frame is reported: {text}");
+    assert!(
+        !text.contains("\"truncated_tail_bytes\":0"),
+        "the cut frame is reported: {text}"
+    );
     let rows = std::fs::read_to_string(&csv).expect("csv");
     assert!(rows.starts_with(stride_host::segments_csv::HEADER));
     assert_eq!(rows.lines().count(), 1 + 720 * 17);
@@ -38,12 +55,18 @@ fn decode_rejects_a_file_that_is_not_a_stride_stream() {
     let out = stride().arg("decode").arg(&path).output().expect("runs");
     assert_eq!(out.status.code(), Some(3));
     let err = String::from_utf8_lossy(&out.stderr);
-    assert!(err.contains("noise.bin") && err.contains("no valid stride message"), "{err}");
+    assert!(
+        err.contains("noise.bin") && err.contains("no valid stride message"),
+        "{err}"
+    );
 }
 
 #[test]
 fn decode_names_a_missing_file() {
-    let out = stride().args(["decode", "/nonexistent/capture.bin"]).output().expect("runs");
+    let out = stride()
+        .args(["decode", "/nonexistent/capture.bin"])
+        .output()
+        .expect("runs");
     assert_eq!(out.status.code(), Some(1));
     assert!(String::from_utf8_lossy(&out.stderr).contains("/nonexistent/capture.bin"));
 }
@@ -51,10 +74,24 @@ fn decode_names_a_missing_file() {
 #[test]
 fn demo_writes_segments_csv_and_prints_the_summary() {
     let dir = tmp("demo");
-    let out = stride().args(["demo", "--seconds", "4"]).arg("--out").arg(&dir).output().expect("runs");
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let out = stride()
+        .args(["demo", "--seconds", "4"])
+        .arg("--out")
+        .arg(&dir)
+        .output()
+        .expect("runs");
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let text = String::from_utf8_lossy(&out.stdout);
-    for needle in ["frames received   960", "lost / corrupt    0 / 0", "bytes per frame   375.0", "orientation error"] {
+    for needle in [
+        "frames received   960",
+        "lost / corrupt    0 / 0",
+        "bytes per frame   375.0",
+        "orientation error",
+    ] {
         assert!(text.contains(needle), "missing {needle:?} in {text}");
     }
     assert!(dir.join("segments.csv").is_file());

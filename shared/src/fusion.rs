@@ -144,7 +144,8 @@ impl OrientationFilter {
         self.elapsed_s += dt;
 
         // At rest the gyro reads its bias directly.
-        let still = s.gyr.v.norm() < p.rest_gyr && libm::fabsf(s.acc.v.norm() - STANDARD_GRAVITY) < p.rest_acc;
+        let still = s.gyr.v.norm() < p.rest_gyr
+            && libm::fabsf(s.acc.v.norm() - STANDARD_GRAVITY) < p.rest_acc;
         self.rest_s = if still { self.rest_s + dt } else { 0.0 };
         if self.rest_s > p.rest_time_s {
             self.bias = self.bias + (s.gyr.v - self.bias).scale(dt / p.rest_bias_tau_s);
@@ -157,13 +158,11 @@ impl OrientationFilter {
         // Tilt: pull the estimated "up" (in sensor axes) towards the measured specific force.
         // The error is linear in the measurement (not normalised per sample): motion
         // acceleration averages out over a gait cycle, but its normalised direction does not.
-        if !s.acc_saturated {
-            if libm::fabsf(s.acc.v.norm() - STANDARD_GRAVITY) < p.acc_reject {
-                let up = conj.rotate(Vec3::new(0.0, 0.0, 1.0));
-                let e = s.acc.v.cross(up).scale(1.0 / STANDARD_GRAVITY);
-                correction += e.scale(p.k_acc * boost);
-                bias_error += e;
-            }
+        if !s.acc_saturated && libm::fabsf(s.acc.v.norm() - STANDARD_GRAVITY) < p.acc_reject {
+            let up = conj.rotate(Vec3::new(0.0, 0.0, 1.0));
+            let e = s.acc.v.cross(up).scale(1.0 / STANDARD_GRAVITY);
+            correction += e.scale(p.k_acc * boost);
+            bias_error += e;
         }
 
         // Heading: rotate about earth up so the field's horizontal part points north.

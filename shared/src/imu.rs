@@ -138,8 +138,7 @@ mod tests {
     fn rails_flag_saturation() {
         let raw = RawImuSample {
             gyr: [0, i16::MAX, 0],
-            mag_fresh: true,
-            mag: [32768 + 4096, 32768, 0],
+            mag: Some([32768 + 4096, 32768, 0]),
             ..Default::default()
         };
         let s = ImuSample::from_raw(&raw, &ImuScale::ICM42688_MMC5983);

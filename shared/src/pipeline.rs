@@ -56,6 +56,8 @@ struct Window {
     saturated: bool,
 }
 
+// The pending state holds the sums in place: no allocator to box them, and only one exists.
+#[allow(clippy::large_enum_variant)]
 #[derive(Clone, Copy, Debug)]
 enum CalibrationState {
     Idle,
@@ -250,9 +252,9 @@ impl Pipeline {
         // Rows of R_WE are the world axes in earth coordinates.
         let world_from_earth = Rotation::<World, Earth>::from_quat(quat_from_rows(x_w, y_w, z_w));
         let earth_from_world = world_from_earth.inverse();
-        for i in 0..SEGMENT_COUNT {
+        for (i, &count) in n.iter().enumerate() {
             // In N-pose every segment frame is aligned with the world frame.
-            if n[i] > 0 {
+            if count > 0 {
                 self.sensor_from_segment[i] =
                     (earth_from_sensor(i).inverse() * earth_from_world).reframe();
             }

@@ -14,7 +14,10 @@ pub fn shared_data() -> Option<PathBuf> {
         return Some(dir);
     }
     if std::env::var("CI").is_ok_and(|v| v == "true") {
-        panic!("CI=true but the shared data folder {} is missing", dir.display());
+        panic!(
+            "CI=true but the shared data folder {} is missing",
+            dir.display()
+        );
     }
     eprintln!("notice: {} not found; skipping", dir.display());
     None

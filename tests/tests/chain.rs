@@ -18,28 +18,59 @@ fn ten_seconds_of_walking_arrive_complete_and_close_to_the_truth() {
     let bytes = s.run_in_process();
     let (d, stats, pending) = decode_all(&bytes);
     assert_eq!(pending, 0);
-    assert_eq!((stats.lost, stats.corrupt, stats.schema_mismatch, stats.malformed), (0, 0, 0, 0));
+    assert_eq!(
+        (
+            stats.lost,
+            stats.corrupt,
+            stats.schema_mismatch,
+            stats.malformed
+        ),
+        (0, 0, 0, 0)
+    );
     // 240 Hz for 10 s, the first at t = 0.
     assert_eq!(d.frames.len(), 2400);
     assert!(d.frame_bytes.iter().all(|&b| b <= 384));
     let dev = d.device.as_ref().expect("device info");
     assert_eq!(dev.frame_rate_hz, 240);
-    assert!((dev.body.height_m - 1.75).abs() < 1e-6, "body dimensions applied");
+    assert!(
+        (dev.body.height_m - 1.75).abs() < 1e-6,
+        "body dimensions applied"
+    );
     // Frame times step by 1/240 s rounded to the 1 kHz sample clock.
     for w in d.frames.windows(2) {
         let dt = w[1].t.micros - w[0].t.micros;
         assert!(dt == 4000 || dt == 5000, "frame step {dt} µs");
     }
     // Calibration lands after its window (1.0–1.5 s) and stays.
-    let first_cal = d.frames.iter().position(|f| f.flags.has(FrameFlags::CALIBRATED)).expect("calibrated");
+    let first_cal = d
+        .frames
+        .iter()
+        .position(|f| f.flags.has(FrameFlags::CALIBRATED))
+        .expect("calibrated");
     let t_cal = d.frames[first_cal].t.micros;
-    assert!((1_500_000..1_510_000).contains(&t_cal), "calibrated at {t_cal} µs");
-    assert!(d.frames[first_cal..].iter().all(|f| f.flags.has(FrameFlags::CALIBRATED)));
-    assert!(d.frames.iter().all(|f| f.sensors.iter().all(|st| st.has(SensorStatus::FRESH) && !st.has(SensorStatus::FAILED))));
+    assert!(
+        (1_500_000..1_510_000).contains(&t_cal),
+        "calibrated at {t_cal} µs"
+    );
+    assert!(d.frames[first_cal..]
+        .iter()
+        .all(|f| f.flags.has(FrameFlags::CALIBRATED)));
+    assert!(d.frames.iter().all(|f| f
+        .sensors
+        .iter()
+        .all(|st| st.has(SensorStatus::FRESH) && !st.has(SensorStatus::FAILED))));
 
     let err = orientation_error(&s, &d);
-    assert!(err.mean_deg < 1.5, "mean orientation error {:.2}°", err.mean_deg);
-    assert!(err.per_segment_deg.iter().all(|&e| e < 3.5), "{:?}", err.per_segment_deg);
+    assert!(
+        err.mean_deg < 1.5,
+        "mean orientation error {:.2}°",
+        err.mean_deg
+    );
+    assert!(
+        err.per_segment_deg.iter().all(|&e| e < 3.5),
+        "{:?}",
+        err.per_segment_deg
+    );
 
     // Angular velocity (segment frame) and acceleration (world frame) against the truth. A
     // frame carries the mean over the samples since the previous frame: compare with the truth's
@@ -48,7 +79,9 @@ fn ten_seconds_of_walking_arrive_complete_and_close_to_the_truth() {
     let (mut w_sq, mut a_sq, mut n) = (0.0f64, 0.0f64, 0usize);
     for k in (first_cal + 1..d.frames.len()).step_by(7) {
         let (prev, f) = (&d.frames[k - 1], &d.frames[k]);
-        let ticks: Vec<_> = (prev.t.micros / 1000 + 1..=f.t.micros / 1000).map(|ms| imus.truth(ms as f64 * 1e-3)).collect();
+        let ticks: Vec<_> = (prev.t.micros / 1000 + 1..=f.t.micros / 1000)
+            .map(|ms| imus.truth(ms as f64 * 1e-3))
+            .collect();
         for seg in Segment::ALL {
             let i = seg.index();
             let mount = quat(&imus.mounts[i].rotation);

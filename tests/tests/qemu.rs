@@ -23,14 +23,24 @@ fn firmware_frames_are_byte_identical_to_the_in_process_run() {
         Ok(r) => r,
         Err(e) => panic!("firmware run failed: {e}"),
     };
-    eprintln!("QEMU run: {} bytes in {:.1} s; console: {}", run.stream.len(), run.wall.as_secs_f64(), run.console.trim());
+    eprintln!(
+        "QEMU run: {} bytes in {:.1} s; console: {}",
+        run.stream.len(),
+        run.wall.as_secs_f64(),
+        run.console.trim()
+    );
     let (d, stats, pending) = decode_all(&run.stream);
     assert_eq!((stats.lost, stats.corrupt, pending), (0, 0, 0));
     assert!(d.frames.len() >= 720, "{} frames", d.frames.len());
     let walking = d.frames.iter().filter(|f| f.t.micros >= 1_000_000).count();
     assert!(walking >= 480, "{walking} frames of walking");
     assert_eq!(run.stream.len(), expected.len(), "stream lengths differ");
-    if let Some(i) = run.stream.iter().zip(expected.iter()).position(|(a, b)| a != b) {
+    if let Some(i) = run
+        .stream
+        .iter()
+        .zip(expected.iter())
+        .position(|(a, b)| a != b)
+    {
         panic!("first difference at byte {i} of {}", expected.len());
     }
 }

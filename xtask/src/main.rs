@@ -12,11 +12,17 @@ const THUMB: &str = "thumbv7em-none-eabihf";
 
 fn root() -> PathBuf {
     // xtask lives in <root>/xtask.
-    Path::new(env!("CARGO_MANIFEST_DIR")).parent().map(Path::to_path_buf).unwrap_or_else(|| PathBuf::from("."))
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .parent()
+        .map(Path::to_path_buf)
+        .unwrap_or_else(|| PathBuf::from("."))
 }
 
 fn firmware_elf() -> PathBuf {
-    root().join("firmware/target").join(THUMB).join("release/qemu")
+    root()
+        .join("firmware/target")
+        .join(THUMB)
+        .join("release/qemu")
 }
 
 /// Tally of checks: test counts from cargo's summaries, one each for builds and lints.
@@ -81,7 +87,9 @@ fn run(name: &str, cmd: &mut Command) -> (bool, Vec<String>) {
 fn count_tests(t: &mut Tally, name: &str, ok: bool, lines: &[String]) {
     let (mut passed, mut failed, mut summaries) = (0, 0, 0);
     for l in lines {
-        let Some(rest) = l.trim().strip_prefix("test result: ") else { continue };
+        let Some(rest) = l.trim().strip_prefix("test result: ") else {
+            continue;
+        };
         summaries += 1;
         for part in rest.split(';') {
             let words: Vec<&str> = part.split_whitespace().collect();
@@ -97,7 +105,10 @@ fn count_tests(t: &mut Tally, name: &str, ok: bool, lines: &[String]) {
         }
     }
     for l in lines {
-        if let Some(test) = l.strip_prefix("test ").and_then(|r| r.strip_suffix(" ... FAILED")) {
+        if let Some(test) = l
+            .strip_prefix("test ")
+            .and_then(|r| r.strip_suffix(" ... FAILED"))
+        {
             t.failures.push(format!("{name}: {test}"));
         }
     }
@@ -115,11 +126,21 @@ fn cargo() -> Command {
 }
 
 fn is_root() -> bool {
-    Command::new("id").arg("-u").output().map(|o| o.stdout.starts_with(b"0")).unwrap_or(false)
+    Command::new("id")
+        .arg("-u")
+        .output()
+        .map(|o| o.stdout.starts_with(b"0"))
+        .unwrap_or(false)
 }
 
 fn have_qemu() -> bool {
-    Command::new("qemu-system-arm").arg("--version").stdout(Stdio::null()).stderr(Stdio::null()).status().map(|s| s.success()).unwrap_or(false)
+    Command::new("qemu-system-arm")
+        .arg("--version")
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .status()
+        .map(|s| s.success())
+        .unwrap_or(false)
 }
 
 /// Makes sure qemu-system-arm is there: installs it with apt-get when running as root.
@@ -133,7 +154,13 @@ fn ensure_qemu() -> Result<(), String> {
     println!("xtask: qemu-system-arm missing; installing it with apt-get");
     let update = Command::new("apt-get").args(["update", "-qq"]).status();
     let install = Command::new("apt-get")
-        .args(["install", "-y", "-qq", "--no-install-recommends", "qemu-system-arm"])
+        .args([
+            "install",
+            "-y",
+            "-qq",
+            "--no-install-recommends",
+            "qemu-system-arm",
+        ])
         .env("DEBIAN_FRONTEND", "noninteractive")
         .status();
     match (update, install) {
@@ -147,22 +174,40 @@ fn test() -> ExitCode {
     let root = root();
     let mut t = Tally::default();
 
-    let (ok, lines) = run("host workspace tests", cargo().current_dir(&root).args(["test", "--workspace", "--no-fail-fast"]));
+    let (ok, lines) = run(
+        "host workspace tests",
+        cargo()
+            .current_dir(&root)
+            .args(["test", "--workspace", "--no-fail-fast"]),
+    );
     count_tests(&mut t, "host workspace tests", ok, &lines);
 
     let (ok, _) = run(
         "stride-core for thumbv7em-none-eabihf without allocator or std",
-        cargo().current_dir(root.join("xtask/core-check")).args(["build", "--release", "--target", THUMB]),
+        cargo().current_dir(root.join("xtask/core-check")).args([
+            "build",
+            "--release",
+            "--target",
+            THUMB,
+        ]),
     );
-    t.check("stride-core builds for thumbv7em-none-eabihf with no allocator", ok);
+    t.check(
+        "stride-core builds for thumbv7em-none-eabihf with no allocator",
+        ok,
+    );
 
     let fw = root.join("firmware");
-    let (fw_ok, _) = run("firmware release build", cargo().current_dir(&fw).args(["build", "--release"]));
+    let (fw_ok, _) = run(
+        "firmware release build",
+        cargo().current_dir(&fw).args(["build", "--release"]),
+    );
     t.check("firmware release build", fw_ok);
 
     let (ok, lines) = run(
         "firmware app logic on the host",
-        cargo().current_dir(&fw).args(["test", "--lib", "--target", "x86_64-unknown-linux-gnu"]),
+        cargo()
+            .current_dir(&fw)
+            .args(["test", "--lib", "--target", "x86_64-unknown-linux-gnu"]),
     );
     count_tests(&mut t, "firmware app logic on the host", ok, &lines);
 
@@ -177,7 +222,18 @@ fn test() -> ExitCode {
                 cargo()
                     .current_dir(&root)
                     .env("STRIDE_FIRMWARE_ELF", firmware_elf())
-                    .args(["test", "--release", "-p", "stride-tests", "--test", "qemu", "--", "--ignored", "--test-threads", "1"]),
+                    .args([
+                        "test",
+                        "--release",
+                        "-p",
+                        "stride-tests",
+                        "--test",
+                        "qemu",
+                        "--",
+                        "--ignored",
+                        "--test-threads",
+                        "1",
+                    ]),
             );
             count_tests(&mut t, "firmware under QEMU", ok, &lines);
         }
@@ -186,13 +242,28 @@ fn test() -> ExitCode {
 
     let (ok, _) = run(
         "clippy (workspace)",
-        cargo().current_dir(&root).args(["clippy", "--workspace", "--all-targets", "--", "-D", "warnings"]),
+        cargo().current_dir(&root).args([
+            "clippy",
+            "--workspace",
+            "--all-targets",
+            "--",
+            "-D",
+            "warnings",
+        ]),
     );
     t.check("clippy, workspace, warnings denied", ok);
-    let (ok, _) = run("clippy (firmware)", cargo().current_dir(&fw).args(["clippy", "--release", "--", "-D", "warnings"]));
+    let (ok, _) = run(
+        "clippy (firmware)",
+        cargo()
+            .current_dir(&fw)
+            .args(["clippy", "--release", "--", "-D", "warnings"]),
+    );
     t.check("clippy, firmware, warnings denied", ok);
 
-    println!("\nxtask: finished in {:.0} s", start.elapsed().as_secs_f64());
+    println!(
+        "\nxtask: finished in {:.0} s",
+        start.elapsed().as_secs_f64()
+    );
     for f in &t.failures {
         println!("xtask: failed: {f}");
     }
@@ -226,13 +297,34 @@ fn demo(args: &[String]) -> ExitCode {
         }
     }
     let mut stride = cargo();
-    stride.current_dir(&root).args(["run", "--quiet", "--release", "-p", "stride-host", "--bin", "stride", "--", "demo", "--seconds", &seconds, "--out"]).arg(root.join("out/demo"));
+    stride
+        .current_dir(&root)
+        .args([
+            "run",
+            "--quiet",
+            "--release",
+            "-p",
+            "stride-host",
+            "--bin",
+            "stride",
+            "--",
+            "demo",
+            "--seconds",
+            &seconds,
+            "--out",
+        ])
+        .arg(root.join("out/demo"));
     if qemu {
         if let Err(e) = ensure_qemu() {
             eprintln!("xtask demo: {e}");
             return ExitCode::FAILURE;
         }
-        let (ok, _) = run("firmware release build", cargo().current_dir(root.join("firmware")).args(["build", "--release"]));
+        let (ok, _) = run(
+            "firmware release build",
+            cargo()
+                .current_dir(root.join("firmware"))
+                .args(["build", "--release"]),
+        );
         if !ok {
             return ExitCode::FAILURE;
         }

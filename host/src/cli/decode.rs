@@ -32,7 +32,8 @@ pub fn run(a: Args) -> Result<(), CliError> {
     let source;
     if let Some(path) = &a.file {
         source = path.display().to_string();
-        let bytes = std::fs::read(path).map_err(|e| CliError::Failed(format!("cannot read {source}: {e}")))?;
+        let bytes = std::fs::read(path)
+            .map_err(|e| CliError::Failed(format!("cannot read {source}: {e}")))?;
         d.feed(&bytes);
     } else if let Some(addr) = &a.tcp {
         source = addr.clone();
@@ -54,7 +55,8 @@ pub fn run(a: Args) -> Result<(), CliError> {
     }
     let (decoded, stats, pending) = d.finish();
     if let Some(path) = &a.csv {
-        let f = std::fs::File::create(path).map_err(|e| CliError::Failed(format!("cannot create {}: {e}", path.display())))?;
+        let f = std::fs::File::create(path)
+            .map_err(|e| CliError::Failed(format!("cannot create {}: {e}", path.display())))?;
         let mut w = std::io::BufWriter::new(f);
         crate::segments_csv::write(&mut w, &decoded.frames)
             .map_err(|e| CliError::Failed(format!("writing {}: {e}", path.display())))?;
@@ -76,7 +78,10 @@ pub fn run(a: Args) -> Result<(), CliError> {
                 dev.board, dev.firmware_version, dev.protocol_version, dev.frame_rate_hz
             );
         }
-        println!("{} segment frames, {mean_bytes:.1} bytes each on the wire", decoded.frames.len());
+        println!(
+            "{} segment frames, {mean_bytes:.1} bytes each on the wire",
+            decoded.frames.len()
+        );
         println!("{}", describe_losses(&stats, pending));
         for e in decoded.errors.iter().take(10) {
             println!("  {source}: {e}");
@@ -88,7 +93,10 @@ pub fn run(a: Args) -> Result<(), CliError> {
         }
     }
     if stats.ok == 0 && stats.bytes > 0 {
-        return Err(CliError::InvalidData(format!("{source}: no valid stride message in {} bytes", stats.bytes)));
+        return Err(CliError::InvalidData(format!(
+            "{source}: no valid stride message in {} bytes",
+            stats.bytes
+        )));
     }
     Ok(())
 }

@@ -30,31 +30,58 @@ pub struct Args {
 
 pub fn run(a: Args) -> Result<(), CliError> {
     if !(a.seconds > 2.5 && a.seconds <= 3600.0) {
-        return Err(CliError::Failed(format!("--seconds {} out of range (2.5 to 3600)", a.seconds)));
+        return Err(CliError::Failed(format!(
+            "--seconds {} out of range (2.5 to 3600)",
+            a.seconds
+        )));
     }
     let scenario = Scenario::walk(a.seconds, a.seed);
-    let r = demo::run(&scenario, a.firmware.as_deref()).map_err(|e| CliError::Failed(e.to_string()))?;
-    std::fs::create_dir_all(&a.out).map_err(|e| CliError::Failed(format!("cannot create {}: {e}", a.out.display())))?;
+    let r =
+        demo::run(&scenario, a.firmware.as_deref()).map_err(|e| CliError::Failed(e.to_string()))?;
+    std::fs::create_dir_all(&a.out)
+        .map_err(|e| CliError::Failed(format!("cannot create {}: {e}", a.out.display())))?;
     let csv = a.out.join("segments.csv");
-    let f = std::fs::File::create(&csv).map_err(|e| CliError::Failed(format!("cannot create {}: {e}", csv.display())))?;
+    let f = std::fs::File::create(&csv)
+        .map_err(|e| CliError::Failed(format!("cannot create {}: {e}", csv.display())))?;
     crate::segments_csv::write(&mut std::io::BufWriter::new(f), &r.decoded.frames)
         .map_err(|e| CliError::Failed(format!("writing {}: {e}", csv.display())))?;
     let stream_path = a.out.join("stream.bin");
-    std::fs::write(&stream_path, &r.stream).map_err(|e| CliError::Failed(format!("writing {}: {e}", stream_path.display())))?;
+    std::fs::write(&stream_path, &r.stream)
+        .map_err(|e| CliError::Failed(format!("writing {}: {e}", stream_path.display())))?;
     let frames = r.decoded.frames.len();
     let fb = &r.decoded.frame_bytes;
-    let (min_b, max_b) = (fb.iter().min().copied().unwrap_or(0), fb.iter().max().copied().unwrap_or(0));
-    let mean_b = if frames > 0 { fb.iter().sum::<usize>() as f64 / frames as f64 } else { 0.0 };
-    println!("stride demo: {:.0} s of simulated walking, 17 IMUs at 1 kHz, hub {}", a.seconds, r.ran_on);
-    println!("  frames received   {frames} ({:.1} Hz)", frames as f64 / a.seconds);
+    let (min_b, max_b) = (
+        fb.iter().min().copied().unwrap_or(0),
+        fb.iter().max().copied().unwrap_or(0),
+    );
+    let mean_b = if frames > 0 {
+        fb.iter().sum::<usize>() as f64 / frames as f64
+    } else {
+        0.0
+    };
+    println!(
+        "stride demo: {:.0} s of simulated walking, 17 IMUs at 1 kHz, hub {}",
+        a.seconds, r.ran_on
+    );
+    println!(
+        "  frames received   {frames} ({:.1} Hz)",
+        frames as f64 / a.seconds
+    );
     println!("  lost / corrupt    {} / {}", r.stats.lost, r.stats.corrupt);
-    println!("  stream            {}", describe_losses(&r.stats, r.pending));
+    println!(
+        "  stream            {}",
+        describe_losses(&r.stats, r.pending)
+    );
     println!("  bytes per frame   {mean_b:.1} mean, {min_b}–{max_b} (budget 384)");
     println!(
         "  orientation error {:.2}° mean over {} calibrated frames (worst segment {:.2}°, {})",
         r.error.mean_deg,
         r.error.frames,
-        r.error.per_segment_deg.iter().cloned().fold(f64::NAN, f64::max),
+        r.error
+            .per_segment_deg
+            .iter()
+            .cloned()
+            .fold(f64::NAN, f64::max),
         stride_core::body::Segment::ALL[r
             .error
             .per_segment_deg
@@ -65,6 +92,10 @@ pub fn run(a: Args) -> Result<(), CliError> {
             .unwrap_or(0)]
         .name()
     );
-    println!("  wrote             {} and {}", csv.display(), stream_path.display());
+    println!(
+        "  wrote             {} and {}",
+        csv.display(),
+        stream_path.display()
+    );
     Ok(())
 }

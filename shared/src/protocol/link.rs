@@ -6,6 +6,7 @@ use crate::imu::SampleSet;
 use serde::{Deserialize, Serialize};
 
 /// stride-sim → hub (QEMU board only).
+#[allow(clippy::large_enum_variant)] // no allocator to box the sample set in
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub enum LinkMessage {
     /// The readings of all nodes at one tick.

@@ -161,6 +161,8 @@ pub struct Status {
 }
 
 /// Hub → host.
+// Frames dominate the stream, and without an allocator there is nothing to box them in.
+#[allow(clippy::large_enum_variant)]
 #[derive(Clone, Debug, PartialEq)]
 pub enum HubMessage {
     DeviceInfo(DeviceInfo),
@@ -217,6 +219,7 @@ pub(crate) struct WireFrame {
     sensors: [u8; SEGMENT_COUNT.div_ceil(2)],
 }
 
+#[allow(clippy::large_enum_variant)]
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub(crate) enum HubWire {
     DeviceInfo(DeviceInfo),
@@ -260,7 +263,7 @@ impl WireFrame {
         w
     }
 
-    pub(crate) fn to_frame(&self) -> SegmentFrame {
+    pub(crate) fn to_frame(self) -> SegmentFrame {
         let mut f = SegmentFrame {
             t: Instant::from_micros(self.t_us.0),
             flags: FrameFlags(self.flags),

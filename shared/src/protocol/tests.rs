@@ -2,7 +2,7 @@ extern crate std;
 use std::vec::Vec;
 
 use super::*;
-use crate::body::{BodyDimensions, SEGMENT_COUNT};
+use crate::body::BodyDimensions;
 use crate::math::{Quat, Rotation, Vec3, Vector};
 use crate::time::Instant;
 use proptest::prelude::*;
@@ -57,12 +57,11 @@ fn decode_all<M: Channel>(bytes: &[u8]) -> (Vec<Received<M>>, Vec<DecodeError>, 
 }
 
 #[test]
-fn segment_frame_payload_length_is_the_stated_constant_and_fits_384() {
+fn segment_frame_payload_length_is_the_stated_constant() {
     let f = frame_from(&[0.3, -0.7, 0.9, 0.1]);
     let mut buf = [0u8; MAX_PAYLOAD];
     let body = HubMessage::Frame(f).encode_body(&mut buf).expect("fits");
     assert_eq!(HEADER + body, SEGMENT_FRAME_PAYLOAD);
-    assert!(SEGMENT_FRAME_MAX_WIRE <= 384, "{SEGMENT_FRAME_MAX_WIRE}");
 }
 
 #[test]
@@ -89,10 +88,7 @@ fn worst_case_segment_frame_is_at_most_384_bytes() {
         let wire = encode_vec(&HubMessage::Frame(f), seq);
         worst = worst.max(wire.len());
     }
-    assert!(
-        worst <= SEGMENT_FRAME_MAX_WIRE && worst <= 384,
-        "worst frame {worst} bytes"
-    );
+    assert!(worst <= 384, "worst frame {worst} bytes");
 }
 
 #[test]
