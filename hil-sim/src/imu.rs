@@ -2,11 +2,12 @@
 //! deliver — specific force, angular rate and magnetic field in its own axes, as raw counts of
 //! an ICM-42688-P (±16 g, ±2000 °/s) and an MMC5983MA (16-bit), with a seeded noise/bias model.
 
-use crate::walker::{Dimensions, SegmentPose, Walker, Q, V3};
+use crate::walker::{v64, SegmentPose, Walker, Q, V3};
 use nalgebra::{Matrix3, Rotation3};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, Normal};
+use stride_core::body::Dimensions;
 use stride_core::body::{Segment, SEGMENT_COUNT};
 use stride_core::imu::{ImuScale, RawImuSample, SampleSet, STANDARD_GRAVITY};
 use stride_core::pipeline::PELVIS_SENSOR_MOUNT;
@@ -28,8 +29,8 @@ fn axes(x: V3, z: V3) -> Q {
     ])))
 }
 
-/// Nominal placements, like an inertial suit's: the sensor's z axis out of the skin, x along the
-/// segment (or forward on the feet). Offsets scale with the segment lengths.
+/// Nominal placements, like an inertial suit's: at stride-core's nominal sensor positions, the
+/// sensor's z axis out of the skin, x along the segment (or forward on the feet).
 pub fn nominal_mounts(d: &Dimensions) -> [Mount; SEGMENT_COUNT] {
     let x = V3::x();
     let y = V3::y();
@@ -38,75 +39,25 @@ pub fn nominal_mounts(d: &Dimensions) -> [Mount; SEGMENT_COUNT] {
     let pelvis_rot = Q::from_quaternion(nalgebra::Quaternion::new(
         p.w as f64, p.x as f64, p.y as f64, p.z as f64,
     ));
-    let mut m = [Mount {
-        offset: V3::zeros(),
-        rotation: Q::identity(),
-    }; SEGMENT_COUNT];
-    m[Segment::Pelvis.index()] = Mount {
-        offset: V3::new(-0.12, 0.05, 0.0),
-        rotation: pelvis_rot,
-    };
-    m[Segment::Sternum.index()] = Mount {
-        offset: V3::new(0.10, 0.05, 0.0),
-        rotation: axes(y, x),
-    };
-    m[Segment::Head.index()] = Mount {
-        offset: V3::new(0.09, 0.10, 0.0),
-        rotation: axes(y, x),
-    };
-    for side in [1.0, -1.0] {
-        let (sh, ua, fa, ha, th, sk, ft) = if side > 0.0 {
-            (
-                Segment::RightShoulder,
-                Segment::RightUpperArm,
-                Segment::RightForearm,
-                Segment::RightHand,
-                Segment::RightUpperLeg,
-                Segment::RightLowerLeg,
-                Segment::RightFoot,
-            )
+    Segment::ALL.map(|s| {
+        use Segment::*;
+        let lateral = if matches!(s, RightUpperArm | RightForearm | RightHand | RightUpperLeg) {
+            z
         } else {
-            (
-                Segment::LeftShoulder,
-                Segment::LeftUpperArm,
-                Segment::LeftForearm,
-                Segment::LeftHand,
-                Segment::LeftUpperLeg,
-                Segment::LeftLowerLeg,
-                Segment::LeftFoot,
-            )
+            -z
         };
-        let lateral = z * side;
-        m[sh.index()] = Mount {
-            offset: V3::new(-0.08, 0.0, side * 0.08),
-            rotation: axes(y, -x),
+        let rotation = match s {
+            Pelvis => pelvis_rot,
+            Sternum | Head | RightLowerLeg | LeftLowerLeg => axes(y, x),
+            RightShoulder | LeftShoulder => axes(y, -x),
+            RightFoot | LeftFoot => axes(x, y),
+            _ => axes(y, lateral),
         };
-        m[ua.index()] = Mount {
-            offset: V3::new(0.0, -0.4 * d.upper_arm, side * 0.05),
-            rotation: axes(y, lateral),
-        };
-        m[fa.index()] = Mount {
-            offset: V3::new(0.0, -0.7 * d.forearm, side * 0.035),
-            rotation: axes(y, lateral),
-        };
-        m[ha.index()] = Mount {
-            offset: V3::new(0.0, -0.4 * d.hand, side * 0.025),
-            rotation: axes(y, lateral),
-        };
-        m[th.index()] = Mount {
-            offset: V3::new(0.0, -0.5 * d.thigh, side * 0.08),
-            rotation: axes(y, lateral),
-        };
-        m[sk.index()] = Mount {
-            offset: V3::new(0.04, -0.4 * d.shank, 0.0),
-            rotation: axes(y, x),
-        };
-        m[ft.index()] = Mount {
-            offset: V3::new(0.07, -0.02, 0.0),
-            rotation: axes(x, y),
-        };
-    }
-    m
+        Mount {
+            offset: v64(d.sensor_offset(s)),
+            rotation,
+        }
+    })
 }
 
 /// Sensor noise and bias, per node.

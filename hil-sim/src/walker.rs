@@ -28,11 +28,12 @@
 //! The left side follows the same curves half a cycle later. Support: right foot alone for
 //! φ ∈ [0.1, 0.5], left alone for [0.6, 1.0], hand-overs in the double supports between.
 //!
-//! Segment lengths scale with body height H after Winter (2009), Fig. 4.1.
+//! Segment lengths and joint positions are stride-core's body model ([`Dimensions`]), scaled
+//! from height.
 
 use nalgebra::{UnitQuaternion, Vector3};
 use std::f64::consts::PI;
-use stride_core::body::{Segment, SEGMENT_COUNT};
+use stride_core::body::{Dimensions, Segment, Side, SEGMENT_COUNT};
 
 pub type V3 = Vector3<f64>;
 pub type Q = UnitQuaternion<f64>;
@@ -74,47 +75,9 @@ pub struct SegmentPose {
     pub rotation: Q,
 }
 
-/// Segment lengths (m) scaled from height.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Dimensions {
-    pub hip_width: f64,
-    pub thigh: f64,
-    pub shank: f64,
-    pub ankle_height: f64,
-    pub foot_length: f64,
-    /// Hip joint centre to T8, along the trunk.
-    pub pelvis_to_t8: f64,
-    /// T8 to the sternal notch (shoulder girdle origin).
-    pub t8_to_neck: f64,
-    pub neck_to_head: f64,
-    pub shoulder_half_width: f64,
-    pub upper_arm: f64,
-    pub forearm: f64,
-    pub hand: f64,
-}
-
-impl Dimensions {
-    /// Winter (2009) Fig. 4.1 fractions of height.
-    pub fn from_height(h: f64) -> Self {
-        Dimensions {
-            hip_width: 0.100 * h,
-            thigh: 0.245 * h,
-            shank: 0.246 * h,
-            ankle_height: 0.039 * h,
-            foot_length: 0.152 * h,
-            pelvis_to_t8: 0.20 * h,
-            t8_to_neck: 0.10 * h,
-            neck_to_head: 0.10 * h,
-            shoulder_half_width: 0.129 * h,
-            upper_arm: 0.186 * h,
-            forearm: 0.146 * h,
-            hand: 0.108 * h,
-        }
-    }
-    /// Standing hip joint height above the floor.
-    pub fn hip_height(&self) -> f64 {
-        self.thigh + self.shank + self.ankle_height
-    }
+/// A stride-core vector as f64.
+pub fn v64(v: stride_core::math::Vec3) -> V3 {
+    V3::new(v.x as f64, v.y as f64, v.z as f64)
 }
 
 /// Periodic Gaussian bump centred at `c` with width `w` (both in cycles).
@@ -241,7 +204,7 @@ const CONTACT_SOFTNESS: f64 = 0.004;
 
 impl Walker {
     pub fn new(params: WalkerParams) -> Self {
-        let dims = Dimensions::from_height(params.height_m);
+        let dims = Dimensions::from_height(params.height_m as f32);
         let mut w = Walker {
             params,
             dims,
@@ -269,116 +232,76 @@ impl Walker {
 
     /// Heel and toe points of the foot, foot frame.
     fn foot_points(&self) -> [V3; 2] {
-        let d = &self.dims;
-        [
-            V3::new(-0.22 * d.foot_length, -d.ankle_height, 0.0),
-            V3::new(0.78 * d.foot_length, -d.ankle_height, 0.0),
-        ]
+        self.dims.foot_points().map(v64)
     }
 
     /// Poses relative to a pelvis at the origin (no translation), with gait amplitude `amp`.
+    /// Orientations come from the joint-angle curves; positions follow through stride-core's
+    /// chain (each child's origin at its joint offset in the parent's frame).
     fn relative_poses(&self, phi: f64, amp: f64) -> [SegmentPose; SEGMENT_COUNT] {
-        let d = &self.dims;
         let (tilt, obliquity, rotation) = pelvis_angles(phi);
         // Anterior tilt is a negative rotation about Z (X towards −Y).
         let r_pelvis = ry(amp * rotation) * rx(amp * obliquity) * rz(-amp * tilt);
+        let r_trunk = ry(-0.6 * amp * rotation) * rz(-amp * 4f64.to_radians());
+        let mut r = [Q::identity(); SEGMENT_COUNT];
+        r[Segment::Pelvis.index()] = r_pelvis;
+        for s in [
+            Segment::Sternum,
+            Segment::Head,
+            Segment::RightShoulder,
+            Segment::LeftShoulder,
+        ] {
+            r[s.index()] = r_trunk;
+        }
+        for side in Side::BOTH {
+            let leg_phi = match side {
+                Side::Right => phi,
+                Side::Left => (phi + 0.5).rem_euclid(1.0),
+            };
+            let a = leg_angles(leg_phi);
+            let sg = side.sign() as f64;
+            let (upper_arm, forearm, hand) = match side {
+                Side::Right => (
+                    Segment::RightUpperArm,
+                    Segment::RightForearm,
+                    Segment::RightHand,
+                ),
+                Side::Left => (
+                    Segment::LeftUpperArm,
+                    Segment::LeftForearm,
+                    Segment::LeftHand,
+                ),
+            };
+            // Arm swing follows the same-side hip, opposite in sign.
+            let r_ua = r_trunk * rz(amp * a.shoulder_flexion);
+            let r_fa = r_ua * rz(amp * a.elbow_flexion);
+            r[upper_arm.index()] = r_ua;
+            r[forearm.index()] = r_fa;
+            r[hand.index()] = r_fa;
+            // Adduction is about X; for the right leg (+Z side) adduction moves the knee towards
+            // −Z, a negative rotation about X; mirrored on the left. Internal rotation about Y
+            // likewise.
+            let r_th = r_pelvis
+                * rz(amp * a.hip_flexion)
+                * rx(-sg * amp * a.hip_adduction)
+                * ry(sg * amp * a.hip_rotation);
+            let r_sh = r_th * rz(-amp * a.knee_flexion);
+            r[side.thigh().index()] = r_th;
+            r[side.shank().index()] = r_sh;
+            r[side.foot().index()] = r_sh * rz(amp * a.ankle_dorsiflexion);
+        }
         let mut poses = [SegmentPose {
             origin: V3::zeros(),
             rotation: Q::identity(),
         }; SEGMENT_COUNT];
-        poses[Segment::Pelvis.index()] = SegmentPose {
-            origin: V3::zeros(),
-            rotation: r_pelvis,
-        };
-
-        // Trunk, head, shoulders.
-        let r_trunk = ry(-0.6 * amp * rotation) * rz(-amp * 4f64.to_radians());
-        let t8 = r_pelvis * V3::new(0.0, d.pelvis_to_t8, 0.0);
-        poses[Segment::Sternum.index()] = SegmentPose {
-            origin: t8,
-            rotation: r_trunk,
-        };
-        let neck = t8 + r_trunk * V3::new(0.0, d.t8_to_neck, 0.0);
-        poses[Segment::Head.index()] = SegmentPose {
-            origin: neck,
-            rotation: r_trunk,
-        };
-
-        for (side, s) in [(1.0f64, 0usize), (-1.0, 1)] {
-            let leg_phi = if s == 0 {
-                phi
-            } else {
-                (phi + 0.5).rem_euclid(1.0)
+        for s in Segment::ALL {
+            let origin = match s.parent() {
+                None => V3::zeros(),
+                Some(p) => poses[p.index()].origin + r[p.index()] * v64(self.dims.joint_offset(s)),
             };
-            let a = leg_angles(leg_phi);
-            let (shoulder, upper_arm, forearm, hand, thigh, shank, foot) = if s == 0 {
-                (
-                    Segment::RightShoulder,
-                    Segment::RightUpperArm,
-                    Segment::RightForearm,
-                    Segment::RightHand,
-                    Segment::RightUpperLeg,
-                    Segment::RightLowerLeg,
-                    Segment::RightFoot,
-                )
-            } else {
-                (
-                    Segment::LeftShoulder,
-                    Segment::LeftUpperArm,
-                    Segment::LeftForearm,
-                    Segment::LeftHand,
-                    Segment::LeftUpperLeg,
-                    Segment::LeftLowerLeg,
-                    Segment::LeftFoot,
-                )
-            };
-            // Arms: the shoulder girdle rides on the trunk; arm swing follows the same-side hip,
-            // opposite in sign.
-            poses[shoulder.index()] = SegmentPose {
-                origin: neck,
-                rotation: r_trunk,
-            };
-            let sh = neck + r_trunk * V3::new(0.0, 0.0, side * d.shoulder_half_width);
-            let r_ua = r_trunk * rz(amp * a.shoulder_flexion);
-            poses[upper_arm.index()] = SegmentPose {
-                origin: sh,
-                rotation: r_ua,
-            };
-            let elbow = sh + r_ua * V3::new(0.0, -d.upper_arm, 0.0);
-            let r_fa = r_ua * rz(amp * a.elbow_flexion);
-            poses[forearm.index()] = SegmentPose {
-                origin: elbow,
-                rotation: r_fa,
-            };
-            let wrist = elbow + r_fa * V3::new(0.0, -d.forearm, 0.0);
-            poses[hand.index()] = SegmentPose {
-                origin: wrist,
-                rotation: r_fa,
-            };
-
-            // Legs. Adduction is about X; for the right leg (+Z side) adduction moves the knee
-            // towards −Z, a negative rotation about X; mirrored on the left. Internal rotation
-            // about Y likewise.
-            let hip = r_pelvis * V3::new(0.0, 0.0, side * 0.5 * d.hip_width);
-            let r_th = r_pelvis
-                * rz(amp * a.hip_flexion)
-                * rx(-side * amp * a.hip_adduction)
-                * ry(side * amp * a.hip_rotation);
-            poses[thigh.index()] = SegmentPose {
-                origin: hip,
-                rotation: r_th,
-            };
-            let knee = hip + r_th * V3::new(0.0, -d.thigh, 0.0);
-            let r_sh = r_th * rz(-amp * a.knee_flexion);
-            poses[shank.index()] = SegmentPose {
-                origin: knee,
-                rotation: r_sh,
-            };
-            let ankle = knee + r_sh * V3::new(0.0, -d.shank, 0.0);
-            let r_ft = r_sh * rz(amp * a.ankle_dorsiflexion);
-            poses[foot.index()] = SegmentPose {
-                origin: ankle,
-                rotation: r_ft,
+            poses[s.index()] = SegmentPose {
+                origin,
+                rotation: r[s.index()],
             };
         }
         poses
@@ -518,7 +441,7 @@ mod tests {
         let pelvis = poses[Segment::Pelvis.index()].origin;
         // Standing on both flat feet, the soft contact floats them by about a centimetre.
         assert!(
-            (pelvis.y - w.dims.hip_height()).abs() < 0.015,
+            (pelvis.y - w.dims.hip_height() as f64).abs() < 0.015,
             "hip height {}",
             pelvis.y
         );

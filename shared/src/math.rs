@@ -199,6 +199,27 @@ impl Quat {
         let q = self.normalized();
         2.0 * libm::atan2f(q.vector().norm(), libm::fabsf(q.w))
     }
+    /// Rotation matrix, rows first: `m[r][c]`.
+    pub fn matrix(self) -> [[f32; 3]; 3] {
+        let (w, x, y, z) = (self.w, self.x, self.y, self.z);
+        [
+            [
+                1.0 - 2.0 * (y * y + z * z),
+                2.0 * (x * y - w * z),
+                2.0 * (x * z + w * y),
+            ],
+            [
+                2.0 * (x * y + w * z),
+                1.0 - 2.0 * (x * x + z * z),
+                2.0 * (y * z - w * x),
+            ],
+            [
+                2.0 * (x * z - w * y),
+                2.0 * (y * z + w * x),
+                1.0 - 2.0 * (x * x + y * y),
+            ],
+        ]
+    }
     pub fn rotate(self, v: Vec3) -> Vec3 {
         // v' = v + 2w(u × v) + 2u × (u × v), u the vector part.
         let u = self.vector();

@@ -106,3 +106,73 @@ impl BodyDimensions {
         (0.5..=2.5).contains(&self.height_m) && (10.0..=300.0).contains(&self.mass_kg)
     }
 }
+
+pub mod anthropometry;
+pub mod kinematics;
+
+pub use anthropometry::{BodyModel, Dimensions, SegmentInertia};
+
+impl Segment {
+    /// The segment this one hangs from in the chain (the pelvis is the root).
+    pub const fn parent(self) -> Option<Segment> {
+        use Segment::*;
+        match self {
+            Pelvis => None,
+            Sternum => Some(Pelvis),
+            Head | RightShoulder | LeftShoulder => Some(Sternum),
+            RightUpperArm => Some(RightShoulder),
+            RightForearm => Some(RightUpperArm),
+            RightHand => Some(RightForearm),
+            LeftUpperArm => Some(LeftShoulder),
+            LeftForearm => Some(LeftUpperArm),
+            LeftHand => Some(LeftForearm),
+            RightUpperLeg | LeftUpperLeg => Some(Pelvis),
+            RightLowerLeg => Some(RightUpperLeg),
+            RightFoot => Some(RightLowerLeg),
+            LeftLowerLeg => Some(LeftUpperLeg),
+            LeftFoot => Some(LeftLowerLeg),
+        }
+    }
+}
+
+/// Body side.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Side {
+    Right = 0,
+    Left = 1,
+}
+
+impl Side {
+    pub const BOTH: [Side; 2] = [Side::Right, Side::Left];
+    /// +1 for right (world +Z), −1 for left.
+    pub const fn sign(self) -> f32 {
+        match self {
+            Side::Right => 1.0,
+            Side::Left => -1.0,
+        }
+    }
+    pub const fn foot(self) -> Segment {
+        match self {
+            Side::Right => Segment::RightFoot,
+            Side::Left => Segment::LeftFoot,
+        }
+    }
+    pub const fn thigh(self) -> Segment {
+        match self {
+            Side::Right => Segment::RightUpperLeg,
+            Side::Left => Segment::LeftUpperLeg,
+        }
+    }
+    pub const fn shank(self) -> Segment {
+        match self {
+            Side::Right => Segment::RightLowerLeg,
+            Side::Left => Segment::LeftLowerLeg,
+        }
+    }
+    pub const fn name(self) -> &'static str {
+        match self {
+            Side::Right => "right",
+            Side::Left => "left",
+        }
+    }
+}
