@@ -7,7 +7,7 @@ use nalgebra::{Matrix3, Rotation3};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, Normal};
-use stride_core::body::Dimensions;
+use stride_core::body::{BodyModel, Dimensions};
 use stride_core::body::{Segment, SEGMENT_COUNT};
 use stride_core::imu::{ImuScale, RawImuSample, SampleSet, STANDARD_GRAVITY};
 use stride_core::pipeline::PELVIS_SENSOR_MOUNT;
@@ -244,6 +244,54 @@ impl VirtualImus {
             truth.sensor_enu[i] = self.enu_from_world * q1;
         }
         truth
+    }
+
+    /// The body model matching the walker (its height and mass).
+    pub fn body_model(&self) -> BodyModel {
+        BodyModel::new(self.walker.dims, self.walker.params.mass_kg as f32)
+    }
+
+    /// The walker's true total external (ground) force and moment at time `t`, the moment about
+    /// the floor point below the pelvis: `F = Σ m (a − g)`,
+    /// `M = Σ (c − P) × m (a − g) + I α + ω × I ω`, from the segments' exact motion.
+    pub fn ground_truth_wrench(&self, t: f64) -> (V3, V3, V3) {
+        let model = self.body_model();
+        let h = DIFF_H;
+        let poses = [
+            self.walker.poses(t - h),
+            self.walker.poses(t),
+            self.walker.poses(t + h),
+        ];
+        let g_up = V3::new(0.0, STANDARD_GRAVITY as f64, 0.0);
+        let pelvis = poses[1][Segment::Pelvis.index()].origin;
+        let point = V3::new(pelvis.x, 0.0, pelvis.z);
+        let (mut force, mut moment) = (V3::zeros(), V3::zeros());
+        for seg in Segment::ALL {
+            let i = seg.index();
+            let inertia = model.segments[i];
+            let m = inertia.mass as f64;
+            if m <= 0.0 {
+                continue;
+            }
+            let com = v64(inertia.com);
+            let c = poses.map(|p| p[i].origin + p[i].rotation * com);
+            let a = (c[2] - 2.0 * c[1] + c[0]) / (h * h);
+            let f = (a + g_up) * m;
+            // Angular velocity (world) at t ± h/2 by differencing, then α.
+            let r = poses.map(|p| p[i].rotation);
+            let w_a = r[0] * ((r[0].inverse() * r[1]).scaled_axis() / h);
+            let w_b = r[1] * ((r[1].inverse() * r[2]).scaled_axis() / h);
+            let w = (w_a + w_b) * 0.5;
+            let alpha = (w_b - w_a) / h;
+            let j = v64(inertia.inertia);
+            let ws = r[1].inverse() * w;
+            let als = r[1].inverse() * alpha;
+            let iw = V3::new(j.x * ws.x, j.y * ws.y, j.z * ws.z);
+            let ia = V3::new(j.x * als.x, j.y * als.y, j.z * als.z);
+            force += f;
+            moment += (c[1] - point).cross(&f) + r[1] * (ia + ws.cross(&iw));
+        }
+        (force, moment, point)
     }
 
     /// The sample set of tick `k` (time k / rate) and its truth.

@@ -43,7 +43,7 @@ pub struct FilterParams {
 impl Default for FilterParams {
     fn default() -> Self {
         FilterParams {
-            k_acc: 0.2,
+            k_acc: 0.05,
             k_mag: 0.3,
             k_bias: 0.005,
             acc_reject: 20.0,

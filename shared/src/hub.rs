@@ -141,6 +141,7 @@ impl Hub {
             HostMessage::SetBodyDimensions(b) => {
                 if b.is_plausible() {
                     self.body = b;
+                    self.pipeline.set_body(b);
                     let info = HubMessage::DeviceInfo(self.device_info());
                     self.send(&info, emit);
                 } else {

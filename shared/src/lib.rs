@@ -4,6 +4,7 @@
 
 pub mod body;
 pub mod fusion;
+pub mod grf;
 pub mod hub;
 pub mod imu;
 pub mod math;

@@ -4,8 +4,11 @@
 //! from the samples' timestamps, never from a clock. The firmware and the in-process run call it
 //! with the same sample sets and get the same frames.
 
-use crate::body::{Segment, SEGMENT_COUNT};
+use crate::body::kinematics;
+use crate::body::tracking::{PelvisTracker, TrackerParams};
+use crate::body::{BodyDimensions, BodyModel, Segment, SEGMENT_COUNT};
 use crate::fusion::{quat_from_rows, FilterParams, OrientationFilter};
+use crate::grf::{BodyState, GrfEstimator, GrfParams};
 use crate::imu::{ImuSample, ImuScale, SampleSet, STANDARD_GRAVITY};
 use crate::math::{Earth, Quat, Rotation, Sensor, Vec3, Vector, World};
 use crate::protocol::{FrameFlags, SegmentFrame, SegmentState, SensorStatus};
@@ -26,6 +29,8 @@ pub struct PipelineConfig {
     pub frame_rate_hz: u32,
     /// A sensor silent for longer than this is reported failed, µs.
     pub sensor_timeout_us: u64,
+    pub tracker: TrackerParams,
+    pub grf: GrfParams,
 }
 
 impl Default for PipelineConfig {
@@ -35,6 +40,8 @@ impl Default for PipelineConfig {
             filter: FilterParams::default(),
             frame_rate_hz: 240,
             sensor_timeout_us: 100_000,
+            tracker: TrackerParams::default(),
+            grf: GrfParams::default(),
         }
     }
 }
@@ -51,6 +58,8 @@ pub struct PipelineCounters {
 #[derive(Clone, Copy, Debug, Default)]
 struct Window {
     gyr: Vec3,
+    /// The last sample's bias-corrected rate (for angular acceleration over frames).
+    last_gyr: Vec3,
     free_acc: Vec3,
     n: u32,
     saturated: bool,
@@ -84,6 +93,15 @@ pub struct Pipeline {
     sensor_from_segment: [Rotation<Sensor, crate::math::Segment>; SEGMENT_COUNT],
     calibrated: bool,
     counters: PipelineCounters,
+    body: BodyModel,
+    tracker: PelvisTracker,
+    grf: GrfEstimator,
+    /// Time of the last frame with body kinematics, and whether the tracker must restart.
+    last_body_t: Option<Instant>,
+    /// Each sensor's last corrected rate at the previous frame, for angular acceleration.
+    prev_rate: [Option<(Instant, Vec3)>; SEGMENT_COUNT],
+    /// Angular acceleration of each segment over the last frame interval, segment frame.
+    alpha: [Vec3; SEGMENT_COUNT],
 }
 
 impl Pipeline {
@@ -101,7 +119,30 @@ impl Pipeline {
             sensor_from_segment: [Rotation::IDENTITY; SEGMENT_COUNT],
             calibrated: false,
             counters: PipelineCounters::default(),
+            body: BodyModel::from_height_mass(
+                BodyDimensions::default().height_m,
+                BodyDimensions::default().mass_kg,
+            ),
+            tracker: PelvisTracker::new(cfg.tracker),
+            grf: GrfEstimator::new(cfg.grf),
+            last_body_t: None,
+            prev_rate: [None; SEGMENT_COUNT],
+            alpha: [Vec3::ZERO; SEGMENT_COUNT],
         }
+    }
+
+    /// Sets the body the kinetics are computed for.
+    pub fn set_body(&mut self, b: BodyDimensions) {
+        self.body = BodyModel::from_height_mass(b.height_m, b.mass_kg);
+    }
+
+    pub fn body(&self) -> &BodyModel {
+        &self.body
+    }
+
+    /// The gait-event and GRF state.
+    pub fn grf(&self) -> &GrfEstimator {
+        &self.grf
     }
 
     pub fn config(&self) -> &PipelineConfig {
@@ -190,7 +231,9 @@ impl Pipeline {
         let f = &self.filters[i];
         let q = f.orientation();
         let w = &mut self.window[i];
-        w.gyr += f.corrected_rate(&s).v;
+        let rate = f.corrected_rate(&s).v;
+        w.gyr += rate;
+        w.last_gyr = rate;
         w.free_acc += q.rotate(s.acc).v - Vec3::new(0.0, 0.0, STANDARD_GRAVITY);
         w.n += 1;
         w.saturated |= s.acc_saturated || s.gyr_saturated;
@@ -261,6 +304,7 @@ impl Pipeline {
         }
         self.world_from_earth = world_from_earth;
         self.calibrated = true;
+        self.last_body_t = None; // the tracker restarts on the new world frame
     }
 
     /// The frame carries the time of the sample that completed it: its orientations are the
@@ -295,6 +339,17 @@ impl Pipeline {
                         .rotate(Vector::from_vec3(w.free_acc.scale(inv_n))),
                 };
                 status |= SensorStatus::FRESH;
+                // Mean angular acceleration between frames from the gyro's end-of-window rates.
+                if let (Some((t0, r0)), Some(t1)) = (self.prev_rate[i], self.last_sample[i]) {
+                    if let Some(us) = t1.since(t0).filter(|&us| us > 0 && us < 100_000) {
+                        let alpha_sensor =
+                            Vector::from_vec3((w.last_gyr - r0).scale(1e6 / us as f32));
+                        self.alpha[i] = seg_from_sensor.rotate(alpha_sensor).v;
+                    }
+                }
+                if let Some(t1) = self.last_sample[i] {
+                    self.prev_rate[i] = Some((t1, w.last_gyr));
+                }
             }
             if w.saturated {
                 status |= SensorStatus::SATURATED;
@@ -315,6 +370,43 @@ impl Pipeline {
             frame.sensors[i] = SensorStatus(status);
             self.window[i] = Window::default();
         }
+        if self.calibrated {
+            self.body_kinetics(&mut frame);
+        }
         frame
+    }
+
+    /// Pelvis translation and GRF&M from the frame's segment kinematics.
+    fn body_kinetics(&mut self, frame: &mut SegmentFrame) {
+        let q = frame.segments.map(|s| s.orientation.q);
+        let w = frame.segments.map(|s| s.angular_velocity.v);
+        let a = frame.segments.map(|s| s.acceleration.v);
+        let dims = self.body.dims;
+        let relative = kinematics::origins(&dims, &q, Vec3::ZERO);
+        let feet = kinematics::foot_points_relative(&dims, &q, &relative);
+        let track = match self.last_body_t {
+            None => {
+                self.tracker.reset(&feet);
+                self.tracker.track()
+            }
+            Some(t0) => {
+                let dt = frame.t.since(t0).unwrap_or(0) as f32 * 1e-6;
+                self.tracker.update(&feet, a[Segment::Pelvis.index()], dt)
+            }
+        };
+        self.last_body_t = Some(frame.t);
+        let origins = relative.map(|p| p + track.position);
+        let state = BodyState {
+            t: frame.t,
+            orientation: &q,
+            angular_velocity: &w,
+            angular_acceleration: &self.alpha,
+            sensor_acceleration: &a,
+            origins: &origins,
+            foot_contact: [track.foot_contact(0), track.foot_contact(1)],
+        };
+        let out = self.grf.update(&self.body, &state);
+        frame.pelvis_position = Vector::from_vec3(track.position);
+        frame.feet = out.feet;
     }
 }

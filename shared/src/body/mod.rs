@@ -109,6 +109,7 @@ impl BodyDimensions {
 
 pub mod anthropometry;
 pub mod kinematics;
+pub mod tracking;
 
 pub use anthropometry::{BodyModel, Dimensions, SegmentInertia};
 
