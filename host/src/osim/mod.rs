@@ -1,0 +1,13 @@
+//! OpenSim models and the musculoskeletal analysis: `.osim` import, kinematics, muscle paths,
+//! inverse dynamics, muscle recruitment, and OpenSim's file formats.
+
+pub mod error;
+pub mod dynamics;
+pub mod filter;
+pub mod function;
+pub mod kinematics;
+pub mod model;
+pub mod storage;
+
+pub use error::OsimError;
+pub use model::Model;
