@@ -92,3 +92,95 @@ fn moment_arms_and_lengths_match_opensim() {
     assert!(mr <= 0.5e-3, "moment arm RMS {mr}");
     assert!(worst.0 <= 3e-3, "moment arm max {}", worst.0);
 }
+
+use stride_host::osim::analyze::{analyze, coordinates_motion, read_coordinate_actuators, AnalyzeOptions, Motion, Results};
+use stride_host::osim::external::ExternalLoads;
+use stride_host::osim::model::MotionType;
+use stride_host::osim::storage::Table;
+
+fn nearest(times: &[f64], t: f64) -> usize {
+    let mut best = 0;
+    for (i, &x) in times.iter().enumerate() {
+        if (x - t).abs() < (times[best] - t).abs() {
+            best = i;
+        }
+    }
+    best
+}
+
+fn run_trial(d: &std::path::Path, recruit: bool) -> (Model, Motion, Results) {
+    let model = Model::from_file(d.join("subject01_simbody.osim")).expect("model");
+    let mot = d.join("subject01_walk1_ik.mot");
+    let table = Table::read(&mot).expect("mot");
+    let mut w = Vec::new();
+    let motion = coordinates_motion(&model, &table, &mot, Some(6.0), Some(0.5), Some(2.0), &mut w).expect("motion");
+    let loads = ExternalLoads::from_file(d.join("subject01_walk1_grf.xml"), &model).expect("loads");
+    let res_file = d.join("reference/so_p3_constant_strength/residuals_coord_1000.xml");
+    let residuals = read_coordinate_actuators(&res_file, &model).expect("residuals");
+    let opts = AnalyzeOptions { exponent: 3, min_activation: Some(0.01), constant_strength: true, threads: 2, recruit };
+    let res = analyze(&model, &motion, Some(&loads), &residuals, &opts, &mut w).expect("analyze");
+    (model, motion, res)
+}
+
+#[test]
+fn filtered_coordinates_and_inverse_dynamics_match_opensim() {
+    let Some(d) = data_dir() else { return };
+    let (model, motion, res) = run_trial(&d, false);
+    assert_eq!(motion.times.len(), 91);
+    // The low-pass filter against OpenSim's filtered coordinates.
+    let qf = Table::read(d.join("reference/id/q_filtered_6Hz.sto")).expect("q_filtered");
+    let mut worst = (0.0f64, String::new());
+    for (f, &t) in motion.times.iter().enumerate() {
+        let r = nearest(&qf.time, t);
+        for (ci, c) in model.coordinates.iter().enumerate() {
+            let col = qf.column(&c.name).expect("column");
+            let scale = if c.motion == MotionType::Rotational { std::f64::consts::PI / 180.0 } else { 1.0 };
+            let e = (motion.q[f][ci] - qf.rows[r][col] * scale).abs();
+            if e > worst.0 {
+                worst = (e, c.name.clone());
+            }
+        }
+    }
+    println!("filtered q: max |Δ| {:.3e} ({})", worst.0, worst.1);
+    assert!(worst.0 < 1e-4, "filter differs from OpenSim's: {worst:?}");
+
+    let id = Table::read(d.join("reference/id/inverse_dynamics.sto")).expect("id");
+    let mut fails = Vec::new();
+    for (ci, c) in model.coordinates.iter().enumerate() {
+        let label = format!("{}_{}", c.name, if c.motion == MotionType::Rotational { "moment" } else { "force" });
+        let col = id.column(&label).expect("ID column");
+        let errs: Vec<f64> = motion.times.iter().enumerate().map(|(f, &t)| res.tau[f][ci] - id.rows[nearest(&id.time, t)][col]).collect();
+        let e = rms(&errs);
+        let limit = if c.motion == MotionType::Rotational { 1.0 } else { 2.0 };
+        println!("ID {label:28} RMS {e:.4}");
+        if e > limit {
+            fails.push(format!("{label}: {e:.3}"));
+        }
+    }
+    assert!(fails.is_empty(), "ID beyond goal: {fails:?}");
+}
+
+#[test]
+fn static_optimization_p3_constant_strength_matches_opensim() {
+    let Some(d) = data_dir() else { return };
+    let (_model, motion, res) = run_trial(&d, true);
+    assert!(res.failures.is_empty(), "solver failures: {:?}", res.failures);
+    let so = Table::read(d.join("reference/so_p3_constant_strength/so_ik_p3_nophys_StaticOptimization_force.sto")).expect("so");
+    let mut worst = (0.0f64, String::new());
+    let mut fails = Vec::new();
+    for (i, name) in res.actuator_names.iter().enumerate() {
+        let col = so.column(name).expect("SO column");
+        let n = res.actuator_strength[i];
+        let errs: Vec<f64> = motion.times.iter().enumerate().map(|(f, &t)| res.activations[f][i] * n - so.rows[nearest(&so.time, t)][col]).collect();
+        let rel = rms(&errs) / n;
+        if rel > worst.0 {
+            worst = (rel, name.clone());
+        }
+        if i < _model.muscles.len() && rel > 0.01 {
+            fails.push(format!("{name}: {:.2} %", rel * 100.0));
+        }
+    }
+    println!("SO p=3 constant strength: worst RMS(f − f_OpenSim)/F0 = {:.3} % ({}); {} solver iterations over {} frames",
+        worst.0 * 100.0, worst.1, res.solver_iterations, motion.times.len());
+    assert!(fails.is_empty(), "SO beyond 1 % of F0: {fails:?}");
+}

@@ -2,11 +2,14 @@
 //! inverse dynamics, muscle recruitment, and OpenSim's file formats.
 
 pub mod error;
+pub mod external;
+pub mod analyze;
 pub mod dynamics;
 pub mod filter;
 pub mod function;
 pub mod kinematics;
 pub mod model;
+pub mod recruit;
 pub mod storage;
 
 pub use error::OsimError;
