@@ -3,6 +3,28 @@
 //! an ICM-42688-P (±16 g, ±2000 °/s) and an MMC5983MA (16-bit), with a seeded noise/bias model.
 
 use crate::walker::{v64, SegmentPose, Walker, Q, V3};
+
+/// Something that moves the 17 segments: the synthetic walker, or motion from markers.
+pub trait Motion {
+    /// World poses of the segments at time `t`, s.
+    fn poses(&self, t: f64) -> [SegmentPose; SEGMENT_COUNT];
+    /// Segment dimensions the sensors are placed by (the hub's body model).
+    fn dims(&self) -> Dimensions;
+    /// Body mass, kg.
+    fn mass_kg(&self) -> f64;
+}
+
+impl Motion for Walker {
+    fn poses(&self, t: f64) -> [SegmentPose; SEGMENT_COUNT] {
+        Walker::poses(self, t)
+    }
+    fn dims(&self) -> Dimensions {
+        self.dims
+    }
+    fn mass_kg(&self) -> f64 {
+        self.params.mass_kg
+    }
+}
 use nalgebra::{Matrix3, Rotation3};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -148,9 +170,9 @@ pub struct Truth {
     pub sensor_acc_world: [V3; SEGMENT_COUNT],
 }
 
-/// The 17 virtual sensors on a walker.
-pub struct VirtualImus {
-    pub walker: Walker,
+/// The 17 virtual sensors on a moving body (the walker by default).
+pub struct VirtualImus<M: Motion = Walker> {
+    pub motion: M,
     pub config: SimConfig,
     pub mounts: [Mount; SEGMENT_COUNT],
     /// ENU-from-world rotation (the walking heading).
@@ -169,10 +191,10 @@ fn to_counts(v: f64, per_count: f64) -> i16 {
         .clamp(i16::MIN as f64, i16::MAX as f64) as i16
 }
 
-impl VirtualImus {
-    pub fn new(walker: Walker, config: SimConfig) -> Self {
+impl<M: Motion> VirtualImus<M> {
+    pub fn new(motion: M, config: SimConfig) -> Self {
         let mut rng = ChaCha8Rng::seed_from_u64(config.seed);
-        let mut mounts = nominal_mounts(&walker.dims);
+        let mut mounts = nominal_mounts(&motion.dims());
         let n = config.noise;
         let uniform3 = |r: &mut ChaCha8Rng, a: f64| {
             if a == 0.0 {
@@ -206,7 +228,7 @@ impl VirtualImus {
                 xw, yw, zw,
             ])));
         VirtualImus {
-            walker,
+            motion,
             config,
             mounts,
             enu_from_world,
@@ -225,9 +247,9 @@ impl VirtualImus {
 
     /// Noise-free truth at time `t`.
     pub fn truth(&self, t: f64) -> Truth {
-        let before = self.walker.poses(t - DIFF_H);
-        let now = self.walker.poses(t);
-        let after = self.walker.poses(t + DIFF_H);
+        let before = self.motion.poses(t - DIFF_H);
+        let now = self.motion.poses(t);
+        let after = self.motion.poses(t + DIFF_H);
         let mut truth = Truth {
             t,
             segments: now,
@@ -246,9 +268,9 @@ impl VirtualImus {
         truth
     }
 
-    /// The body model matching the walker (its height and mass).
+    /// The body model matching the motion (its dimensions and mass).
     pub fn body_model(&self) -> BodyModel {
-        BodyModel::new(self.walker.dims, self.walker.params.mass_kg as f32)
+        BodyModel::new(self.motion.dims(), self.motion.mass_kg() as f32)
     }
 
     /// The walker's true total external (ground) force and moment at time `t`, the moment about
@@ -258,9 +280,9 @@ impl VirtualImus {
         let model = self.body_model();
         let h = DIFF_H;
         let poses = [
-            self.walker.poses(t - h),
-            self.walker.poses(t),
-            self.walker.poses(t + h),
+            self.motion.poses(t - h),
+            self.motion.poses(t),
+            self.motion.poses(t + h),
         ];
         let g_up = V3::new(0.0, STANDARD_GRAVITY as f64, 0.0);
         let pelvis = poses[1][Segment::Pelvis.index()].origin;

@@ -3,6 +3,9 @@
 pub mod imu;
 pub mod qemu;
 pub mod session;
+pub mod trc;
+pub mod trial;
+pub mod mocap;
 pub mod walker;
 
 pub use imu::{NoiseModel, SimConfig, Truth, VirtualImus};
