@@ -96,3 +96,22 @@ fn demo_writes_segments_csv_and_prints_the_summary() {
     }
     assert!(dir.join("segments.csv").is_file());
 }
+
+#[test]
+fn analyze_reports_malformed_input_with_file_and_line() {
+    let osim = tmp("bad.osim");
+    std::fs::write(&osim, "<?xml version=\"1.0\"?>\n<OpenSimDocument Version=\"40000\">\n<Model name=\"x\">\n<JointSet><objects>\n<HingeJoint name=\"h\"/>\n</objects></JointSet></Model></OpenSimDocument>\n").expect("write");
+    let mot = tmp("q.mot");
+    std::fs::write(&mot, "Coordinates\nversion=1\ninDegrees=yes\nendheader\ntime\tq\n0\t1\n0.01\tx\n").expect("write");
+    let out = stride().args(["analyze", "--model"]).arg(&osim).arg("--coordinates").arg(&mot).arg("--out").arg(tmp("out")).output().expect("runs");
+    assert_eq!(out.status.code(), Some(3));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("bad.osim:5:") && err.contains("HingeJoint"), "{err}");
+    // A well-formed model with a broken coordinates file: the .mot's line is named.
+    let good = tmp("pin.osim");
+    std::fs::write(&good, "<OpenSimDocument Version=\"40000\"><Model name=\"x\"><BodySet><objects><Body name=\"b\"><mass>1</mass><mass_center>0 -1 0</mass_center><inertia>0 0 0 0 0 0</inertia></Body></objects></BodySet><JointSet><objects><PinJoint name=\"p\"><socket_parent_frame>/ground</socket_parent_frame><socket_child_frame>/bodyset/b</socket_child_frame><coordinates><Coordinate name=\"q\"/></coordinates></PinJoint></objects></JointSet></Model></OpenSimDocument>").expect("write");
+    let out = stride().args(["analyze", "--model"]).arg(&good).arg("--coordinates").arg(&mot).arg("--out").arg(tmp("out")).output().expect("runs");
+    assert_eq!(out.status.code(), Some(3));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("q.mot:7:") && err.contains("'x'"), "{err}");
+}

@@ -117,7 +117,7 @@ fn run_trial(d: &std::path::Path, recruit: bool) -> (Model, Motion, Results) {
     let loads = ExternalLoads::from_file(d.join("subject01_walk1_grf.xml"), &model).expect("loads");
     let res_file = d.join("reference/so_p3_constant_strength/residuals_coord_1000.xml");
     let residuals = read_coordinate_actuators(&res_file, &model).expect("residuals");
-    let opts = AnalyzeOptions { exponent: 3, min_activation: Some(0.01), constant_strength: true, threads: 2, recruit };
+    let opts = AnalyzeOptions { exponent: 3, min_activation: Some(0.01), constant_strength: true, threads: 2, recruit, ..AnalyzeOptions::default() };
     let res = analyze(&model, &motion, Some(&loads), &residuals, &opts, &mut w).expect("analyze");
     (model, motion, res)
 }

@@ -3,6 +3,8 @@
 //! Exit codes: 0 success; 1 an error (file, network, firmware); 2 bad usage; 3 the input was read
 //! but is not valid stride data (another protocol version, nothing decodable).
 
+pub mod analyze;
+pub mod bench;
 pub mod decode;
 pub mod demo;
 
@@ -17,6 +19,8 @@ pub struct Cli {
 
 #[derive(Subcommand, Debug)]
 pub enum Command {
+    Analyze(analyze::Args),
+    Bench(bench::Args),
     Decode(decode::Args),
     Demo(demo::Args),
 }
@@ -41,6 +45,8 @@ impl CliError {
 
 pub fn run(cli: Cli) -> Result<(), CliError> {
     match cli.command {
+        Command::Analyze(a) => analyze::run(a),
+        Command::Bench(a) => bench::run(a),
         Command::Decode(a) => decode::run(a),
         Command::Demo(a) => demo::run(a),
     }

@@ -8,7 +8,7 @@ use super::filter::{lowpass_iir, pad, quintic_derivatives};
 use super::function::CubicSpline;
 use super::kinematics::{body_poses, geometry, Geometry, GeometryWork};
 use super::model::{CoordinateActuator, Model, MotionType, Xform};
-use super::recruit::{Actuator, Layout, Recruiter};
+use super::recruit::{Actuator, ConeForm, Layout, Recruiter};
 use super::storage::{coordinate_label, Table};
 use std::path::Path;
 use std::time::Instant;
@@ -146,11 +146,13 @@ pub struct AnalyzeOptions {
     pub threads: usize,
     /// Skip muscle recruitment (inverse dynamics only).
     pub recruit: bool,
+    /// How the p = 3 criterion is written as cones.
+    pub cone: ConeForm,
 }
 
 impl Default for AnalyzeOptions {
     fn default() -> Self {
-        Self { exponent: 3, min_activation: None, constant_strength: true, threads: 1, recruit: true }
+        Self { exponent: 3, min_activation: None, constant_strength: true, threads: 1, recruit: true, cone: ConeForm::Power }
     }
 }
 
@@ -218,7 +220,7 @@ pub fn recruitment_layout(model: &Model, extra: &[CoordinateActuator], opts: &An
     for a in &acts {
         actuators.push(Actuator { name: a.name.clone(), coords: row_of[a.coord].into_iter().collect(), lower: a.min_control, upper: a.max_control, weight: 1.0 });
     }
-    (Layout { n_rows, actuators, exponent: opts.exponent }, row_of, acts)
+    (Layout { n_rows, actuators, exponent: opts.exponent, cone: opts.cone }, row_of, acts)
 }
 
 struct FrameOut {

@@ -556,6 +556,10 @@ impl<'a, 'i> Parser<'a, 'i> {
     ) -> Result<Joint, OsimError> {
         let kind = tag(&jn).to_string();
         let name = self.name_of(jn);
+        const KNOWN: [&str; 9] = ["CustomJoint", "WeldJoint", "PinJoint", "SliderJoint", "UniversalJoint", "BallJoint", "GimbalJoint", "PlanarJoint", "FreeJoint"];
+        if !KNOWN.contains(&kind.as_str()) {
+            return Err(self.err(jn, format!("unsupported joint type <{kind}> ({name})")));
+        }
         let mut joint_frames: HashMap<String, Frame> = HashMap::new();
         if let Some(fs) = child(jn, "frames") {
             for f in elements(fs) {

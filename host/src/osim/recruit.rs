@@ -29,6 +29,17 @@ pub struct Actuator {
     pub weight: f64,
 }
 
+/// How `t ≥ |a|^3` is written for clarabel.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ConeForm {
+    /// `(t, 1, a)` in `PowerConeT(1/3)`.
+    Power,
+    /// Two rotated second-order cones, `a² ≤ w·1` and `w² ≤ t·a` (so `a⁴ ≤ w² ≤ t a`, i.e.
+    /// `a³ ≤ t` for `a ≥ 0`; signed actuators go through `v ≥ |a|`): symmetric cones, which
+    /// clarabel handles with Nesterov–Todd scaling and a cheaper line search.
+    Soc,
+}
+
 /// Problem layout shared by every frame.
 #[derive(Clone, Debug)]
 pub struct Layout {
@@ -36,15 +47,29 @@ pub struct Layout {
     pub n_rows: usize,
     pub actuators: Vec<Actuator>,
     pub exponent: u32,
+    pub cone: ConeForm,
 }
 
-pub struct Recruiter {
-    layout: Layout,
+/// A matrix entry: row, column, value, and (actuator, coordinate entry) for moment-arm terms.
+type Entry = (usize, usize, f64, Option<(usize, usize)>);
+
+/// One clarabel problem kept between frames.
+struct Instance {
     solver: DefaultSolver<f64>,
     nzval: Vec<f64>,
     /// Per actuator, per coordinate entry: index into nzval.
     coeff_index: Vec<Vec<usize>>,
     b: Vec<f64>,
+}
+
+/// Static optimisation with the problem structure kept between frames. Upper activation bounds
+/// are left out of the problem solved first; only if its solution exceeds one is the frame solved
+/// again with them (a second kept problem): the optimum is the same, and the usual problem is
+/// smaller.
+pub struct Recruiter {
+    layout: Layout,
+    loose: Instance,
+    tight: Option<Instance>,
     pub last_iterations: u32,
 }
 
@@ -55,115 +80,155 @@ pub struct Solution {
     pub ok: bool,
 }
 
-impl Recruiter {
-    /// Builds the problem with a first frame's coefficients (`coeff[i][k]`: generalised force per
-    /// unit activation of actuator i on its k-th coordinate) and generalised forces `tau`.
-    pub fn new(layout: Layout, coeff: &[Vec<f64>], tau: &[f64]) -> Result<Self, String> {
+fn settings() -> DefaultSettings<f64> {
+    DefaultSettings::<f64> {
+        verbose: false,
+        presolve_enable: false,
+        input_sparse_dropzeros: false,
+        max_iter: 100,
+        // OpenSim's SO stops at a convergence criterion of 1e-4; 1e-6 on the duality gap changes
+        // the forces by far less than the 1 %-of-F0 agreement with it, and saves iterations.
+        tol_gap_abs: 1e-6,
+        tol_gap_rel: 1e-6,
+        tol_feas: 1e-7,
+        iterative_refinement_enable: false,
+        ..DefaultSettings::default()
+    }
+}
+
+impl Instance {
+    fn new(layout: &Layout, with_upper: bool, coeff: &[Vec<f64>], tau: &[f64]) -> Result<Self, String> {
         let na = layout.actuators.len();
-        let p3 = match layout.exponent {
-            3 => true,
-            2 => false,
+        let quadratic = match layout.exponent {
+            3 => false,
+            2 => true,
             e => return Err(format!("exponent {e}: only 2 and 3 are supported")),
         };
-        let nvar = if p3 { 2 * na } else { na };
-        // Rows: equilibrium, then bounds, then power cones.
-        let mut bound_rows: Vec<(usize, f64, f64)> = Vec::new(); // (actuator, coefficient, b)
+        // Variables: a_i, then per actuator the epigraph helpers.
+        let mut nvar = na;
+        let mut t_var = vec![usize::MAX; na];
+        let mut w_var = vec![usize::MAX; na];
+        let mut v_var = vec![usize::MAX; na];
+        if !quadratic {
+            for i in 0..na {
+                t_var[i] = nvar;
+                nvar += 1;
+                if layout.cone == ConeForm::Soc {
+                    w_var[i] = nvar;
+                    nvar += 1;
+                    if layout.actuators[i].lower < 0.0 {
+                        v_var[i] = nvar;
+                        nvar += 1;
+                    }
+                }
+            }
+        }
+        // Entries (row, col, value, coefficient slot).
+        let mut e: Vec<Entry> = Vec::new();
+        let n_eq = layout.n_rows;
+        let mut b = vec![0.0; n_eq];
+        b.copy_from_slice(tau);
+        for (i, a) in layout.actuators.iter().enumerate() {
+            for (k, &row) in a.coords.iter().enumerate() {
+                e.push((row, i, coeff[i][k], Some((i, k))));
+            }
+        }
+        // Nonnegative rows.
+        let mut row = n_eq;
         for (i, a) in layout.actuators.iter().enumerate() {
             if a.lower.is_finite() {
-                bound_rows.push((i, -1.0, -a.lower));
+                e.push((row, i, -1.0, None));
+                b.push(-a.lower);
+                row += 1;
             }
-            if a.upper.is_finite() {
-                bound_rows.push((i, 1.0, a.upper));
+            if with_upper && a.upper.is_finite() {
+                e.push((row, i, 1.0, None));
+                b.push(a.upper);
+                row += 1;
             }
-        }
-        let n_eq = layout.n_rows;
-        let n_nn = bound_rows.len();
-        let n_cone = if p3 { 3 * na } else { 0 };
-        let m = n_eq + n_nn + n_cone;
-        let mut b = vec![0.0; m];
-        b[..n_eq].copy_from_slice(tau);
-        for (r, &(_, _, bv)) in bound_rows.iter().enumerate() {
-            b[n_eq + r] = bv;
-        }
-        // Columns.
-        let mut colptr = vec![0usize];
-        let mut rowval = Vec::new();
-        let mut nzval = Vec::new();
-        let mut coeff_index = vec![Vec::new(); na];
-        for (i, a) in layout.actuators.iter().enumerate() {
-            let mut entries: Vec<(usize, f64, Option<usize>)> = Vec::new();
-            for (k, &row) in a.coords.iter().enumerate() {
-                entries.push((row, coeff[i][k], Some(k)));
-            }
-            for (r, &(ai, c, _)) in bound_rows.iter().enumerate() {
-                if ai == i {
-                    entries.push((n_eq + r, c, None));
-                }
-            }
-            if p3 {
-                entries.push((n_eq + n_nn + 3 * i + 2, -1.0, None));
-            }
-            entries.sort_by_key(|e| e.0);
-            coeff_index[i] = vec![0; a.coords.len()];
-            for (row, v, k) in entries {
-                if let Some(k) = k {
-                    coeff_index[i][k] = nzval.len();
-                }
-                rowval.push(row);
-                nzval.push(v);
-            }
-            colptr.push(rowval.len());
-        }
-        if p3 {
-            for i in 0..na {
-                rowval.push(n_eq + n_nn + 3 * i);
-                nzval.push(-1.0);
-                colptr.push(rowval.len());
-                b[n_eq + n_nn + 3 * i + 1] = 1.0;
+            if v_var[i] != usize::MAX {
+                // v − a ≥ 0, v + a ≥ 0.
+                e.push((row, v_var[i], -1.0, None));
+                e.push((row, i, 1.0, None));
+                b.push(0.0);
+                e.push((row + 1, v_var[i], -1.0, None));
+                e.push((row + 1, i, -1.0, None));
+                b.push(0.0);
+                row += 2;
             }
         }
-        let a_mat = CscMatrix::new(m, nvar, colptr, rowval, nzval.clone());
-        let (p_mat, q) = if p3 {
-            let mut q = vec![0.0; nvar];
-            for (i, a) in layout.actuators.iter().enumerate() {
-                q[na + i] = a.weight;
-            }
-            (CscMatrix::zeros((nvar, nvar)), q)
-        } else {
-            let colptr: Vec<usize> = (0..=nvar).collect();
-            let rowval: Vec<usize> = (0..nvar).collect();
-            let vals: Vec<f64> = layout.actuators.iter().map(|a| 2.0 * a.weight).collect();
-            (CscMatrix::new(nvar, nvar, colptr, rowval, vals), vec![0.0; nvar])
-        };
+        let n_nn = row - n_eq;
         let mut cones = vec![SupportedConeT::ZeroConeT(n_eq)];
         if n_nn > 0 {
             cones.push(SupportedConeT::NonnegativeConeT(n_nn));
         }
-        if p3 {
-            for _ in 0..na {
-                cones.push(SupportedConeT::PowerConeT(1.0 / 3.0));
+        if !quadratic {
+            for i in 0..na {
+                match layout.cone {
+                    ConeForm::Power => {
+                        e.push((row, t_var[i], -1.0, None));
+                        e.push((row + 2, i, -1.0, None));
+                        b.extend_from_slice(&[0.0, 1.0, 0.0]);
+                        cones.push(SupportedConeT::PowerConeT(1.0 / 3.0));
+                        row += 3;
+                    }
+                    ConeForm::Soc => {
+                        let m = if v_var[i] != usize::MAX { v_var[i] } else { i };
+                        let (w, t) = (w_var[i], t_var[i]);
+                        // (w + 1, 2m, w − 1) ∈ SOC: m² ≤ w.
+                        e.push((row, w, -1.0, None));
+                        e.push((row + 1, m, -2.0, None));
+                        e.push((row + 2, w, -1.0, None));
+                        b.extend_from_slice(&[1.0, 0.0, -1.0]);
+                        // (t + m, 2w, t − m) ∈ SOC: w² ≤ t m.
+                        e.push((row + 3, t, -1.0, None));
+                        e.push((row + 3, m, -1.0, None));
+                        e.push((row + 4, w, -2.0, None));
+                        e.push((row + 5, t, -1.0, None));
+                        e.push((row + 5, m, 1.0, None));
+                        b.extend_from_slice(&[0.0, 0.0, 0.0]);
+                        cones.push(SupportedConeT::SecondOrderConeT(3));
+                        cones.push(SupportedConeT::SecondOrderConeT(3));
+                        row += 6;
+                    }
+                }
             }
         }
-        let settings = DefaultSettings::<f64> {
-            verbose: false,
-            presolve_enable: false,
-            input_sparse_dropzeros: false,
-            max_iter: 100,
-            tol_gap_abs: 1e-7,
-            tol_gap_rel: 1e-7,
-            tol_feas: 1e-7,
-            ..DefaultSettings::default()
+        let m = row;
+        e.sort_by_key(|x| (x.1, x.0));
+        let mut colptr = vec![0usize; nvar + 1];
+        let mut rowval = Vec::with_capacity(e.len());
+        let mut nzval = Vec::with_capacity(e.len());
+        let mut coeff_index: Vec<Vec<usize>> = layout.actuators.iter().map(|a| vec![0; a.coords.len()]).collect();
+        for &(r, c, v, slot) in &e {
+            if let Some((i, k)) = slot {
+                coeff_index[i][k] = nzval.len();
+            }
+            rowval.push(r);
+            nzval.push(v);
+            colptr[c + 1] += 1;
+        }
+        for c in 0..nvar {
+            colptr[c + 1] += colptr[c];
+        }
+        let a_mat = CscMatrix::new(m, nvar, colptr, rowval, nzval.clone());
+        let (p_mat, q) = if quadratic {
+            let colptr: Vec<usize> = (0..=nvar).collect();
+            let rowval: Vec<usize> = (0..nvar).collect();
+            let vals: Vec<f64> = layout.actuators.iter().map(|a| 2.0 * a.weight).collect();
+            (CscMatrix::new(nvar, nvar, colptr, rowval, vals), vec![0.0; nvar])
+        } else {
+            let mut q = vec![0.0; nvar];
+            for (i, a) in layout.actuators.iter().enumerate() {
+                q[t_var[i]] = a.weight;
+            }
+            (CscMatrix::zeros((nvar, nvar)), q)
         };
-        let solver = DefaultSolver::new(&p_mat, &q, &a_mat, &b, &cones, settings).map_err(|e| format!("clarabel setup: {e}"))?;
-        Ok(Self { layout, solver, nzval, coeff_index, b, last_iterations: 0 })
+        let solver = DefaultSolver::new(&p_mat, &q, &a_mat, &b, &cones, settings()).map_err(|e| format!("clarabel setup: {e}"))?;
+        Ok(Self { solver, nzval, coeff_index, b })
     }
 
-    pub fn layout(&self) -> &Layout {
-        &self.layout
-    }
-
-    /// Solves one frame: overwrites the coefficients and τ, keeping the structure.
-    pub fn solve(&mut self, coeff: &[Vec<f64>], tau: &[f64]) -> Result<Solution, String> {
+    fn solve(&mut self, coeff: &[Vec<f64>], tau: &[f64]) -> Result<(), String> {
         for (i, idx) in self.coeff_index.iter().enumerate() {
             for (k, &j) in idx.iter().enumerate() {
                 self.nzval[j] = coeff[i][k];
@@ -173,10 +238,44 @@ impl Recruiter {
         self.solver.update_A(&self.nzval).map_err(|e| format!("clarabel update_A: {e}"))?;
         self.solver.update_b(&self.b).map_err(|e| format!("clarabel update_b: {e}"))?;
         self.solver.solve();
-        let s = &self.solver.solution;
-        self.last_iterations = s.iterations;
-        let ok = matches!(s.status, SolverStatus::Solved | SolverStatus::AlmostSolved);
+        Ok(())
+    }
+}
+
+impl Recruiter {
+    /// Builds the problem with a first frame's coefficients (`coeff[i][k]`: generalised force per
+    /// unit activation of actuator i on its k-th coordinate) and generalised forces `tau`.
+    pub fn new(layout: Layout, coeff: &[Vec<f64>], tau: &[f64]) -> Result<Self, String> {
+        let loose = Instance::new(&layout, false, coeff, tau)?;
+        Ok(Self { layout, loose, tight: None, last_iterations: 0 })
+    }
+
+    pub fn layout(&self) -> &Layout {
+        &self.layout
+    }
+
+    /// Solves one frame: overwrites the coefficients and τ, keeping the structure.
+    pub fn solve(&mut self, coeff: &[Vec<f64>], tau: &[f64]) -> Result<Solution, String> {
         let na = self.layout.actuators.len();
+        self.loose.solve(coeff, tau)?;
+        let mut inst = &self.loose;
+        let over = |x: &[f64]| self.layout.actuators.iter().zip(x).any(|(a, &v)| v > a.upper + 1e-7);
+        let mut iterations = inst.solver.solution.iterations;
+        if over(&inst.solver.solution.x[..na]) {
+            if self.tight.is_none() {
+                self.tight = Some(Instance::new(&self.layout, true, coeff, tau)?);
+            }
+            if let Some(t) = self.tight.as_mut() {
+                t.solve(coeff, tau)?;
+                iterations += t.solver.solution.iterations;
+            }
+            if let Some(t) = self.tight.as_ref() {
+                inst = t;
+            }
+        }
+        let s = &inst.solver.solution;
+        self.last_iterations = iterations;
+        let ok = matches!(s.status, SolverStatus::Solved | SolverStatus::AlmostSolved);
         Ok(Solution { activations: s.x[..na].to_vec(), status: format!("{:?}", s.status), ok })
     }
 }
@@ -188,14 +287,20 @@ mod tests {
     fn layout(p: u32) -> Layout {
         // Two muscles on one coordinate with strengths folded in the coefficients.
         let act = |n: &str| Actuator { name: n.into(), coords: vec![0], lower: 0.0, upper: 1.0, weight: 1.0 };
-        Layout { n_rows: 1, actuators: vec![act("a"), act("b")], exponent: p }
+        Layout { n_rows: 1, actuators: vec![act("a"), act("b")], exponent: p, cone: ConeForm::Power }
     }
 
     #[test]
     fn cubic_criterion_matches_the_analytic_optimum() {
+        for cone in [ConeForm::Power, ConeForm::Soc] {
+            cubic(cone);
+        }
+    }
+
+    fn cubic(cone: ConeForm) {
         // min a³ + b³ s.t. 100a + 200b = 60  ⇒  a/b = √(100/200), i.e. a = b/√2.
         let coeff = vec![vec![100.0], vec![200.0]];
-        let mut r = Recruiter::new(layout(3), &coeff, &[60.0]).unwrap();
+        let mut r = Recruiter::new(Layout { cone, ..layout(3) }, &coeff, &[60.0]).unwrap();
         let s = r.solve(&coeff, &[60.0]).unwrap();
         assert!(s.ok, "{}", s.status);
         let b = 60.0 / (100.0 / 2f64.sqrt() + 200.0);
@@ -205,6 +310,29 @@ mod tests {
         let coeff2 = vec![vec![150.0], vec![150.0]];
         let s = r.solve(&coeff2, &[30.0]).unwrap();
         assert!((s.activations[0] - 0.1).abs() < 2e-4 && (s.activations[1] - 0.1).abs() < 2e-4);
+        // A signed actuator (a residual): min |r|³ + a³ with r·50 + a·100 = −20 ⇒ r < 0.
+        let lay = Layout {
+            n_rows: 1,
+            actuators: vec![
+                Actuator { name: "m".into(), coords: vec![0], lower: 0.0, upper: 1.0, weight: 1.0 },
+                Actuator { name: "r".into(), coords: vec![0], lower: f64::NEG_INFINITY, upper: f64::INFINITY, weight: 1.0 },
+            ],
+            exponent: 3,
+            cone,
+        };
+        let c = vec![vec![100.0], vec![50.0]];
+        let mut r = Recruiter::new(lay, &c, &[-20.0]).unwrap();
+        let s = r.solve(&c, &[-20.0]).unwrap();
+        assert!(s.ok && s.activations[0].abs() < 1e-3 && (s.activations[1] + 0.4).abs() < 1e-3, "{cone:?} {:?}", s.activations);
+        // An upper bound that becomes active: 100a + 200b = 280 ⇒ b = 1 (bound), a = 0.8.
+        let s = r_two(cone, 280.0);
+        assert!((s.activations[1] - 1.0).abs() < 1e-3 && (s.activations[0] - 0.8).abs() < 1e-3, "{cone:?} {:?}", s.activations);
+    }
+
+    fn r_two(cone: ConeForm, tau: f64) -> Solution {
+        let coeff = vec![vec![100.0], vec![200.0]];
+        let mut r = Recruiter::new(Layout { cone, ..layout(3) }, &coeff, &[tau]).unwrap();
+        r.solve(&coeff, &[tau]).unwrap()
     }
 
     #[test]
