@@ -1,112 +1,380 @@
-//! Orientation fusion per sensor (first version): gyro integration with accelerometer tilt and
-//! magnetometer heading corrections, in the manner of Mahony et al. (IEEE TAC 53(5), 2008), with
-//! a slow gyro-bias integrator, acceleration and magnetic gating, and per-sample `dt`.
+//! Orientation fusion per sensor: strapdown integration and a 9D/6D orientation filter.
 //!
-//! State is fixed-size and `Copy`; every update is a pure function of the state and the sample.
+//! # Structure
+//!
+//! The filter follows the structure of VQF (D. Laidig, T. Seel, "VQF: Highly accurate IMU
+//! orientation estimation with bias estimation and magnetic disturbance rejection", Information
+//! Fusion 91, 2023, doi:10.1016/j.inffus.2022.10.014), with its own implementation and a
+//! different magnetometer and bias logic:
+//!
+//! - `q_gyr` (sensor → an almost-inertial frame I) integrates the bias-corrected gyro;
+//! - the specific force is rotated into I and low-pass filtered there (second-order, critically
+//!   damped → Butterworth); in I gravity is constant while motion acceleration integrates to a
+//!   bounded velocity, so the filtered vector is gravity. `q_acc` (I → E6, a rotation about a
+//!   horizontal axis) turns it to vertical: `q_6d = q_acc ⊗ q_gyr` is the 6D (magnetometer-free)
+//!   orientation, exact in inclination, with an arbitrary heading;
+//! - `δ` is the heading offset E6 → E (ENU) from the magnetometer: `q_9d = q_z(δ) ⊗ q_6d`,
+//!   corrected by a first-order low-pass of the heading error;
+//! - the gyro bias is learned at rest (low-passed gyro) and in motion from the rotation the
+//!   inclination correction applies (and, when the field is clean, the heading correction),
+//!   expressed in sensor axes: a PI structure around the complementary filter;
+//! - magnetic disturbance: a reading is clean when its norm and dip angle match the reference
+//!   field *and* its heading agrees with the gyro-propagated heading; only readings clean for a
+//!   while correct heading. A field that is consistently different in norm/dip while the sensor
+//!   moves is accepted as the new reference; a heading that consistently disagrees while norm/dip
+//!   match is accepted after a while (recovery from gyro drift).
+//!
+//! Start-up: the first sample initialises the orientation (TRIAD from gravity and the field);
+//! until `tau_acc` (resp. `tau_mag`) has elapsed the low-passes are running means, so the estimate
+//! converges as fast as the data allow without a start-up transient of the filter itself.
+//!
+//! Every update is a pure function of the state and the sample; the state is fixed-size and
+//! `Copy`. All arithmetic is `f32`, every transcendental through `libm`.
 
 use crate::imu::{ImuSample, STANDARD_GRAVITY};
 use crate::math::{Earth, Quat, Rotation, Sensor, Vec3, Vector};
 
-/// Tuning of [`OrientationFilter`]. Units are given per field.
+const DEG: f32 = core::f32::consts::PI / 180.0;
+
+/// Tuning of [`OrientationFilter`]: one set for all sensors and recordings. Units per field.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct FilterParams {
-    /// Tilt correction gain, rad/s per unit of direction error (time constant ≈ 1/gain s).
-    pub k_acc: f32,
-    /// Heading correction gain, 1/s.
-    pub k_mag: f32,
-    /// Gyro-bias integral gain, rad/s² per unit of error.
-    pub k_bias: f32,
-    /// Samples with | |a| − g | above this (impacts) give no tilt correction, m/s². A softer
-    /// gate would bias the tilt: which phases of the gait pass it correlates with their
-    /// horizontal acceleration.
-    pub acc_reject: f32,
-    /// Magnetic gate: readings whose norm differs from the reference by more than this are
-    /// rejected as disturbed, µT.
-    pub mag_gate: f32,
-    /// Correction gains are this many times larger during start-up, for fast convergence
-    /// (the bias is not learned then).
-    pub startup_boost: f32,
-    /// Length of the start-up phase, s.
-    pub startup_s: f32,
-    /// A time step longer than this is a gap: the state is kept, not integrated, s.
-    pub max_dt: f32,
-    /// Rest detection: gyro rate below this, rad/s …
+    /// Time constant of the second-order low-pass of the specific force in the inertial frame, s
+    /// (cut-off `√2/(2π·tau_acc)` Hz as in VQF). Larger trusts the gyro more.
+    pub tau_acc: f32,
+    /// Time constant of the first-order heading correction from the magnetometer, s.
+    pub tau_mag: f32,
+    /// Time constant of gyro-bias learning from the inclination correction in motion, s
+    /// (the bias integrates the correction rate divided by this).
+    pub tau_bias_motion: f32,
+    /// Time constant of bias learning from the heading correction (clean field only), s;
+    /// `0` disables it.
+    pub tau_bias_mag: f32,
+    /// Largest gyro bias expected, rad/s (estimates are clipped to it; rest needs a low-passed
+    /// rate below it).
+    pub bias_clip: f32,
+    /// Rest detection: time constant of the low-passes the readings are compared with, s.
+    pub rest_tau: f32,
+    /// Rest: largest deviation of the gyro from its low-pass, rad/s.
     pub rest_gyr: f32,
-    /// … and | |a| − g | below this, m/s² …
+    /// Rest: largest deviation of the specific force from its low-pass, m/s².
     pub rest_acc: f32,
-    /// … for this long, s, means the sensor is still: the gyro then reads its bias.
-    pub rest_time_s: f32,
-    /// Time constant of the at-rest bias estimate, s.
-    pub rest_bias_tau_s: f32,
+    /// Rest: the deviations must stay below the thresholds this long, s.
+    pub rest_min_s: f32,
+    /// Time constant of the at-rest bias estimate (low-pass of the low-passed gyro), s.
+    pub rest_bias_tau: f32,
+    /// Time constant of the magnetometer pre-filter (in the 6D earth frame), s.
+    pub mag_current_tau: f32,
+    /// Disturbance: largest relative deviation of the field norm from the reference, 1.
+    pub mag_norm_th: f32,
+    /// Disturbance: largest deviation of the dip angle from the reference, rad.
+    pub mag_dip_th: f32,
+    /// Disturbance: largest deviation of the field's heading from the filter's heading, rad.
+    pub mag_heading_th: f32,
+    /// Growth of the heading test's threshold while heading goes uncorrected (the gyro's
+    /// heading drift allowed for), rad/s; corrections shrink it again as they shrink the error.
+    pub mag_heading_drift: f32,
+    /// A reading must be clean this long before it corrects heading, s.
+    pub mag_min_clean_s: f32,
+    /// Time constant of the reference norm/dip following the clean field, s.
+    pub mag_ref_tau: f32,
+    /// A field of another norm/dip, stable while moving, becomes the reference after this, s.
+    pub mag_new_s: f32,
+    /// … counting only while the gyro rate exceeds this, rad/s.
+    pub mag_new_min_gyr: f32,
+    /// A heading that disagrees while norm and dip match is accepted after this, s (moving).
+    pub mag_heading_recover_s: f32,
+    /// A time step longer than this is a gap: nothing is integrated and the low-passes restart
+    /// (the bias and the field reference are kept), s.
+    pub max_dt: f32,
+    /// Specific force above this on any axis is over-range: no inclination correction, m/s².
+    pub acc_range: f32,
+    /// Rate above this on any axis is over-range (saturated): integrated, but no bias
+    /// learning or rest for this sample, rad/s.
+    pub gyr_range: f32,
+    /// Field norms above this are over-range and ignored, µT.
+    pub mag_range: f32,
 }
 
 impl Default for FilterParams {
+    /// One set for all sensors and recordings. The VQF-derived structure's time constants start
+    /// from VQF's published defaults (tau_acc 3 s, tau_mag 9 s, rest 1.5 s / 2 °/s / 0.5 m/s²,
+    /// norm 10 % / dip 10 °, new field after 20 s above 20 °/s; Laidig & Seel 2023, Table 1);
+    /// the values below were then chosen on BROAD as one global set (mean over its trials,
+    /// never per trial) and rounded.
     fn default() -> Self {
         FilterParams {
-            k_acc: 0.2,
-            k_mag: 0.3,
-            k_bias: 0.005,
-            acc_reject: 20.0,
-            mag_gate: 8.0,
-            startup_boost: 10.0,
-            startup_s: 1.0,
+            tau_acc: 3.0,
+            tau_mag: 12.0,
+            tau_bias_motion: 10.0,
+            tau_bias_mag: 0.0,
+            bias_clip: 2.0 * DEG,
+            rest_tau: 0.5,
+            rest_gyr: 0.5 * DEG,
+            rest_acc: 0.25,
+            rest_min_s: 3.0,
+            rest_bias_tau: 5.0,
+            mag_current_tau: 0.025,
+            mag_norm_th: 0.2,
+            mag_dip_th: 7.0 * DEG,
+            mag_heading_th: 40.0 * DEG,
+            mag_heading_drift: 1.4 * DEG,
+            mag_min_clean_s: 0.35,
+            mag_ref_tau: 30.0,
+            mag_new_s: 20.0,
+            mag_new_min_gyr: 20.0 * DEG,
+            mag_heading_recover_s: 20.0,
             max_dt: 0.1,
-            rest_gyr: 0.05,
-            rest_acc: 0.3,
-            rest_time_s: 1.0,
-            rest_bias_tau_s: 0.5,
+            acc_range: 16.0 * STANDARD_GRAVITY,
+            gyr_range: 2000.0 * DEG,
+            mag_range: 800.0,
         }
     }
 }
 
-/// Counters of rejected input, per sensor.
+/// Counters of rejected or suspicious input, per sensor.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct FilterCounters {
-    /// Samples with NaN/Inf values, ignored.
+    /// Samples with NaN/Inf accelerometer or gyro values, ignored.
     pub non_finite: u32,
     /// Time steps that were zero, negative or longer than `max_dt`.
     pub time_gaps: u32,
-    /// Magnetometer readings rejected as disturbed.
+    /// Magnetometer readings rejected as disturbed (or non-finite, or over-range).
     pub mag_rejected: u32,
+    /// Samples with an over-range or saturated accelerometer (no inclination correction).
+    pub acc_over_range: u32,
+    /// Samples with an over-range or saturated gyro (integrated, no bias learning).
+    pub gyr_saturated: u32,
 }
 
-/// One sensor's orientation estimate: sensor-to-earth (ENU).
+/// Orientation and velocity increments over an interval, from [`Strapdown`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Increment {
+    /// Orientation of the sensor at the end relative to the start: `q_{S0 S1}`.
+    pub dq: Quat,
+    /// ∫ specific force dt in the sensor frame at the start, m/s.
+    pub dv: Vec3,
+    /// ∫ angular rate dt, the sum of the samples' rotation vectors (for rest detection), rad.
+    pub dtheta: Vec3,
+    /// Length of the interval, s.
+    pub dt: f32,
+    /// Samples integrated.
+    pub samples: u32,
+    /// A sample in the interval had a saturated/over-range gyro.
+    pub gyr_saturated: bool,
+    /// A sample in the interval had a saturated/over-range accelerometer.
+    pub acc_saturated: bool,
+}
+
+impl Increment {
+    pub const ZERO: Increment = Increment {
+        dq: Quat::IDENTITY,
+        dv: Vec3::ZERO,
+        dtheta: Vec3::ZERO,
+        dt: 0.0,
+        samples: 0,
+        gyr_saturated: false,
+        acc_saturated: false,
+    };
+}
+
+impl Default for Increment {
+    fn default() -> Self {
+        Increment::ZERO
+    }
+}
+
+/// Strapdown integration (SDI) at the sensor rate: accumulates gyro and accelerometer samples
+/// into an orientation and a velocity increment, taken at the output rate. The specific force of
+/// each sample is rotated into the interval's start frame with the orientation at the sample's
+/// midpoint, so rotation during the interval (sculling) is accounted for.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Strapdown {
+    acc: Increment,
+}
+
+impl Strapdown {
+    pub const fn new() -> Self {
+        Strapdown {
+            acc: Increment::ZERO,
+        }
+    }
+
+    /// Adds one sample (rad/s, m/s²) covering `dt` s. Non-finite samples or steps are ignored
+    /// and reported with `false`.
+    pub fn push(
+        &mut self,
+        gyr: Vec3,
+        acc: Vec3,
+        dt: f32,
+        gyr_saturated: bool,
+        acc_saturated: bool,
+    ) -> bool {
+        if !(gyr.is_finite() && acc.is_finite() && dt.is_finite() && dt > 0.0) {
+            return false;
+        }
+        let a = &mut self.acc;
+        let step = gyr.scale(dt);
+        let half = Quat::from_rotation_vector(step.scale(0.5));
+        a.dv += (a.dq * half).rotate(acc).scale(dt);
+        a.dq = (a.dq * half * half).normalized();
+        a.dtheta += step;
+        a.dt += dt;
+        a.samples += 1;
+        a.gyr_saturated |= gyr_saturated;
+        a.acc_saturated |= acc_saturated;
+        true
+    }
+
+    /// The increments so far, without resetting.
+    pub fn peek(&self) -> Increment {
+        self.acc
+    }
+
+    /// The increments since the last `take`, and a reset.
+    pub fn take(&mut self) -> Increment {
+        core::mem::take(&mut self.acc)
+    }
+}
+
+/// A magnetometer reading relative to the reference field.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+struct MagState {
+    /// Pre-filtered field in the 6D earth frame, µT.
+    current: Vec3,
+    /// Reference norm (µT) and dip (rad); norm 0 until known.
+    ref_norm: f32,
+    ref_dip: f32,
+    /// Candidate new reference while the field differs from the reference.
+    cand_norm: f32,
+    cand_dip: f32,
+    cand_s: f32,
+    /// Time the reading has been clean, s.
+    clean_s: f32,
+    /// Time norm/dip matched while the heading did not, s.
+    recover_s: f32,
+    /// Heading accepted without the heading test until it agrees again.
+    recovering: bool,
+    /// Time since the previous field reading (the magnetometer may run slower), s.
+    since_s: f32,
+    /// Time since the heading low-pass (re)started, s.
+    heading_s: f32,
+    /// Heading uncertainty allowed for by the heading test: grows by `mag_heading_drift`, shrinks
+    /// with every correction as the error does, rad.
+    heading_unc: f32,
+    disturbed: bool,
+}
+
+/// One sensor's orientation estimate, sensor-to-earth (ENU). See the module documentation.
 #[derive(Clone, Copy, Debug)]
 pub struct OrientationFilter {
     params: FilterParams,
-    q: Quat,
+    /// Sensor → almost-inertial frame.
+    q_gyr: Quat,
+    /// Inclination correction I → E6.
+    q_acc: Quat,
+    /// Heading offset E6 → E, rad.
+    delta: f32,
     bias: Vec3,
-    initialised: bool,
-    elapsed_s: f32,
-    mag_ref_norm: f32,
-    mag_disturbed: bool,
-    samples_without_mag: u32,
+    /// Specific force in I, low-passed (value and rate), m/s² and m/s³.
+    acc_lp: Vec3,
+    acc_lp_rate: Vec3,
+    /// The sensor → I rotation matrix (columns), low-passed like the specific force (value and
+    /// rate): the inclination correction reacts to a bias through this lagged rotation.
+    rot_lp: [Vec3; 3],
+    rot_lp_rate: [Vec3; 3],
+    /// Time since the inclination low-pass (re)started, s.
+    acc_s: f32,
+    /// Rest detection low-passes.
+    rest_gyr_lp: Vec3,
+    rest_acc_lp: Vec3,
     rest_s: f32,
+    mag: MagState,
+    initialised: bool,
+    samples_without_mag: u32,
     pub counters: FilterCounters,
+}
+
+/// `x` wrapped to (−π, π].
+fn wrap(x: f32) -> f32 {
+    use core::f32::consts::PI;
+    let mut y = libm::fmodf(x + PI, 2.0 * PI);
+    if y < 0.0 {
+        y += 2.0 * PI;
+    }
+    y - PI
+}
+
+fn clip(v: Vec3, m: f32) -> Vec3 {
+    Vec3::new(v.x.clamp(-m, m), v.y.clamp(-m, m), v.z.clamp(-m, m))
+}
+
+fn max_abs(v: Vec3) -> f32 {
+    libm::fabsf(v.x).max(libm::fabsf(v.y)).max(libm::fabsf(v.z))
+}
+
+/// Rotation about earth z by `angle` rad.
+fn quat_z(angle: f32) -> Quat {
+    let h = 0.5 * angle;
+    Quat::new(libm::cosf(h), 0.0, 0.0, libm::sinf(h))
 }
 
 impl OrientationFilter {
     pub const fn new(params: FilterParams) -> Self {
         OrientationFilter {
             params,
-            q: Quat::IDENTITY,
+            q_gyr: Quat::IDENTITY,
+            q_acc: Quat::IDENTITY,
+            delta: 0.0,
             bias: Vec3::ZERO,
-            initialised: false,
-            elapsed_s: 0.0,
-            mag_ref_norm: 0.0,
-            mag_disturbed: false,
-            samples_without_mag: 0,
+            acc_lp: Vec3::ZERO,
+            acc_lp_rate: Vec3::ZERO,
+            rot_lp: [Vec3::ZERO; 3],
+            rot_lp_rate: [Vec3::ZERO; 3],
+            acc_s: 0.0,
+            rest_gyr_lp: Vec3::ZERO,
+            rest_acc_lp: Vec3::ZERO,
             rest_s: 0.0,
+            mag: MagState {
+                current: Vec3::ZERO,
+                ref_norm: 0.0,
+                ref_dip: 0.0,
+                cand_norm: 0.0,
+                cand_dip: 0.0,
+                cand_s: 0.0,
+                clean_s: 0.0,
+                recover_s: 0.0,
+                recovering: false,
+                since_s: 0.0,
+                heading_s: 0.0,
+                heading_unc: 0.0,
+                disturbed: false,
+            },
+            initialised: false,
+            samples_without_mag: 0,
             counters: FilterCounters {
                 non_finite: 0,
                 time_gaps: 0,
                 mag_rejected: 0,
+                acc_over_range: 0,
+                gyr_saturated: 0,
             },
         }
     }
 
+    pub fn params(&self) -> &FilterParams {
+        &self.params
+    }
+    /// The 9D orientation (the 6D one until a magnetometer reading arrived).
     pub fn orientation(&self) -> Rotation<Earth, Sensor> {
-        Rotation::from_quat_unchecked(self.q)
+        Rotation::from_quat_unchecked((quat_z(self.delta) * self.quat_6d()).normalized())
+    }
+    /// The magnetometer-free orientation: exact inclination, heading of its own.
+    pub fn orientation_6d(&self) -> Rotation<Earth, Sensor> {
+        Rotation::from_quat_unchecked(self.quat_6d())
+    }
+    fn quat_6d(&self) -> Quat {
+        (self.q_acc * self.q_gyr).normalized()
     }
     pub fn gyro_bias(&self) -> Vector<Sensor> {
         Vector::from_vec3(self.bias)
@@ -115,80 +383,14 @@ impl OrientationFilter {
         self.initialised
     }
     pub fn at_rest(&self) -> bool {
-        self.rest_s > self.params.rest_time_s
+        self.rest_s >= self.params.rest_min_s
     }
     pub fn mag_disturbed(&self) -> bool {
-        self.mag_disturbed
+        self.mag.disturbed
     }
-
-    /// Feeds one sample taken `dt` seconds after the previous one.
-    pub fn update(&mut self, s: &ImuSample, dt: f32) {
-        if !(s.acc.v.is_finite() && s.gyr.v.is_finite() && s.mag.is_none_or(|m| m.v.is_finite())) {
-            self.counters.non_finite += 1;
-            return;
-        }
-        if !self.initialised {
-            self.initialise(s);
-            return;
-        }
-        if !(dt > 0.0 && dt <= self.params.max_dt) {
-            self.counters.time_gaps += 1;
-            return;
-        }
-        let p = self.params;
-        let boost = if self.elapsed_s < p.startup_s {
-            p.startup_boost
-        } else {
-            1.0
-        };
-        self.elapsed_s += dt;
-
-        // At rest the gyro reads its bias directly.
-        let still = s.gyr.v.norm() < p.rest_gyr
-            && libm::fabsf(s.acc.v.norm() - STANDARD_GRAVITY) < p.rest_acc;
-        self.rest_s = if still { self.rest_s + dt } else { 0.0 };
-        if self.rest_s > p.rest_time_s {
-            self.bias = self.bias + (s.gyr.v - self.bias).scale(dt / p.rest_bias_tau_s);
-        }
-
-        let mut correction = Vec3::ZERO;
-        let mut bias_error = Vec3::ZERO;
-        let conj = self.q.conj();
-
-        // Tilt: pull the estimated "up" (in sensor axes) towards the measured specific force.
-        // The error is linear in the measurement (not normalised per sample): motion
-        // acceleration averages out over a gait cycle, but its normalised direction does not.
-        if !s.acc_saturated && libm::fabsf(s.acc.v.norm() - STANDARD_GRAVITY) < p.acc_reject {
-            let up = conj.rotate(Vec3::new(0.0, 0.0, 1.0));
-            let e = s.acc.v.cross(up).scale(1.0 / STANDARD_GRAVITY);
-            correction += e.scale(p.k_acc * boost);
-            bias_error += e;
-        }
-
-        // Heading: rotate about earth up so the field's horizontal part points north.
-        if let Some(m) = s.mag {
-            let norm = m.v.norm();
-            self.mag_disturbed = libm::fabsf(norm - self.mag_ref_norm) > p.mag_gate;
-            if self.mag_disturbed {
-                self.counters.mag_rejected += 1;
-            } else {
-                let h = self.q.rotate(m.v);
-                let horizontal = libm::sqrtf(h.x * h.x + h.y * h.y);
-                if horizontal > 1.0 {
-                    let heading_error = libm::atan2f(h.x, h.y);
-                    let e = conj.rotate(Vec3::new(0.0, 0.0, heading_error));
-                    correction += e.scale(p.k_mag * boost);
-                    bias_error += e;
-                }
-            }
-        }
-
-        // No bias learning while the start-up error is large: it would wind the integrator up.
-        if self.elapsed_s > p.startup_s && self.rest_s <= p.rest_time_s {
-            self.bias = self.bias - bias_error.scale(p.k_bias * dt);
-        }
-        let w = s.gyr.v - self.bias + correction;
-        self.q = (self.q * Quat::from_rotation_vector(w.scale(dt))).normalized();
+    /// Heading offset E6 → E, rad.
+    pub fn heading_offset(&self) -> f32 {
+        self.delta
     }
 
     /// Gyro rate with the estimated bias removed.
@@ -196,12 +398,297 @@ impl OrientationFilter {
         Vector::from_vec3(s.gyr.v - self.bias)
     }
 
-    fn initialise(&mut self, s: &ImuSample) {
-        let Some(up) = s.acc.v.normalized() else {
+    /// Feeds one sample taken `dt` seconds after the previous one.
+    pub fn update(&mut self, s: &ImuSample, dt: f32) {
+        let (gyr, acc) = (s.gyr.v, s.acc.v);
+        if !(acc.is_finite() && gyr.is_finite()) {
+            self.counters.non_finite += 1;
+            return;
+        }
+        let mag = self.check_mag(s.mag.map(|m| m.v));
+        if !self.initialised {
+            self.initialise(acc, mag);
+            return;
+        }
+        if !(dt > 0.0 && dt <= self.params.max_dt) {
+            self.gap(dt);
+            return;
+        }
+        let gyr_sat = s.gyr_saturated || max_abs(gyr) >= self.params.gyr_range;
+        let acc_sat = s.acc_saturated || max_abs(acc) >= self.params.acc_range;
+        // One-sample increment: the bias removed before integration.
+        let dq = Quat::from_rotation_vector((gyr - self.bias).scale(dt));
+        self.step(dq, gyr, acc, mag, dt, gyr_sat, acc_sat);
+    }
+
+    /// Feeds the increments of a [`Strapdown`] interval (the filter then runs at the output
+    /// rate) and the magnetometer reading at its end, if any.
+    pub fn update_increment(&mut self, inc: &Increment, mag: Option<Vector<Sensor>>) {
+        if !(inc.dq.is_finite() && inc.dv.is_finite() && inc.dtheta.is_finite()) {
+            self.counters.non_finite += 1;
+            return;
+        }
+        let mag = self.check_mag(mag.map(|m| m.v));
+        if inc.samples == 0 {
+            return;
+        }
+        let inv = 1.0 / inc.dt;
+        // Mean specific force in the start frame; mean rate.
+        let acc = inc.dv.scale(inv);
+        let gyr = inc.dtheta.scale(inv);
+        if !self.initialised {
+            self.initialise(acc, mag);
+            return;
+        }
+        if !(inc.dt > 0.0 && inc.dt <= self.params.max_dt) {
+            self.gap(inc.dt);
+            return;
+        }
+        let b = self.bias.scale(-0.5 * inc.dt);
+        let dq = (inc.dq * Quat::new(1.0, b.x, b.y, b.z)).normalized();
+        let gyr_sat = inc.gyr_saturated || max_abs(gyr) >= self.params.gyr_range;
+        let acc_sat = inc.acc_saturated || max_abs(acc) >= self.params.acc_range;
+        self.step(dq, gyr, acc, mag, inc.dt, gyr_sat, acc_sat);
+    }
+
+    /// A usable field reading, or `None` (counted when it was given but unusable).
+    fn check_mag(&mut self, mag: Option<Vec3>) -> Option<Vec3> {
+        let m = mag?;
+        let n = m.norm();
+        if m.is_finite() && n > 1e-3 && n < self.params.mag_range {
+            Some(m)
+        } else {
+            self.counters.mag_rejected += 1;
+            None
+        }
+    }
+
+    fn gap(&mut self, dt: f32) {
+        self.counters.time_gaps += 1;
+        if dt > self.params.max_dt {
+            // Motion was missed: restart the low-passes (running means again), keep bias and
+            // field reference, forget rest.
+            self.acc_s = 0.0;
+            self.mag.heading_s = 0.0;
+            self.mag.clean_s = 0.0;
+            self.rest_s = 0.0;
+        }
+    }
+
+    #[allow(clippy::too_many_arguments)]
+    fn step(
+        &mut self,
+        dq: Quat,
+        gyr: Vec3,
+        acc: Vec3,
+        mag: Option<Vec3>,
+        dt: f32,
+        gyr_sat: bool,
+        acc_sat: bool,
+    ) {
+        let p = self.params;
+        if gyr_sat {
+            self.counters.gyr_saturated += 1;
+        }
+        if acc_sat {
+            self.counters.acc_over_range += 1;
+        }
+
+        // Rest detection on the raw readings against their low-passes.
+        let kr = (dt / p.rest_tau).min(1.0);
+        self.rest_gyr_lp += (gyr - self.rest_gyr_lp).scale(kr);
+        self.rest_acc_lp += (acc - self.rest_acc_lp).scale(kr);
+        let still = !gyr_sat
+            && !acc_sat
+            && (gyr - self.rest_gyr_lp).norm_squared() < p.rest_gyr * p.rest_gyr
+            && (acc - self.rest_acc_lp).norm_squared() < p.rest_acc * p.rest_acc
+            && max_abs(self.rest_gyr_lp) < p.bias_clip;
+        self.rest_s = if still { self.rest_s + dt } else { 0.0 };
+        let at_rest = self.rest_s >= p.rest_min_s;
+        if at_rest {
+            let k = (dt / p.rest_bias_tau).min(1.0);
+            self.bias = clip(
+                self.bias + (self.rest_gyr_lp - self.bias).scale(k),
+                p.bias_clip,
+            );
+        }
+
+        // Strapdown.
+        self.q_gyr = (self.q_gyr * dq).normalized();
+
+        // Inclination: low-pass the specific force in I, turn it vertical.
+        if !acc_sat {
+            let a_i = self.q_gyr.rotate(acc);
+            let cols = [
+                self.q_gyr.rotate(Vec3::new(1.0, 0.0, 0.0)),
+                self.q_gyr.rotate(Vec3::new(0.0, 1.0, 0.0)),
+                self.q_gyr.rotate(Vec3::new(0.0, 0.0, 1.0)),
+            ];
+            self.acc_s += dt;
+            if self.acc_s < p.tau_acc {
+                // Start-up: running mean, then the low-pass continues from it.
+                let k = (dt / self.acc_s).min(1.0);
+                self.acc_lp += (a_i - self.acc_lp).scale(k);
+                self.acc_lp_rate = Vec3::ZERO;
+                for (c, x) in self.rot_lp.iter_mut().zip(cols) {
+                    *c += (x - *c).scale(k);
+                }
+                self.rot_lp_rate = [Vec3::ZERO; 3];
+            } else {
+                // y'' + 2ζω y' + ω² y = ω² x, ζ = 1/√2, ω = √2/τ; semi-implicit Euler.
+                let w = core::f32::consts::SQRT_2 / p.tau_acc;
+                let (kx, kv) = (w * w * dt, core::f32::consts::SQRT_2 * w * dt);
+                let lp2 = |y: &mut Vec3, v: &mut Vec3, x: Vec3| {
+                    *v += (x - *y).scale(kx) - v.scale(kv);
+                    *y += v.scale(dt);
+                };
+                lp2(&mut self.acc_lp, &mut self.acc_lp_rate, a_i);
+                for ((y, v), x) in self.rot_lp.iter_mut().zip(&mut self.rot_lp_rate).zip(cols) {
+                    lp2(y, v, x);
+                }
+            }
+            if let Some(up) = self.q_acc.rotate(self.acc_lp).normalized() {
+                // The rotation about a horizontal axis taking `up` to +z.
+                let qw = libm::sqrtf(0.5 * (1.0 + up.z).max(0.0));
+                let corr = if qw > 1e-6 {
+                    let s = 0.5 / qw;
+                    Quat::new(qw, up.y * s, -up.x * s, 0.0)
+                } else {
+                    Quat::new(0.0, 1.0, 0.0, 0.0)
+                };
+                self.q_acc = (corr * self.q_acc).normalized();
+                // Bias in motion: a bias error e (sensor axes) turns the filtered gravity by
+                // LP(R_IS)·e·dt, which the correction undoes; so e ≈ −LP(R_IS)ᵀ r_I / dt
+                // (VQF's idea of using the low-passed rotation, Laidig & Seel 2023, Sec. 3.2).
+                if !at_rest && !gyr_sat && p.tau_bias_motion > 0.0 && self.acc_s >= p.tau_acc {
+                    let r_i = self.q_acc.conj().rotate(corr.vector().scale(2.0));
+                    let [c0, c1, c2] = self.rot_lp;
+                    let e = Vec3::new(c0.dot(r_i), c1.dot(r_i), c2.dot(r_i));
+                    self.bias = clip(self.bias - e.scale(1.0 / p.tau_bias_motion), p.bias_clip);
+                }
+            }
+        }
+
+        // Heading, over the time since the previous field reading.
+        self.mag.since_s += dt;
+        match mag {
+            Some(m) => {
+                let dt_mag = self.mag.since_s.min(p.max_dt);
+                self.mag.since_s = 0.0;
+                self.heading(m, dt_mag, at_rest || gyr_sat);
+            }
+            None if self.mag.since_s > p.max_dt => self.mag.disturbed = false,
+            None => {}
+        }
+    }
+
+    fn heading(&mut self, m: Vec3, dt: f32, no_bias: bool) {
+        let p = self.params;
+        let q6 = self.quat_6d();
+        let m_e = q6.rotate(m);
+        let st = &mut self.mag;
+        if p.mag_current_tau > 0.0 && st.current != Vec3::ZERO {
+            let k = (dt / p.mag_current_tau).min(1.0);
+            st.current += (m_e - st.current).scale(k);
+        } else {
+            st.current = m_e;
+        }
+        let c = st.current;
+        let norm = c.norm();
+        let horizontal = libm::sqrtf(c.x * c.x + c.y * c.y);
+        let dip = libm::atan2f(-c.z, horizontal);
+        if st.ref_norm <= 0.0 {
+            st.ref_norm = norm;
+            st.ref_dip = dip;
+        }
+        let nd_ok = libm::fabsf(norm - st.ref_norm) < p.mag_norm_th * st.ref_norm
+            && libm::fabsf(dip - st.ref_dip) < p.mag_dip_th;
+        let moving = self.rest_gyr_lp.norm_squared() > p.mag_new_min_gyr * p.mag_new_min_gyr;
+
+        // A different field, stable in norm and dip while moving, becomes the reference.
+        if nd_ok {
+            st.cand_s = 0.0;
+        } else {
+            let same = st.cand_norm > 0.0
+                && libm::fabsf(norm - st.cand_norm) < p.mag_norm_th * st.cand_norm
+                && libm::fabsf(dip - st.cand_dip) < p.mag_dip_th;
+            if same {
+                let k = (dt / p.mag_ref_tau).min(1.0);
+                st.cand_norm += (norm - st.cand_norm) * k;
+                st.cand_dip += (dip - st.cand_dip) * k;
+                if moving {
+                    st.cand_s += dt;
+                }
+            } else {
+                st.cand_norm = norm;
+                st.cand_dip = dip;
+                st.cand_s = 0.0;
+            }
+            if st.cand_s >= p.mag_new_s {
+                st.ref_norm = st.cand_norm;
+                st.ref_dip = st.cand_dip;
+                st.cand_s = 0.0;
+                st.recovering = true;
+            }
+        }
+
+        let heading_known = st.heading_s > 0.0;
+        let err = if horizontal > 1e-3 {
+            wrap(libm::atan2f(c.x, c.y) - self.delta)
+        } else {
+            0.0
+        };
+        st.heading_unc = (st.heading_unc + p.mag_heading_drift * dt).min(core::f32::consts::PI);
+        let h_th = p.mag_heading_th + st.heading_unc;
+        let h_ok = !heading_known || st.recovering || libm::fabsf(err) < h_th;
+        if nd_ok && !h_ok {
+            if moving {
+                st.recover_s += dt;
+            }
+            if st.recover_s >= p.mag_heading_recover_s {
+                st.recovering = true;
+            }
+        } else if !nd_ok {
+            // Leaky: short norm/dip outliers do not restart the count.
+            st.recover_s = (st.recover_s - dt).max(0.0);
+        } else {
+            st.recover_s = 0.0;
+        }
+        if st.recovering && libm::fabsf(err) < 0.5 * p.mag_heading_th {
+            st.recovering = false;
+        }
+        let clean = nd_ok && h_ok && horizontal > 1e-3;
+        st.clean_s = if clean { st.clean_s + dt } else { 0.0 };
+        st.disturbed = !clean || (heading_known && st.clean_s < p.mag_min_clean_s);
+        if st.disturbed {
+            self.counters.mag_rejected += 1;
+            return;
+        }
+        let kr = (dt / p.mag_ref_tau).min(1.0);
+        st.ref_norm += (norm - st.ref_norm) * kr;
+        st.ref_dip += (dip - st.ref_dip) * kr;
+        st.heading_s += dt;
+        let k = if st.heading_s < p.tau_mag {
+            (dt / st.heading_s).min(1.0)
+        } else {
+            dt / p.tau_mag
+        };
+        let d = err * k;
+        st.heading_unc *= 1.0 - k;
+        self.delta = wrap(self.delta + d);
+        if !no_bias && p.tau_bias_mag > 0.0 && st.heading_s >= p.tau_mag {
+            // The heading correction about earth z, in sensor axes (q_z(δ) commutes with it).
+            let r_s = q6.conj().rotate(Vec3::new(0.0, 0.0, d));
+            self.bias = clip(self.bias - r_s.scale(1.0 / p.tau_bias_mag), p.bias_clip);
+        }
+    }
+
+    fn initialise(&mut self, acc: Vec3, mag: Option<Vec3>) {
+        let Some(up) = acc.normalized() else {
             return;
         };
-        let mag = match s.mag {
-            Some(m) => Some(m.v),
+        let mag = match mag {
+            Some(m) => Some(m),
             None if self.samples_without_mag > 20 => None,
             None => {
                 self.samples_without_mag += 1;
@@ -215,9 +702,15 @@ impl OrientationFilter {
             .or_else(|| Vec3::new(1.0, 0.0, 0.0).cross(up).normalized());
         let Some(east) = east else { return };
         let north = up.cross(east);
-        // Rows of R_ES are the earth axes in sensor coordinates.
-        self.q = quat_from_rows(east, north, up);
-        self.mag_ref_norm = mag.map(|m| m.norm()).unwrap_or(0.0);
+        // Rows of R_ES are the earth axes in sensor coordinates; I starts as E.
+        self.q_gyr = quat_from_rows(east, north, up);
+        self.q_acc = Quat::IDENTITY;
+        self.delta = 0.0;
+        self.acc_lp = Vec3::new(0.0, 0.0, acc.norm());
+        self.acc_lp_rate = Vec3::ZERO;
+        self.acc_s = 0.0;
+        self.rest_gyr_lp = Vec3::ZERO;
+        self.rest_acc_lp = acc;
         self.initialised = true;
     }
 }
@@ -245,62 +738,4 @@ pub fn quat_from_rows(r0: Vec3, r1: Vec3, r2: Vec3) -> Quat {
 }
 
 #[cfg(test)]
-mod tests {
-    use super::*;
-
-    fn sample_at(q_es: Quat, gyr: Vec3) -> ImuSample {
-        // A static sensor: specific force +g up, field (0, 20, -44) µT in ENU.
-        let c = q_es.conj();
-        ImuSample {
-            acc: Vector::from_vec3(c.rotate(Vec3::new(0.0, 0.0, STANDARD_GRAVITY))),
-            gyr: Vector::from_vec3(gyr),
-            mag: Some(Vector::from_vec3(c.rotate(Vec3::new(0.0, 20.0, -44.0)))),
-            acc_saturated: false,
-            gyr_saturated: false,
-        }
-    }
-
-    #[test]
-    fn initialises_to_the_true_static_orientation() {
-        let truth = Quat::from_rotation_vector(Vec3::new(0.4, -0.3, 1.2));
-        let mut f = OrientationFilter::new(FilterParams::default());
-        f.update(&sample_at(truth, Vec3::ZERO), 0.001);
-        assert!(f.is_initialised());
-        assert!((f.orientation().q * truth.conj()).angle().to_degrees() < 0.01);
-    }
-
-    #[test]
-    fn static_sensor_converges_from_a_wrong_start_and_learns_gyro_bias() {
-        let truth = Quat::from_rotation_vector(Vec3::new(-0.2, 0.5, 2.0));
-        let bias = Vec3::new(0.01, -0.02, 0.015);
-        let mut f = OrientationFilter::new(FilterParams::default());
-        f.update(&sample_at(Quat::IDENTITY, Vec3::ZERO), 0.001); // wrong start
-                                                                 // 120 s at 1 kHz: the bias loop's slow pole is k_bias / k_mag ≈ 0.07 /s.
-        for _ in 0..120_000 {
-            f.update(&sample_at(truth, bias), 0.001);
-        }
-        let err = (f.orientation().q * truth.conj()).angle().to_degrees();
-        assert!(err < 0.3, "error {err}°");
-        assert!(
-            (f.gyro_bias().v - bias).norm() < 0.002,
-            "bias {:?}",
-            f.gyro_bias()
-        );
-    }
-
-    #[test]
-    fn non_finite_samples_and_gaps_do_not_touch_the_state() {
-        let truth = Quat::from_rotation_vector(Vec3::new(0.1, 0.2, 0.3));
-        let mut f = OrientationFilter::new(FilterParams::default());
-        f.update(&sample_at(truth, Vec3::ZERO), 0.001);
-        let before = f.orientation();
-        let mut bad = sample_at(truth, Vec3::ZERO);
-        bad.gyr = Vector::new(f32::NAN, 0.0, 0.0);
-        f.update(&bad, 0.001);
-        f.update(&sample_at(truth, Vec3::new(1.0, 0.0, 0.0)), 5.0);
-        f.update(&sample_at(truth, Vec3::new(1.0, 0.0, 0.0)), -0.001);
-        assert_eq!(f.orientation(), before);
-        assert_eq!(f.counters.non_finite, 1);
-        assert_eq!(f.counters.time_gaps, 2);
-    }
-}
+mod tests;
