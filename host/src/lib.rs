@@ -2,5 +2,6 @@
 
 pub mod cli;
 pub mod demo;
+pub mod eval;
 pub mod segments_csv;
 pub mod stream;

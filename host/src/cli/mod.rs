@@ -5,6 +5,7 @@
 
 pub mod decode;
 pub mod demo;
+pub mod eval;
 
 use clap::{Parser, Subcommand};
 
@@ -19,6 +20,9 @@ pub struct Cli {
 pub enum Command {
     Decode(decode::Args),
     Demo(demo::Args),
+    /// Evaluations against reference data (e.g. orientation on BROAD).
+    #[command(subcommand_required = true)]
+    Eval(eval::Args),
 }
 
 /// An error with the exit code it maps to.
@@ -43,5 +47,6 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
     match cli.command {
         Command::Decode(a) => decode::run(a),
         Command::Demo(a) => demo::run(a),
+        Command::Eval(a) => eval::run(a),
     }
 }

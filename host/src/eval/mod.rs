@@ -1,0 +1,5 @@
+//! Evaluations against reference data: `stride eval orientation` on BROAD.
+
+pub mod broad;
+pub mod metric;
+pub mod orientation;
