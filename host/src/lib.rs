@@ -2,6 +2,7 @@
 
 pub mod cli;
 pub mod demo;
+pub mod eval;
 pub mod osim;
 pub mod segments_csv;
 pub mod stream;

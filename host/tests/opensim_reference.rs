@@ -13,17 +13,31 @@ fn data_dir() -> Option<PathBuf> {
         return Some(d);
     }
     if std::env::var("CI").map(|v| v == "true").unwrap_or(false) {
-        panic!("CI=true but the OpenSim reference data is missing at {}", d.display());
+        panic!(
+            "CI=true but the OpenSim reference data is missing at {}",
+            d.display()
+        );
     }
-    eprintln!("NOTICE: skipping: OpenSim reference data not found at {}", d.display());
+    eprintln!(
+        "NOTICE: skipping: OpenSim reference data not found at {}",
+        d.display()
+    );
     None
 }
 
 fn read_csv(path: &PathBuf) -> (Vec<String>, Vec<Vec<String>>) {
     let text = std::fs::read_to_string(path).expect("read csv");
     let mut lines = text.lines();
-    let head: Vec<String> = lines.next().expect("header").split(',').map(str::to_string).collect();
-    let rows = lines.filter(|l| !l.trim().is_empty()).map(|l| l.split(',').map(str::to_string).collect()).collect();
+    let head: Vec<String> = lines
+        .next()
+        .expect("header")
+        .split(',')
+        .map(str::to_string)
+        .collect();
+    let rows = lines
+        .filter(|l| !l.trim().is_empty())
+        .map(|l| l.split(',').map(str::to_string).collect())
+        .collect();
     (head, rows)
 }
 
@@ -37,7 +51,10 @@ fn moment_arms_and_lengths_match_opensim() {
     let model = Model::from_file(d.join("subject01_simbody.osim")).expect("model");
     let r = d.join("reference/geometry");
     let (qh, qrows) = read_csv(&r.join("q_ik.csv"));
-    let cols: Vec<usize> = qh[1..].iter().map(|n| model.coordinate_index(n).expect("coordinate")).collect();
+    let cols: Vec<usize> = qh[1..]
+        .iter()
+        .map(|n| model.coordinate_index(n).expect("coordinate"))
+        .collect();
     let mut work = GeometryWork::default();
     let mut g = Geometry::default();
     let mut by_time: HashMap<String, Geometry> = HashMap::new();
@@ -57,7 +74,11 @@ fn moment_arms_and_lengths_match_opensim() {
     for row in &lrows {
         let g = &by_time[&row[0]];
         for (k, name) in lh[1..].iter().enumerate() {
-            let mi = model.muscles.iter().position(|m| &m.name == name).expect("muscle");
+            let mi = model
+                .muscles
+                .iter()
+                .position(|m| &m.name == name)
+                .expect("muscle");
             let e = g.lengths[mi] - row[k + 1].parse::<f64>().unwrap();
             if e.abs() > worst_len.0 {
                 worst_len = (e.abs(), name.clone());
@@ -72,7 +93,11 @@ fn moment_arms_and_lengths_match_opensim() {
     let mut missing = 0;
     for row in &mrows {
         let g = &by_time[&row[0]];
-        let mi = model.muscles.iter().position(|m| m.name == row[1]).expect("muscle");
+        let mi = model
+            .muscles
+            .iter()
+            .position(|m| m.name == row[1])
+            .expect("muscle");
         let ci = model.coordinate_index(&row[2]).expect("coordinate");
         let Some(pos) = model.muscles[mi].spanned.iter().position(|&c| c == ci) else {
             missing += 1;
@@ -85,15 +110,29 @@ fn moment_arms_and_lengths_match_opensim() {
         ma_err.push(e);
     }
     let (lr, mr) = (rms(&len_err), rms(&ma_err));
-    println!("MT length: RMS {:.6} mm, max {:.6} mm ({}) over {} values", lr * 1e3, worst_len.0 * 1e3, worst_len.1, len_err.len());
-    println!("moment arm: RMS {:.6} mm, max {:.6} mm ({}) over {} values, {missing} not spanned", mr * 1e3, worst.0 * 1e3, worst.1, ma_err.len());
+    println!(
+        "MT length: RMS {:.6} mm, max {:.6} mm ({}) over {} values",
+        lr * 1e3,
+        worst_len.0 * 1e3,
+        worst_len.1,
+        len_err.len()
+    );
+    println!(
+        "moment arm: RMS {:.6} mm, max {:.6} mm ({}) over {} values, {missing} not spanned",
+        mr * 1e3,
+        worst.0 * 1e3,
+        worst.1,
+        ma_err.len()
+    );
     assert_eq!(missing, 0);
     assert!(lr <= 0.5e-3, "MT length RMS {lr}");
     assert!(mr <= 0.5e-3, "moment arm RMS {mr}");
     assert!(worst.0 <= 3e-3, "moment arm max {}", worst.0);
 }
 
-use stride_host::osim::analyze::{analyze, coordinates_motion, read_coordinate_actuators, AnalyzeOptions, Motion, Results};
+use stride_host::osim::analyze::{
+    analyze, coordinates_motion, read_coordinate_actuators, AnalyzeOptions, Motion, Results,
+};
 use stride_host::osim::external::ExternalLoads;
 use stride_host::osim::model::MotionType;
 use stride_host::osim::storage::Table;
@@ -113,11 +152,27 @@ fn run_trial(d: &std::path::Path, recruit: bool) -> (Model, Motion, Results) {
     let mot = d.join("subject01_walk1_ik.mot");
     let table = Table::read(&mot).expect("mot");
     let mut w = Vec::new();
-    let motion = coordinates_motion(&model, &table, &mot, Some(6.0), Some(0.5), Some(2.0), &mut w).expect("motion");
+    let motion = coordinates_motion(
+        &model,
+        &table,
+        &mot,
+        Some(6.0),
+        Some(0.5),
+        Some(2.0),
+        &mut w,
+    )
+    .expect("motion");
     let loads = ExternalLoads::from_file(d.join("subject01_walk1_grf.xml"), &model).expect("loads");
     let res_file = d.join("reference/so_p3_constant_strength/residuals_coord_1000.xml");
     let residuals = read_coordinate_actuators(&res_file, &model).expect("residuals");
-    let opts = AnalyzeOptions { exponent: 3, min_activation: Some(0.01), constant_strength: true, threads: 2, recruit, ..AnalyzeOptions::default() };
+    let opts = AnalyzeOptions {
+        exponent: 3,
+        min_activation: Some(0.01),
+        constant_strength: true,
+        threads: 2,
+        recruit,
+        ..AnalyzeOptions::default()
+    };
     let res = analyze(&model, &motion, Some(&loads), &residuals, &opts, &mut w).expect("analyze");
     (model, motion, res)
 }
@@ -134,7 +189,11 @@ fn filtered_coordinates_and_inverse_dynamics_match_opensim() {
         let r = nearest(&qf.time, t);
         for (ci, c) in model.coordinates.iter().enumerate() {
             let col = qf.column(&c.name).expect("column");
-            let scale = if c.motion == MotionType::Rotational { std::f64::consts::PI / 180.0 } else { 1.0 };
+            let scale = if c.motion == MotionType::Rotational {
+                std::f64::consts::PI / 180.0
+            } else {
+                1.0
+            };
             let e = (motion.q[f][ci] - qf.rows[r][col] * scale).abs();
             if e > worst.0 {
                 worst = (e, c.name.clone());
@@ -147,11 +206,28 @@ fn filtered_coordinates_and_inverse_dynamics_match_opensim() {
     let id = Table::read(d.join("reference/id/inverse_dynamics.sto")).expect("id");
     let mut fails = Vec::new();
     for (ci, c) in model.coordinates.iter().enumerate() {
-        let label = format!("{}_{}", c.name, if c.motion == MotionType::Rotational { "moment" } else { "force" });
+        let label = format!(
+            "{}_{}",
+            c.name,
+            if c.motion == MotionType::Rotational {
+                "moment"
+            } else {
+                "force"
+            }
+        );
         let col = id.column(&label).expect("ID column");
-        let errs: Vec<f64> = motion.times.iter().enumerate().map(|(f, &t)| res.tau[f][ci] - id.rows[nearest(&id.time, t)][col]).collect();
+        let errs: Vec<f64> = motion
+            .times
+            .iter()
+            .enumerate()
+            .map(|(f, &t)| res.tau[f][ci] - id.rows[nearest(&id.time, t)][col])
+            .collect();
         let e = rms(&errs);
-        let limit = if c.motion == MotionType::Rotational { 1.0 } else { 2.0 };
+        let limit = if c.motion == MotionType::Rotational {
+            1.0
+        } else {
+            2.0
+        };
         println!("ID {label:28} RMS {e:.4}");
         if e > limit {
             fails.push(format!("{label}: {e:.3}"));
@@ -164,14 +240,26 @@ fn filtered_coordinates_and_inverse_dynamics_match_opensim() {
 fn static_optimization_p3_constant_strength_matches_opensim() {
     let Some(d) = data_dir() else { return };
     let (_model, motion, res) = run_trial(&d, true);
-    assert!(res.failures.is_empty(), "solver failures: {:?}", res.failures);
-    let so = Table::read(d.join("reference/so_p3_constant_strength/so_ik_p3_nophys_StaticOptimization_force.sto")).expect("so");
+    assert!(
+        res.failures.is_empty(),
+        "solver failures: {:?}",
+        res.failures
+    );
+    let so = Table::read(
+        d.join("reference/so_p3_constant_strength/so_ik_p3_nophys_StaticOptimization_force.sto"),
+    )
+    .expect("so");
     let mut worst = (0.0f64, String::new());
     let mut fails = Vec::new();
     for (i, name) in res.actuator_names.iter().enumerate() {
         let col = so.column(name).expect("SO column");
         let n = res.actuator_strength[i];
-        let errs: Vec<f64> = motion.times.iter().enumerate().map(|(f, &t)| res.activations[f][i] * n - so.rows[nearest(&so.time, t)][col]).collect();
+        let errs: Vec<f64> = motion
+            .times
+            .iter()
+            .enumerate()
+            .map(|(f, &t)| res.activations[f][i] * n - so.rows[nearest(&so.time, t)][col])
+            .collect();
         let rel = rms(&errs) / n;
         if rel > worst.0 {
             worst = (rel, name.clone());

@@ -72,10 +72,20 @@ fn pendulum_inverse_dynamics_has_the_textbook_answer() {
     // An external force of m·g upwards at the COM cancels gravity.
     let q: f64 = 0.7;
     let com = Vector3::new(l * q.sin(), 1.0 - l * q.cos(), 0.0);
-    let load = BodyLoad { body: 1, force: Vector3::new(0.0, mass * g, 0.0), point: com, torque: Vector3::zeros() };
+    let load = BodyLoad {
+        body: 1,
+        force: Vector3::new(0.0, mass * g, 0.0),
+        point: com,
+        torque: Vector3::zeros(),
+    };
     assert!(id(&m, q, 0.0, 0.0, &[load]).abs() < 1e-10);
     // A pure torque about z enters one for one.
-    let load = BodyLoad { body: 1, force: Vector3::zeros(), point: com, torque: Vector3::new(0.0, 0.0, 4.0) };
+    let load = BodyLoad {
+        body: 1,
+        force: Vector3::zeros(),
+        point: com,
+        torque: Vector3::new(0.0, 0.0, 4.0),
+    };
     assert!((id(&m, 0.0, 0.0, 0.0, &[load]) + 4.0).abs() < 1e-10);
 }
 
@@ -120,26 +130,48 @@ fn moment_arm_is_minus_dl_dq() {
     assert!((g.lengths[0] - len(q)).abs() < 1e-12);
     let h = 1e-5;
     let r = -(len(q + h) - len(q - h)) / (2.0 * h);
-    assert!((g.moment_arms[0][0] - r).abs() < 1e-8, "{} vs {r}", g.moment_arms[0][0]);
+    assert!(
+        (g.moment_arms[0][0] - r).abs() < 1e-8,
+        "{} vs {r}",
+        g.moment_arms[0][0]
+    );
     assert_eq!(m.muscles[0].spanned, vec![0]);
 }
 
 #[test]
 fn malformed_models_name_the_element_and_line() {
-    let bad = model(PIN, MUSCLE).replace("<PinJoint name=\"pin\">", "<HingeJoint name=\"pin\">").replace("</PinJoint>", "</HingeJoint>");
+    let bad = model(PIN, MUSCLE)
+        .replace("<PinJoint name=\"pin\">", "<HingeJoint name=\"pin\">")
+        .replace("</PinJoint>", "</HingeJoint>");
     let e = Model::parse(&bad, "bad.osim").unwrap_err().to_string();
     let line = bad.lines().position(|l| l.contains("<HingeJoint")).unwrap() + 1;
-    assert!(e.contains(&format!("bad.osim:{line}:")) && e.contains("HingeJoint"), "{e}");
+    assert!(
+        e.contains(&format!("bad.osim:{line}:")) && e.contains("HingeJoint"),
+        "{e}"
+    );
 
     let bad = model(PIN, MUSCLE).replace("<mass>2</mass>", "<mass>two</mass>");
     let e = Model::parse(&bad, "bad.osim").unwrap_err().to_string();
     let line = bad.lines().position(|l| l.contains("<mass>two")).unwrap() + 1;
     assert!(e.contains(&format!(":{line}:")) && e.contains("two"), "{e}");
 
-    let e = Model::parse("<OpenSimDocument><Model><BodySet>", "cut.osim").unwrap_err().to_string();
-    assert!(e.starts_with("cut.osim:1:") && e.contains("malformed XML"), "{e}");
+    let e = Model::parse("<OpenSimDocument><Model><BodySet>", "cut.osim")
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.starts_with("cut.osim:1:") && e.contains("malformed XML"),
+        "{e}"
+    );
 
-    let bad = model(PIN, &MUSCLE.replace("PathPoint name=\"i\"", "WeirdPoint name=\"i\"").replace("</PathPoint>\n        </objects>", "</WeirdPoint>\n        </objects>"));
+    let bad = model(
+        PIN,
+        &MUSCLE
+            .replace("PathPoint name=\"i\"", "WeirdPoint name=\"i\"")
+            .replace(
+                "</PathPoint>\n        </objects>",
+                "</WeirdPoint>\n        </objects>",
+            ),
+    );
     let e = Model::parse(&bad, "bad.osim").unwrap_err().to_string();
     assert!(e.contains("WeirdPoint"), "{e}");
 }
@@ -148,5 +180,11 @@ fn malformed_models_name_the_element_and_line() {
 fn wrap_objects_are_read_with_a_warning() {
     let wrapped = MUSCLE.replace("</PathPointSet>", "</PathPointSet><PathWrapSet><objects><PathWrap name=\"w\"><wrap_object>cyl</wrap_object></PathWrap></objects></PathWrapSet>");
     let m = Model::parse(&model(PIN, &wrapped), "w.osim").unwrap();
-    assert!(m.warnings.iter().any(|w| w.contains("wraps over 'cyl'") && w.contains("approximated")), "{:?}", m.warnings);
+    assert!(
+        m.warnings
+            .iter()
+            .any(|w| w.contains("wraps over 'cyl'") && w.contains("approximated")),
+        "{:?}",
+        m.warnings
+    );
 }

@@ -2,10 +2,12 @@
 //! and muscle recruitment, writing OpenSim-compatible results.
 
 use super::CliError;
-use crate::osim::analyze::{analyze, coordinates_motion, read_coordinate_actuators, AnalyzeOptions, Motion, Results};
+use crate::osim::analyze::{
+    analyze, coordinates_motion, read_coordinate_actuators, AnalyzeOptions, Motion, Results,
+};
 use crate::osim::external::ExternalLoads;
-use crate::osim::recruit::ConeForm;
 use crate::osim::model::MotionType;
+use crate::osim::recruit::ConeForm;
 use crate::osim::storage::Table;
 use crate::osim::Model;
 use std::io::Write;
@@ -82,10 +84,24 @@ fn invalid(e: impl std::fmt::Display) -> CliError {
 /// Reads the inputs and runs the analysis (no output written).
 pub fn run_analysis(a: &Args, threads: usize) -> Result<Analysis, CliError> {
     if let Some(r) = &a.recording {
-        return Err(CliError::Failed(format!("{}: analysing a stride recording is not supported yet; give --coordinates", r.display())));
+        return Err(CliError::Failed(format!(
+            "{}: analysing a stride recording is not supported yet; give --coordinates",
+            r.display()
+        )));
     }
-    let coords = a.coordinates.as_ref().ok_or_else(|| CliError::Failed("--coordinates is required".into()))?;
-    for p in [Some(&a.model), Some(coords), a.external_loads.as_ref(), a.residuals.as_ref()].into_iter().flatten() {
+    let coords = a
+        .coordinates
+        .as_ref()
+        .ok_or_else(|| CliError::Failed("--coordinates is required".into()))?;
+    for p in [
+        Some(&a.model),
+        Some(coords),
+        a.external_loads.as_ref(),
+        a.residuals.as_ref(),
+    ]
+    .into_iter()
+    .flatten()
+    {
         if !p.is_file() {
             return Err(CliError::Failed(format!("{}: no such file", p.display())));
         }
@@ -97,13 +113,24 @@ pub fn run_analysis(a: &Args, threads: usize) -> Result<Analysis, CliError> {
     }
     if let Some(m) = a.min_activation {
         if !(0.0..1.0).contains(&m) {
-            return Err(CliError::Failed(format!("--min-activation {m} must be in [0, 1)")));
+            return Err(CliError::Failed(format!(
+                "--min-activation {m} must be in [0, 1)"
+            )));
         }
     }
     let model = Model::from_file(&a.model).map_err(invalid)?;
     let mut warnings = model.warnings.clone();
     let table = Table::read(coords).map_err(invalid)?;
-    let motion = coordinates_motion(&model, &table, coords, a.lowpass_hz, a.start, a.end, &mut warnings).map_err(invalid)?;
+    let motion = coordinates_motion(
+        &model,
+        &table,
+        coords,
+        a.lowpass_hz,
+        a.start,
+        a.end,
+        &mut warnings,
+    )
+    .map_err(invalid)?;
     let loads = match &a.external_loads {
         Some(p) => Some(ExternalLoads::from_file(p, &model).map_err(invalid)?),
         None => None,
@@ -118,10 +145,27 @@ pub fn run_analysis(a: &Args, threads: usize) -> Result<Analysis, CliError> {
         constant_strength: a.constant_strength,
         threads: threads.max(1),
         recruit: !model.muscles.is_empty() || !model.actuators.is_empty() || !residuals.is_empty(),
-        cone: if a.cone == "soc" { ConeForm::Soc } else { ConeForm::Power },
+        cone: if a.cone == "soc" {
+            ConeForm::Soc
+        } else {
+            ConeForm::Power
+        },
     };
-    let results = analyze(&model, &motion, loads.as_ref(), &residuals, &opts, &mut warnings).map_err(CliError::Failed)?;
-    Ok(Analysis { model, motion, results, warnings })
+    let results = analyze(
+        &model,
+        &motion,
+        loads.as_ref(),
+        &residuals,
+        &opts,
+        &mut warnings,
+    )
+    .map_err(CliError::Failed)?;
+    Ok(Analysis {
+        model,
+        motion,
+        results,
+        warnings,
+    })
 }
 
 pub fn run(a: Args) -> Result<(), CliError> {
@@ -129,8 +173,10 @@ pub fn run(a: Args) -> Result<(), CliError> {
     for w in &an.warnings {
         eprintln!("stride: warning: {w}");
     }
-    std::fs::create_dir_all(&a.out).map_err(|e| CliError::Failed(format!("cannot create {}: {e}", a.out.display())))?;
-    write_outputs(&an, &a.out).map_err(|e| CliError::Failed(format!("writing {}: {e}", a.out.display())))?;
+    std::fs::create_dir_all(&a.out)
+        .map_err(|e| CliError::Failed(format!("cannot create {}: {e}", a.out.display())))?;
+    write_outputs(&an, &a.out)
+        .map_err(|e| CliError::Failed(format!("writing {}: {e}", a.out.display())))?;
     let r = &an.results;
     let n = r.times.len();
     for (t, s) in &r.failures {
@@ -148,7 +194,10 @@ pub fn run(a: Args) -> Result<(), CliError> {
         a.out.display()
     );
     if !r.failures.is_empty() {
-        return Err(CliError::InvalidData(format!("recruitment failed at {} of {n} frames (see warnings)", r.failures.len())));
+        return Err(CliError::InvalidData(format!(
+            "recruitment failed at {} of {n} frames (see warnings)",
+            r.failures.len()
+        )));
     }
     Ok(())
 }
@@ -158,17 +207,33 @@ pub fn run(a: Args) -> Result<(), CliError> {
 pub fn write_outputs(an: &Analysis, out: &Path) -> std::io::Result<()> {
     let (m, r) = (&an.model, &an.results);
     let order = m.coordinates_in_tree_order();
-    let labels = order.iter().map(|&c| {
-        let co = &m.coordinates[c];
-        format!("{}_{}", co.name, if co.motion == MotionType::Rotational { "moment" } else { "force" })
-    }).collect();
+    let labels = order
+        .iter()
+        .map(|&c| {
+            let co = &m.coordinates[c];
+            format!(
+                "{}_{}",
+                co.name,
+                if co.motion == MotionType::Rotational {
+                    "moment"
+                } else {
+                    "force"
+                }
+            )
+        })
+        .collect();
     Table {
         name: "Inverse Dynamics Generalized Forces".into(),
         in_degrees: false,
         labels,
         time: r.times.clone(),
-        rows: r.tau.iter().map(|t| order.iter().map(|&c| t[c]).collect()).collect(),
-    }.write(out.join("inverse_dynamics.sto"))?;
+        rows: r
+            .tau
+            .iter()
+            .map(|t| order.iter().map(|&c| t[c]).collect())
+            .collect(),
+    }
+    .write(out.join("inverse_dynamics.sto"))?;
     if r.activations.first().is_some_and(|a| !a.is_empty()) {
         Table {
             name: "Static Optimization".into(),
@@ -176,21 +241,36 @@ pub fn write_outputs(an: &Analysis, out: &Path) -> std::io::Result<()> {
             labels: r.actuator_names.clone(),
             time: r.times.clone(),
             rows: r.activations.clone(),
-        }.write(out.join("activations.sto"))?;
+        }
+        .write(out.join("activations.sto"))?;
         Table {
             name: "ModelForces".into(),
             in_degrees: false,
             labels: r.actuator_names.clone(),
             time: r.times.clone(),
-            rows: r.activations.iter().map(|a| a.iter().zip(&r.actuator_strength).map(|(x, n)| x * n).collect()).collect(),
-        }.write(out.join("muscle_forces.sto"))?;
+            rows: r
+                .activations
+                .iter()
+                .map(|a| {
+                    a.iter()
+                        .zip(&r.actuator_strength)
+                        .map(|(x, n)| x * n)
+                        .collect()
+                })
+                .collect(),
+        }
+        .write(out.join("muscle_forces.sto"))?;
     }
     let mut w = std::io::BufWriter::new(std::fs::File::create(out.join("moment_arms.csv"))?);
     writeln!(w, "time,muscle,coordinate,moment_arm_m")?;
     for (t, g) in r.times.iter().zip(&r.geometry) {
         for (i, mu) in m.muscles.iter().enumerate() {
             for (k, &c) in mu.spanned.iter().enumerate() {
-                writeln!(w, "{t:.6},{},{},{:.9e}", mu.name, m.coordinates[c].name, g.moment_arms[i][k])?;
+                writeln!(
+                    w,
+                    "{t:.6},{},{},{:.9e}",
+                    mu.name, m.coordinates[c].name, g.moment_arms[i][k]
+                )?;
             }
         }
     }

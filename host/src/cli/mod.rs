@@ -7,6 +7,7 @@ pub mod analyze;
 pub mod bench;
 pub mod decode;
 pub mod demo;
+pub mod eval;
 
 use clap::{Parser, Subcommand};
 
@@ -23,6 +24,9 @@ pub enum Command {
     Bench(bench::Args),
     Decode(decode::Args),
     Demo(demo::Args),
+    /// Evaluations against reference data (e.g. orientation on BROAD).
+    #[command(subcommand_required = true)]
+    Eval(eval::Args),
 }
 
 /// An error with the exit code it maps to.
@@ -49,5 +53,6 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
         Command::Bench(a) => bench::run(a),
         Command::Decode(a) => decode::run(a),
         Command::Demo(a) => demo::run(a),
+        Command::Eval(a) => eval::run(a),
     }
 }

@@ -42,20 +42,40 @@ pub fn coordinates_motion(
     // Uniform time grid (resampled with natural cubic splines if it is not; OpenSim resamples too).
     let (t0, t1) = (table.time[0], table.time[n - 1]);
     let dt_mean = (t1 - t0) / (n - 1) as f64;
-    let uniform = table.time.windows(2).all(|w| ((w[1] - w[0]) - dt_mean).abs() <= 1e-3 * dt_mean);
+    let uniform = table
+        .time
+        .windows(2)
+        .all(|w| ((w[1] - w[0]) - dt_mean).abs() <= 1e-3 * dt_mean);
     let (times, cols): (Vec<f64>, Vec<Vec<f64>>) = if uniform {
-        (table.time.clone(), (0..table.labels.len()).map(|c| table.column_values(c)).collect())
+        (
+            table.time.clone(),
+            (0..table.labels.len())
+                .map(|c| table.column_values(c))
+                .collect(),
+        )
     } else {
-        let dt = table.time.windows(2).map(|w| w[1] - w[0]).fold(f64::INFINITY, f64::min);
+        let dt = table
+            .time
+            .windows(2)
+            .map(|w| w[1] - w[0])
+            .fold(f64::INFINITY, f64::min);
         let m = ((t1 - t0) / dt).floor() as usize + 1;
         if m > 1_000_000 {
-            return Err(OsimError::new(file, None, "time steps too uneven to resample"));
+            return Err(OsimError::new(
+                file,
+                None,
+                "time steps too uneven to resample",
+            ));
         }
-        warnings.push(format!("{}: non-uniform sampling, resampled at {dt} s", file.display()));
+        warnings.push(format!(
+            "{}: non-uniform sampling, resampled at {dt} s",
+            file.display()
+        ));
         let ts: Vec<f64> = (0..m).map(|i| t0 + i as f64 * dt).collect();
         let mut cols = Vec::new();
         for c in 0..table.labels.len() {
-            let s = CubicSpline::natural(table.time.clone(), table.column_values(c)).map_err(|e| OsimError::new(file, None, e))?;
+            let s = CubicSpline::natural(table.time.clone(), table.column_values(c))
+                .map_err(|e| OsimError::new(file, None, e))?;
             cols.push(ts.iter().map(|&t| s.eval(t).0).collect());
         }
         (ts, cols)
@@ -64,33 +84,65 @@ pub fn coordinates_motion(
     let dt = (times[n - 1] - times[0]) / (n - 1) as f64;
     if let Some(fc) = lowpass_hz {
         if !(fc > 0.0 && fc.is_finite()) {
-            return Err(OsimError::new(file, None, format!("low-pass cut-off {fc} Hz must be positive")));
+            return Err(OsimError::new(
+                file,
+                None,
+                format!("low-pass cut-off {fc} Hz must be positive"),
+            ));
         }
     }
     let padn = if lowpass_hz.is_some() { n / 2 } else { 0 };
     let nc = model.coordinates.len();
     let frames: Vec<usize> = (0..n)
-        .filter(|&i| start.is_none_or(|s| times[i] >= s - 1e-9) && end.is_none_or(|e| times[i] <= e + 1e-9))
+        .filter(|&i| {
+            start.is_none_or(|s| times[i] >= s - 1e-9) && end.is_none_or(|e| times[i] <= e + 1e-9)
+        })
         .collect();
     if frames.is_empty() {
-        return Err(OsimError::new(file, None, format!("no samples between {:?} and {:?} s (file covers {} to {} s)", start, end, times[0], times[n - 1])));
+        return Err(OsimError::new(
+            file,
+            None,
+            format!(
+                "no samples between {:?} and {:?} s (file covers {} to {} s)",
+                start,
+                end,
+                times[0],
+                times[n - 1]
+            ),
+        ));
     }
     let mut q = vec![vec![0.0; nc]; frames.len()];
     let mut u = q.clone();
     let mut a = q.clone();
     for (ci, c) in model.coordinates.iter().enumerate() {
-        let col = table.labels.iter().position(|l| coordinate_label(l) == c.name);
+        let col = table
+            .labels
+            .iter()
+            .position(|l| coordinate_label(l) == c.name);
         let Some(col) = col else {
-            warnings.push(format!("{}: no column for coordinate {}; using its default value {}", file.display(), c.name, c.default_value));
+            warnings.push(format!(
+                "{}: no column for coordinate {}; using its default value {}",
+                file.display(),
+                c.name,
+                c.default_value
+            ));
             for qf in q.iter_mut() {
                 qf[ci] = c.default_value;
             }
             continue;
         };
-        let scale = if table.in_degrees && c.motion == MotionType::Rotational { std::f64::consts::PI / 180.0 } else { 1.0 };
+        let scale = if table.in_degrees && c.motion == MotionType::Rotational {
+            std::f64::consts::PI / 180.0
+        } else {
+            1.0
+        };
         let x: Vec<f64> = cols[col].iter().map(|v| v * scale).collect();
         if x.iter().any(|v| !v.is_finite()) {
-            return Err(OsimError::new(file, None, format!("column {} has non-finite values", table.labels[col])));
+            return Err(OsimError::new(
+                file,
+                None,
+                format!("column {} has non-finite values", table.labels[col]),
+            ));
         }
         let y = match lowpass_hz {
             Some(fc) => lowpass_iir(&pad(&x, padn), dt, fc),
@@ -103,35 +155,93 @@ pub fn coordinates_motion(
             a[f][ci] = d2[i + padn];
         }
     }
-    Ok(Motion { times: frames.iter().map(|&i| times[i]).collect(), q, u, a })
+    Ok(Motion {
+        times: frames.iter().map(|&i| times[i]).collect(),
+        q,
+        u,
+        a,
+    })
 }
 
 /// Reads the CoordinateActuators of an OpenSim ForceSet file (residual or reserve actuators).
-pub fn read_coordinate_actuators(path: &Path, model: &Model) -> Result<Vec<CoordinateActuator>, OsimError> {
-    let src = std::fs::read_to_string(path).map_err(|e| OsimError::new(path, None, format!("cannot read: {e}")))?;
-    let doc = roxmltree::Document::parse(&src).map_err(|e| OsimError::new(path, Some(e.pos().row as usize), format!("malformed XML: {e}")))?;
+pub fn read_coordinate_actuators(
+    path: &Path,
+    model: &Model,
+) -> Result<Vec<CoordinateActuator>, OsimError> {
+    let src = std::fs::read_to_string(path)
+        .map_err(|e| OsimError::new(path, None, format!("cannot read: {e}")))?;
+    let doc = roxmltree::Document::parse(&src).map_err(|e| {
+        OsimError::new(
+            path,
+            Some(e.pos().row as usize),
+            format!("malformed XML: {e}"),
+        )
+    })?;
     let line = |n: roxmltree::Node| Some(doc.text_pos_at(n.range().start).row as usize);
-    let set = doc.descendants().find(|n| n.has_tag_name("ForceSet")).ok_or_else(|| OsimError::new(path, None, "no <ForceSet>"))?;
-    let objects = set.children().find(|c| c.has_tag_name("objects")).ok_or_else(|| OsimError::new(path, line(set), "<ForceSet> has no <objects>"))?;
-    let get = |n: roxmltree::Node, t: &str| n.children().find(|c| c.has_tag_name(t)).and_then(|c| c.text()).map(str::trim).unwrap_or("").to_string();
+    let set = doc
+        .descendants()
+        .find(|n| n.has_tag_name("ForceSet"))
+        .ok_or_else(|| OsimError::new(path, None, "no <ForceSet>"))?;
+    let objects = set
+        .children()
+        .find(|c| c.has_tag_name("objects"))
+        .ok_or_else(|| OsimError::new(path, line(set), "<ForceSet> has no <objects>"))?;
+    let get = |n: roxmltree::Node, t: &str| {
+        n.children()
+            .find(|c| c.has_tag_name(t))
+            .and_then(|c| c.text())
+            .map(str::trim)
+            .unwrap_or("")
+            .to_string()
+    };
     let mut out = Vec::new();
     for f in objects.children().filter(|c| c.is_element()) {
         if !f.has_tag_name("CoordinateActuator") {
-            return Err(OsimError::new(path, line(f), format!("unsupported actuator <{}> (only CoordinateActuator)", f.tag_name().name())));
+            return Err(OsimError::new(
+                path,
+                line(f),
+                format!(
+                    "unsupported actuator <{}> (only CoordinateActuator)",
+                    f.tag_name().name()
+                ),
+            ));
         }
         let name = f.attribute("name").unwrap_or("").to_string();
         let cn = get(f, "coordinate");
-        let coord = model.coordinate_index(cn.rsplit('/').next().unwrap_or(""))
-            .ok_or_else(|| OsimError::new(path, line(f), format!("{name}: the model has no coordinate '{cn}'")))?;
+        let coord = model
+            .coordinate_index(cn.rsplit('/').next().unwrap_or(""))
+            .ok_or_else(|| {
+                OsimError::new(
+                    path,
+                    line(f),
+                    format!("{name}: the model has no coordinate '{cn}'"),
+                )
+            })?;
         let num = |t: &str, d: f64| -> Result<f64, OsimError> {
             let s = get(f, t);
             if s.is_empty() {
                 return Ok(d);
             }
-            super::model::parse_f64(&s).ok_or_else(|| OsimError::new(path, line(f), format!("{name}: <{t}> '{s}' is not a number")))
+            super::model::parse_f64(&s).ok_or_else(|| {
+                OsimError::new(
+                    path,
+                    line(f),
+                    format!("{name}: <{t}> '{s}' is not a number"),
+                )
+            })
         };
-        let (optimal_force, min_control, max_control) = (num("optimal_force", 1.0)?, num("min_control", f64::NEG_INFINITY)?, num("max_control", f64::INFINITY)?);
-        out.push(CoordinateActuator { name, coord, optimal_force, min_control, max_control });
+        let (optimal_force, min_control, max_control) = (
+            num("optimal_force", 1.0)?,
+            num("min_control", f64::NEG_INFINITY)?,
+            num("max_control", f64::INFINITY)?,
+        );
+        out.push(CoordinateActuator {
+            name,
+            coord,
+            optimal_force,
+            min_control,
+            max_control,
+        });
     }
     Ok(out)
 }
@@ -152,7 +262,14 @@ pub struct AnalyzeOptions {
 
 impl Default for AnalyzeOptions {
     fn default() -> Self {
-        Self { exponent: 3, min_activation: None, constant_strength: true, threads: 1, recruit: true, cone: ConeForm::Power }
+        Self {
+            exponent: 3,
+            min_activation: None,
+            constant_strength: true,
+            threads: 1,
+            recruit: true,
+            cone: ConeForm::Power,
+        }
     }
 }
 
@@ -181,7 +298,12 @@ pub struct Results {
 }
 
 /// The layout of the recruitment problem: rows for the unlocked coordinates with an actuator.
-pub fn recruitment_layout(model: &Model, extra: &[CoordinateActuator], opts: &AnalyzeOptions, warnings: &mut Vec<String>) -> (Layout, Vec<Option<usize>>, Vec<CoordinateActuator>) {
+pub fn recruitment_layout(
+    model: &Model,
+    extra: &[CoordinateActuator],
+    opts: &AnalyzeOptions,
+    warnings: &mut Vec<String>,
+) -> (Layout, Vec<Option<usize>>, Vec<CoordinateActuator>) {
     let nc = model.coordinates.len();
     let mut acts: Vec<CoordinateActuator> = model.actuators.clone();
     acts.extend_from_slice(extra);
@@ -204,7 +326,10 @@ pub fn recruitment_layout(model: &Model, extra: &[CoordinateActuator], opts: &An
             row_of[c] = Some(n_rows);
             n_rows += 1;
         } else {
-            warnings.push(format!("coordinate {} has no muscle or actuator: its generalised force is left unbalanced", model.coordinates[c].name));
+            warnings.push(format!(
+                "coordinate {} has no muscle or actuator: its generalised force is left unbalanced",
+                model.coordinates[c].name
+            ));
         }
     }
     let mut actuators = Vec::new();
@@ -218,9 +343,24 @@ pub fn recruitment_layout(model: &Model, extra: &[CoordinateActuator], opts: &An
         });
     }
     for a in &acts {
-        actuators.push(Actuator { name: a.name.clone(), coords: row_of[a.coord].into_iter().collect(), lower: a.min_control, upper: a.max_control, weight: 1.0 });
+        actuators.push(Actuator {
+            name: a.name.clone(),
+            coords: row_of[a.coord].into_iter().collect(),
+            lower: a.min_control,
+            upper: a.max_control,
+            weight: 1.0,
+        });
     }
-    (Layout { n_rows, actuators, exponent: opts.exponent, cone: opts.cone }, row_of, acts)
+    (
+        Layout {
+            n_rows,
+            actuators,
+            exponent: opts.exponent,
+            cone: opts.cone,
+        },
+        row_of,
+        acts,
+    )
 }
 
 struct FrameOut {
@@ -257,7 +397,11 @@ pub fn analyze(
         let mut body_loads: Vec<BodyLoad> = Vec::new();
         let mut recruiter: Option<Recruiter> = None;
         let mut out = Vec::with_capacity(hi - lo);
-        let mut coeff: Vec<Vec<f64>> = layout.actuators.iter().map(|a| vec![0.0; a.coords.len()]).collect();
+        let mut coeff: Vec<Vec<f64>> = layout
+            .actuators
+            .iter()
+            .map(|a| vec![0.0; a.coords.len()])
+            .collect();
         let mut rhs = vec![0.0; layout.n_rows];
         for f in lo..hi {
             let (q, u, a) = (&motion.q[f], &motion.u[f], &motion.a[f]);
@@ -320,7 +464,13 @@ pub fn analyze(
             times.kinematics += (t1 - t0).as_secs_f64();
             times.inverse_dynamics += (t2 - t1).as_secs_f64();
             times.recruitment += (t3 - t2).as_secs_f64();
-            out.push(FrameOut { tau, geometry: g, activations, failure, iterations });
+            out.push(FrameOut {
+                tau,
+                geometry: g,
+                activations,
+                failure,
+                iterations,
+            });
         }
         (out, times, None)
     };
@@ -328,12 +478,24 @@ pub fn analyze(
         vec![run_chunk(0, nf)]
     } else {
         std::thread::scope(|s| {
-            let hs: Vec<_> = (0..threads).map(|t| {
-                let (lo, hi) = (t * chunk, ((t + 1) * chunk).min(nf));
-                let rc = &run_chunk;
-                s.spawn(move || rc(lo, hi))
-            }).collect();
-            hs.into_iter().map(|h| h.join().unwrap_or_else(|_| (Vec::new(), StageTimes::default(), Some("a worker thread panicked".into())))).collect()
+            let hs: Vec<_> = (0..threads)
+                .map(|t| {
+                    let (lo, hi) = (t * chunk, ((t + 1) * chunk).min(nf));
+                    let rc = &run_chunk;
+                    s.spawn(move || rc(lo, hi))
+                })
+                .collect();
+            hs.into_iter()
+                .map(|h| {
+                    h.join().unwrap_or_else(|_| {
+                        (
+                            Vec::new(),
+                            StageTimes::default(),
+                            Some("a worker thread panicked".into()),
+                        )
+                    })
+                })
+                .collect()
         })
     };
     let mut res = Results {
@@ -341,7 +503,12 @@ pub fn analyze(
         tau: Vec::with_capacity(nf),
         geometry: Vec::with_capacity(nf),
         actuator_names: layout.actuators.iter().map(|a| a.name.clone()).collect(),
-        actuator_strength: model.muscles.iter().map(|m| m.max_isometric_force).chain(acts.iter().map(|a| a.optimal_force)).collect(),
+        actuator_strength: model
+            .muscles
+            .iter()
+            .map(|m| m.max_isometric_force)
+            .chain(acts.iter().map(|a| a.optimal_force))
+            .collect(),
         activations: Vec::with_capacity(nf),
         failures: Vec::new(),
         stage: StageTimes::default(),

@@ -34,7 +34,13 @@ struct BodyState {
 
 impl Default for BodyState {
     fn default() -> Self {
-        Self { x: Xform::identity(), w: Vector3::zeros(), dw: Vector3::zeros(), v: Vector3::zeros(), a: Vector3::zeros() }
+        Self {
+            x: Xform::identity(),
+            w: Vector3::zeros(),
+            dw: Vector3::zeros(),
+            v: Vector3::zeros(),
+            a: Vector3::zeros(),
+        }
     }
 }
 
@@ -49,7 +55,15 @@ pub struct IdWork {
 }
 
 /// Generalised forces `τ` (model coordinate order) for `q`, `u = q̇`, `a = q̈` and external loads.
-pub fn inverse_dynamics(model: &Model, q: &[f64], u: &[f64], a: &[f64], loads: &[BodyLoad], work: &mut IdWork, tau: &mut Vec<f64>) {
+pub fn inverse_dynamics(
+    model: &Model,
+    q: &[f64],
+    u: &[f64],
+    a: &[f64],
+    loads: &[BodyLoad],
+    work: &mut IdWork,
+    tau: &mut Vec<f64>,
+) {
     let nb = model.bodies.len();
     work.states.clear();
     work.states.resize(nb, BodyState::default());
@@ -103,14 +117,21 @@ pub fn inverse_dynamics(model: &Model, q: &[f64], u: &[f64], a: &[f64], loads: &
             }
         }
         let r_gf = x_gf.rot;
-        let x_gm = Xform { rot: r_gf * cum, trans: x_gf.trans + r_gf * t };
+        let x_gm = Xform {
+            rot: r_gf * cum,
+            trans: x_gf.trans + r_gf * t,
+        };
         let d = r_gf * t;
         let w_rel_g = r_gf * w_rel;
         let v_rel_g = r_gf * v_rel;
         let w_m = p.w + w_rel_g;
         let dw_m = p.dw + r_gf * dw_rel + p.w.cross(&w_rel_g);
         let v_m = v_f + p.w.cross(&d) + v_rel_g;
-        let a_m = a_f + p.dw.cross(&d) + p.w.cross(&p.w.cross(&d)) + 2.0 * p.w.cross(&v_rel_g) + r_gf * a_rel;
+        let a_m = a_f
+            + p.dw.cross(&d)
+            + p.w.cross(&p.w.cross(&d))
+            + 2.0 * p.w.cross(&v_rel_g)
+            + r_gf * a_rel;
         // Partial velocities in ground, linear part at the ground origin.
         for pk in parts.iter_mut() {
             let wk = r_gf * pk.0;

@@ -13,7 +13,11 @@ pub struct OsimError {
 
 impl OsimError {
     pub fn new(file: impl AsRef<Path>, line: Option<usize>, message: impl Into<String>) -> Self {
-        Self { file: file.as_ref().display().to_string(), line, message: message.into() }
+        Self {
+            file: file.as_ref().display().to_string(),
+            line,
+            message: message.into(),
+        }
     }
 }
 

@@ -79,10 +79,16 @@ pub fn quintic_derivatives(y: &[f64], h: f64) -> (Vec<f64>, Vec<f64>) {
     let n = y.len();
     if n < 5 {
         // Too short for a quintic: central differences.
-        let d1: Vec<f64> = (0..n).map(|i| {
-            let (a, b) = (i.saturating_sub(1), (i + 1).min(n - 1));
-            if a == b { 0.0 } else { (y[b] - y[a]) / ((b - a) as f64 * h) }
-        }).collect();
+        let d1: Vec<f64> = (0..n)
+            .map(|i| {
+                let (a, b) = (i.saturating_sub(1), (i + 1).min(n - 1));
+                if a == b {
+                    0.0
+                } else {
+                    (y[b] - y[a]) / ((b - a) as f64 * h)
+                }
+            })
+            .collect();
         return (d1, vec![0.0; n]);
     }
     // Pentadiagonal system in c_0..c_{n-1}, with c_{-1} = 2c_0 − c_1, c_{-2} = 3c_0 − 2c_1 and the
@@ -159,8 +165,16 @@ mod tests {
         let (d1, d2) = quintic_derivatives(&y, h);
         for i in 20..280 {
             let t = i as f64 * h;
-            assert!((d1[i] - 2.0 * (2.0 * t).cos()).abs() < 1e-8, "{i} {}", d1[i]);
-            assert!((d2[i] + 4.0 * (2.0 * t).sin()).abs() < 1e-6, "{i} {}", d2[i]);
+            assert!(
+                (d1[i] - 2.0 * (2.0 * t).cos()).abs() < 1e-8,
+                "{i} {}",
+                d1[i]
+            );
+            assert!(
+                (d2[i] + 4.0 * (2.0 * t).sin()).abs() < 1e-6,
+                "{i} {}",
+                d2[i]
+            );
         }
     }
 
@@ -168,7 +182,9 @@ mod tests {
     fn butterworth_gain_at_cutoff_is_half_power_per_pass() {
         // |H(f_c)| = 1/√2 for one pass: check with a long sine after the transient.
         let (dt, fc) = (1.0 / 60.0, 6.0);
-        let x: Vec<f64> = (0..6000).map(|i| (2.0 * std::f64::consts::PI * fc * i as f64 * dt).sin()).collect();
+        let x: Vec<f64> = (0..6000)
+            .map(|i| (2.0 * std::f64::consts::PI * fc * i as f64 * dt).sin())
+            .collect();
         let (b, a) = butter3(dt, fc);
         let y = iir_pass(&b, &a, &x);
         let amp = y[3000..].iter().fold(0.0f64, |m, v| m.max(v.abs()));

@@ -15,12 +15,21 @@
 #[derive(Clone, Debug)]
 pub enum Function {
     Constant(f64),
-    Linear { slope: f64, intercept: f64 },
+    Linear {
+        slope: f64,
+        intercept: f64,
+    },
     /// Coefficients, highest power first.
     Polynomial(Vec<f64>),
     Spline(CubicSpline),
-    PiecewiseLinear { x: Vec<f64>, y: Vec<f64> },
-    Multiplier { scale: f64, inner: Box<Function> },
+    PiecewiseLinear {
+        x: Vec<f64>,
+        y: Vec<f64>,
+    },
+    Multiplier {
+        scale: f64,
+        inner: Box<Function>,
+    },
 }
 
 impl Function {
@@ -112,7 +121,9 @@ impl CubicSpline {
         if n == 0 {
             return Err("a spline needs at least one point".into());
         }
-        if x.windows(2).any(|w| w[1].partial_cmp(&w[0]) != Some(std::cmp::Ordering::Greater)) {
+        if x.windows(2)
+            .any(|w| w[1].partial_cmp(&w[0]) != Some(std::cmp::Ordering::Greater))
+        {
             return Err("spline x values must be strictly increasing".into());
         }
         if x.iter().chain(y.iter()).any(|v| !v.is_finite()) {

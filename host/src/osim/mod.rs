@@ -1,10 +1,10 @@
 //! OpenSim models and the musculoskeletal analysis: `.osim` import, kinematics, muscle paths,
 //! inverse dynamics, muscle recruitment, and OpenSim's file formats.
 
-pub mod error;
-pub mod external;
 pub mod analyze;
 pub mod dynamics;
+pub mod error;
+pub mod external;
 pub mod filter;
 pub mod function;
 pub mod kinematics;

@@ -30,14 +30,23 @@ pub struct Xform {
 
 impl Xform {
     pub fn identity() -> Self {
-        Self { rot: Matrix3::identity(), trans: Vector3::zeros() }
+        Self {
+            rot: Matrix3::identity(),
+            trans: Vector3::zeros(),
+        }
     }
     pub fn compose(&self, o: &Xform) -> Xform {
-        Xform { rot: self.rot * o.rot, trans: self.rot * o.trans + self.trans }
+        Xform {
+            rot: self.rot * o.rot,
+            trans: self.rot * o.trans + self.trans,
+        }
     }
     pub fn inverse(&self) -> Xform {
         let rt = self.rot.transpose();
-        Xform { rot: rt, trans: -(rt * self.trans) }
+        Xform {
+            rot: rt,
+            trans: -(rt * self.trans),
+        }
     }
     pub fn apply(&self, p: &Vector3<f64>) -> Vector3<f64> {
         self.rot * p + self.trans
@@ -51,7 +60,9 @@ pub fn axis_rotation(axis: &Vector3<f64>, angle: f64) -> Matrix3<f64> {
 
 /// Body-fixed X-Y-Z sequence.
 pub fn body_fixed_xyz(a: &Vector3<f64>) -> Matrix3<f64> {
-    axis_rotation(&Vector3::x(), a.x) * axis_rotation(&Vector3::y(), a.y) * axis_rotation(&Vector3::z(), a.z)
+    axis_rotation(&Vector3::x(), a.x)
+        * axis_rotation(&Vector3::y(), a.y)
+        * axis_rotation(&Vector3::z(), a.z)
 }
 
 #[derive(Clone, Debug)]
@@ -109,9 +120,14 @@ pub struct Joint {
 pub enum PointKind {
     Fixed,
     /// Active while `range[0] <= q[coord] <= range[1]`.
-    Conditional { coord: usize, range: [f64; 2] },
+    Conditional {
+        coord: usize,
+        range: [f64; 2],
+    },
     /// Location components as functions of coordinates (None: constant from `location`).
-    Moving { loc: Box<[(Function, Option<usize>); 3]> },
+    Moving {
+        loc: Box<[(Function, Option<usize>); 3]>,
+    },
 }
 
 #[derive(Clone, Debug)]
@@ -174,7 +190,10 @@ impl Model {
     }
     /// Coordinates in tree order (OpenSim's ID column order).
     pub fn coordinates_in_tree_order(&self) -> Vec<usize> {
-        self.tree_order.iter().flat_map(|&j| self.joints[j].coords.iter().copied()).collect()
+        self.tree_order
+            .iter()
+            .flat_map(|&j| self.joints[j].coords.iter().copied())
+            .collect()
     }
     pub fn default_q(&self) -> Vec<f64> {
         self.coordinates.iter().map(|c| c.default_value).collect()
@@ -226,7 +245,11 @@ impl Model {
             let pos = e.pos();
             OsimError::new(file, Some(pos.row as usize), format!("malformed XML: {e}"))
         })?;
-        let mut p = Parser { doc: &doc, file, warnings: Vec::new() };
+        let mut p = Parser {
+            doc: &doc,
+            file,
+            warnings: Vec::new(),
+        };
         p.model()
     }
 }
@@ -245,13 +268,14 @@ impl<'a, 'i> Parser<'a, 'i> {
     }
 
     fn req(&self, n: Node<'a, 'i>, name: &str) -> Result<Node<'a, 'i>, OsimError> {
-        child(n, name).ok_or_else(|| {
-            self.err(n, format!("<{}{}> has no <{name}>", tag(&n), self.label(n)))
-        })
+        child(n, name)
+            .ok_or_else(|| self.err(n, format!("<{}{}> has no <{name}>", tag(&n), self.label(n))))
     }
 
     fn label(&self, n: Node) -> String {
-        n.attribute("name").map(|s| format!(" name=\"{s}\"")).unwrap_or_default()
+        n.attribute("name")
+            .map(|s| format!(" name=\"{s}\""))
+            .unwrap_or_default()
     }
 
     fn f64_of(&self, n: Node, s: &str) -> Result<f64, OsimError> {
@@ -271,7 +295,10 @@ impl<'a, 'i> Parser<'a, 'i> {
     }
 
     fn nums(&self, n: Node) -> Result<Vec<f64>, OsimError> {
-        text_of(n).split_whitespace().map(|s| self.f64_of(n, s)).collect()
+        text_of(n)
+            .split_whitespace()
+            .map(|s| self.f64_of(n, s))
+            .collect()
     }
 
     fn vec3(&self, n: Node<'a, 'i>, name: &str) -> Result<Vector3<f64>, OsimError> {
@@ -293,7 +320,9 @@ impl<'a, 'i> Parser<'a, 'i> {
     }
 
     fn objects(&self, set: Node<'a, 'i>) -> Vec<Node<'a, 'i>> {
-        child(set, "objects").map(|o| elements(o).collect()).unwrap_or_default()
+        child(set, "objects")
+            .map(|o| elements(o).collect())
+            .unwrap_or_default()
     }
 
     fn function(&self, n: Node<'a, 'i>) -> Result<Function, OsimError> {
@@ -303,9 +332,14 @@ impl<'a, 'i> Parser<'a, 'i> {
             "LinearFunction" => {
                 let c = self.nums(self.req(n, "coefficients")?)?;
                 if c.len() != 2 {
-                    return Err(self.err(n, "LinearFunction needs 2 coefficients (slope intercept)"));
+                    return Err(
+                        self.err(n, "LinearFunction needs 2 coefficients (slope intercept)")
+                    );
                 }
-                Function::Linear { slope: c[0], intercept: c[1] }
+                Function::Linear {
+                    slope: c[0],
+                    intercept: c[1],
+                }
             }
             "PolynomialFunction" => {
                 let c = self.nums(self.req(n, "coefficients")?)?;
@@ -319,19 +353,31 @@ impl<'a, 'i> Parser<'a, 'i> {
                 let y = self.nums(self.req(n, "y")?)?;
                 if what == "PiecewiseLinearFunction" {
                     if x.is_empty() || x.len() != y.len() || x.windows(2).any(|w| w[1] <= w[0]) {
-                        return Err(self.err(n, "PiecewiseLinearFunction needs increasing x and as many y"));
+                        return Err(self.err(
+                            n,
+                            "PiecewiseLinearFunction needs increasing x and as many y",
+                        ));
                     }
                     Function::PiecewiseLinear { x, y }
                 } else {
-                    let s = if what == "SimmSpline" { CubicSpline::fmm(x, y) } else { CubicSpline::natural(x, y) };
+                    let s = if what == "SimmSpline" {
+                        CubicSpline::fmm(x, y)
+                    } else {
+                        CubicSpline::natural(x, y)
+                    };
                     Function::Spline(s.map_err(|e| self.err(n, format!("{what}: {e}")))?)
                 }
             }
             "MultiplierFunction" => {
                 let scale = self.num_or(n, "scale", 1.0)?;
                 let f = self.req(n, "function")?;
-                let inner = elements(f).next().ok_or_else(|| self.err(f, "MultiplierFunction has an empty <function>"))?;
-                Function::Multiplier { scale, inner: Box::new(self.function(inner)?) }
+                let inner = elements(f)
+                    .next()
+                    .ok_or_else(|| self.err(f, "MultiplierFunction has an empty <function>"))?;
+                Function::Multiplier {
+                    scale,
+                    inner: Box::new(self.function(inner)?),
+                }
             }
             other => return Err(self.err(n, format!("unsupported function <{other}>"))),
         })
@@ -341,16 +387,24 @@ impl<'a, 'i> Parser<'a, 'i> {
     fn inner_function(&self, n: Node<'a, 'i>) -> Result<Option<Function>, OsimError> {
         for c in elements(n) {
             match tag(&c) {
-                "Constant" | "LinearFunction" | "PolynomialFunction" | "SimmSpline"
-                | "NaturalCubicSpline" | "PiecewiseLinearFunction" | "MultiplierFunction" => {
-                    return self.function(c).map(Some)
-                }
+                "Constant"
+                | "LinearFunction"
+                | "PolynomialFunction"
+                | "SimmSpline"
+                | "NaturalCubicSpline"
+                | "PiecewiseLinearFunction"
+                | "MultiplierFunction" => return self.function(c).map(Some),
                 "function" => {
                     if let Some(f) = elements(c).next() {
                         return self.function(f).map(Some);
                     }
                 }
-                "GCVSpline" | "StepFunction" | "Sine" | "PiecewiseConstantFunction" | "ExpressionBasedFunction" | "MultivariatePolynomialFunction" => {
+                "GCVSpline"
+                | "StepFunction"
+                | "Sine"
+                | "PiecewiseConstantFunction"
+                | "ExpressionBasedFunction"
+                | "MultivariatePolynomialFunction" => {
                     return Err(self.err(c, format!("unsupported function <{}>", tag(&c))))
                 }
                 _ => {}
@@ -361,8 +415,15 @@ impl<'a, 'i> Parser<'a, 'i> {
 
     fn model(&mut self) -> Result<Model, OsimError> {
         let root = self.doc.root_element();
-        let m = if tag(&root) == "Model" { root } else { child(root, "Model").ok_or_else(|| self.err(root, "no <Model> element"))? };
-        if let Some(v) = root.attribute("Version").and_then(|v| v.parse::<u32>().ok()) {
+        let m = if tag(&root) == "Model" {
+            root
+        } else {
+            child(root, "Model").ok_or_else(|| self.err(root, "no <Model> element"))?
+        };
+        if let Some(v) = root
+            .attribute("Version")
+            .and_then(|v| v.parse::<u32>().ok())
+        {
             if v < 30000 {
                 return Err(self.err(root, format!("OpenSimDocument Version {v}: only OpenSim 4.x models (Version ≥ 30000) are supported; open and save it in OpenSim 4 first")));
             }
@@ -373,7 +434,13 @@ impl<'a, 'i> Parser<'a, 'i> {
         };
 
         // Bodies (0 = ground) and every PhysicalOffsetFrame, keyed by its owner.
-        let mut bodies = vec![Body { name: "ground".into(), mass: 0.0, com: Vector3::zeros(), inertia: Matrix3::zeros(), joint: None }];
+        let mut bodies = vec![Body {
+            name: "ground".into(),
+            mass: 0.0,
+            com: Vector3::zeros(),
+            inertia: Matrix3::zeros(),
+            joint: None,
+        }];
         let mut body_frames: HashMap<(String, String), Frame> = HashMap::new();
         for c in elements(m) {
             match tag(&c) {
@@ -394,21 +461,35 @@ impl<'a, 'i> Parser<'a, 'i> {
                         let com = self.vec3(b, "mass_center")?;
                         let iv = self.nums(self.req(b, "inertia")?)?;
                         if iv.len() != 6 {
-                            return Err(self.err(b, "inertia needs 6 numbers: Ixx Iyy Izz Ixy Ixz Iyz"));
+                            return Err(
+                                self.err(b, "inertia needs 6 numbers: Ixx Iyy Izz Ixy Ixz Iyz")
+                            );
                         }
-                        let inertia = Matrix3::new(iv[0], iv[3], iv[4], iv[3], iv[1], iv[5], iv[4], iv[5], iv[2]);
+                        let inertia = Matrix3::new(
+                            iv[0], iv[3], iv[4], iv[3], iv[1], iv[5], iv[4], iv[5], iv[2],
+                        );
                         if mass.is_nan() || mass < 0.0 {
                             return Err(self.err(b, format!("body {name}: negative mass")));
                         }
                         self.wraps(b, &name);
                         self.collect_frames(b, &name, &mut body_frames)?;
-                        bodies.push(Body { name, mass, com, inertia, joint: None });
+                        bodies.push(Body {
+                            name,
+                            mass,
+                            com,
+                            inertia,
+                            joint: None,
+                        });
                     }
                 }
                 _ => {}
             }
         }
-        let body_idx: HashMap<String, usize> = bodies.iter().enumerate().map(|(i, b)| (b.name.clone(), i)).collect();
+        let body_idx: HashMap<String, usize> = bodies
+            .iter()
+            .enumerate()
+            .map(|(i, b)| (b.name.clone(), i))
+            .collect();
 
         // Joints and their coordinates.
         let mut joints = Vec::new();
@@ -422,7 +503,13 @@ impl<'a, 'i> Parser<'a, 'i> {
         for jn in &joint_nodes {
             let j = self.joint(*jn, joints.len(), &mut coordinates, &body_idx, &body_frames)?;
             if bodies[j.child_body].joint.is_some() {
-                return Err(self.err(*jn, format!("body {} is the child of two joints (closed loops are not supported)", bodies[j.child_body].name)));
+                return Err(self.err(
+                    *jn,
+                    format!(
+                        "body {} is the child of two joints (closed loops are not supported)",
+                        bodies[j.child_body].name
+                    ),
+                ));
             }
             bodies[j.child_body].joint = Some(joints.len());
             joints.push(j);
@@ -443,17 +530,31 @@ impl<'a, 'i> Parser<'a, 'i> {
             frontier = next;
         }
         if tree_order.len() != joints.len() {
-            let missing: Vec<&str> = (0..joints.len()).filter(|j| !tree_order.contains(j)).map(|j| joints[j].name.as_str()).collect();
-            return Err(OsimError::new(self.file, None, format!("joints not connected to ground: {}", missing.join(", "))));
+            let missing: Vec<&str> = (0..joints.len())
+                .filter(|j| !tree_order.contains(j))
+                .map(|j| joints[j].name.as_str())
+                .collect();
+            return Err(OsimError::new(
+                self.file,
+                None,
+                format!("joints not connected to ground: {}", missing.join(", ")),
+            ));
         }
         for (bi, b) in bodies.iter().enumerate().skip(1) {
             if b.joint.is_none() {
-                self.warnings.push(format!("body {} has no joint: it is not part of the model's tree and is ignored", b.name));
+                self.warnings.push(format!(
+                    "body {} has no joint: it is not part of the model's tree and is ignored",
+                    b.name
+                ));
             }
             let _ = bi;
         }
 
-        let coord_idx: HashMap<String, usize> = coordinates.iter().enumerate().map(|(i, c)| (c.name.clone(), i)).collect();
+        let coord_idx: HashMap<String, usize> = coordinates
+            .iter()
+            .enumerate()
+            .map(|(i, c)| (c.name.clone(), i))
+            .collect();
 
         // Constraints change the dynamics: not supported.
         for c in elements(m) {
@@ -463,11 +564,16 @@ impl<'a, 'i> Parser<'a, 'i> {
                         return Err(self.err(*o, format!("constraint <{}{}> is not supported (closed chains and coordinate couplers change the dynamics)", tag(o), self.label(*o))));
                     }
                 }
-                "ForceSet" | "BodySet" | "JointSet" | "Ground" | "gravity" | "credits" | "publications"
-                | "length_units" | "force_units" | "MarkerSet" | "ContactGeometrySet" | "ControllerSet"
-                | "ProbeSet" | "defaults" | "assembly_accuracy" | "ComponentSet" | "validate_model" => {}
+                "ForceSet" | "BodySet" | "JointSet" | "Ground" | "gravity" | "credits"
+                | "publications" | "length_units" | "force_units" | "MarkerSet"
+                | "ContactGeometrySet" | "ControllerSet" | "ProbeSet" | "defaults"
+                | "assembly_accuracy" | "ComponentSet" | "validate_model" => {}
                 other => {
-                    self.warnings.push(format!("{}:{}: <{other}> in <Model> is ignored", self.file.display(), self.line(c)));
+                    self.warnings.push(format!(
+                        "{}:{}: <{other}> in <Model> is ignored",
+                        self.file.display(),
+                        self.line(c)
+                    ));
                 }
             }
         }
@@ -475,14 +581,21 @@ impl<'a, 'i> Parser<'a, 'i> {
         // Forces.
         let mut muscles = Vec::new();
         let mut actuators = Vec::new();
-        let frames_ctx = FrameCtx { body_idx: &body_idx, body_frames: &body_frames, joints: &joints, joint_frames: &HashMap::new() };
+        let frames_ctx = FrameCtx {
+            body_idx: &body_idx,
+            body_frames: &body_frames,
+            joints: &joints,
+            joint_frames: &HashMap::new(),
+        };
         for c in elements(m) {
             if tag(&c) != "ForceSet" {
                 continue;
             }
             for f in self.objects(c) {
                 let kind = tag(&f);
-                if self.bool_of(f, "isDisabled")? || matches!(child(f, "appliesForce").map(text_of), Some("false")) {
+                if self.bool_of(f, "isDisabled")?
+                    || matches!(child(f, "appliesForce").map(text_of), Some("false"))
+                {
                     continue;
                 }
                 if kind.ends_with("Muscle") || kind.ends_with("Muscle_Deprecated") {
@@ -497,7 +610,12 @@ impl<'a, 'i> Parser<'a, 'i> {
                 }
             }
         }
-        let name = root.descendants().find(|n| n.has_tag_name("Model")).and_then(|n| n.attribute("name")).unwrap_or("").to_string();
+        let name = root
+            .descendants()
+            .find(|n| n.has_tag_name("Model"))
+            .and_then(|n| n.attribute("name"))
+            .unwrap_or("")
+            .to_string();
         let mut model = Model {
             name,
             file: self.file.display().to_string(),
@@ -528,17 +646,40 @@ impl<'a, 'i> Parser<'a, 'i> {
     }
 
     fn offset_frame(&self, f: Node<'a, 'i>) -> Result<Frame, OsimError> {
-        let parent = child(f, "socket_parent").map(text_of).unwrap_or("").to_string();
-        let t = match child(f, "translation") { Some(_) => self.vec3(f, "translation")?, None => Vector3::zeros() };
-        let o = match child(f, "orientation") { Some(_) => self.vec3(f, "orientation")?, None => Vector3::zeros() };
-        Ok(Frame { parent, xform: Xform { rot: body_fixed_xyz(&o), trans: t } })
+        let parent = child(f, "socket_parent")
+            .map(text_of)
+            .unwrap_or("")
+            .to_string();
+        let t = match child(f, "translation") {
+            Some(_) => self.vec3(f, "translation")?,
+            None => Vector3::zeros(),
+        };
+        let o = match child(f, "orientation") {
+            Some(_) => self.vec3(f, "orientation")?,
+            None => Vector3::zeros(),
+        };
+        Ok(Frame {
+            parent,
+            xform: Xform {
+                rot: body_fixed_xyz(&o),
+                trans: t,
+            },
+        })
     }
 
-    fn collect_frames(&self, owner: Node<'a, 'i>, owner_name: &str, out: &mut HashMap<(String, String), Frame>) -> Result<(), OsimError> {
+    fn collect_frames(
+        &self,
+        owner: Node<'a, 'i>,
+        owner_name: &str,
+        out: &mut HashMap<(String, String), Frame>,
+    ) -> Result<(), OsimError> {
         if let Some(cs) = child(owner, "components") {
             for f in elements(cs) {
                 if tag(&f) == "PhysicalOffsetFrame" {
-                    out.insert((owner_name.to_string(), self.name_of(f)), self.offset_frame(f)?);
+                    out.insert(
+                        (owner_name.to_string(), self.name_of(f)),
+                        self.offset_frame(f)?,
+                    );
                 }
             }
         }
@@ -556,7 +697,17 @@ impl<'a, 'i> Parser<'a, 'i> {
     ) -> Result<Joint, OsimError> {
         let kind = tag(&jn).to_string();
         let name = self.name_of(jn);
-        const KNOWN: [&str; 9] = ["CustomJoint", "WeldJoint", "PinJoint", "SliderJoint", "UniversalJoint", "BallJoint", "GimbalJoint", "PlanarJoint", "FreeJoint"];
+        const KNOWN: [&str; 9] = [
+            "CustomJoint",
+            "WeldJoint",
+            "PinJoint",
+            "SliderJoint",
+            "UniversalJoint",
+            "BallJoint",
+            "GimbalJoint",
+            "PlanarJoint",
+            "FreeJoint",
+        ];
         if !KNOWN.contains(&kind.as_str()) {
             return Err(self.err(jn, format!("unsupported joint type <{kind}> ({name})")));
         }
@@ -564,7 +715,10 @@ impl<'a, 'i> Parser<'a, 'i> {
         if let Some(fs) = child(jn, "frames") {
             for f in elements(fs) {
                 if tag(&f) != "PhysicalOffsetFrame" {
-                    return Err(self.err(f, format!("unsupported frame <{}> in joint {name}", tag(&f))));
+                    return Err(self.err(
+                        f,
+                        format!("unsupported frame <{}> in joint {name}", tag(&f)),
+                    ));
                 }
                 joint_frames.insert(self.name_of(f), self.offset_frame(f)?);
             }
@@ -572,11 +726,20 @@ impl<'a, 'i> Parser<'a, 'i> {
         if self.bool_of(jn, "reverse")? {
             return Err(self.err(jn, format!("joint {name}: reverse=true is not supported")));
         }
-        let ctx = FrameCtx { body_idx, body_frames, joints: &[], joint_frames: &joint_frames };
+        let ctx = FrameCtx {
+            body_idx,
+            body_frames,
+            joints: &[],
+            joint_frames: &joint_frames,
+        };
         let pnode = child(jn, "socket_parent_frame").ok_or_else(|| self.err(jn, format!("joint {name} has no <socket_parent_frame> (OpenSim 3 format? save the model with OpenSim 4)")))?;
         let cnode = self.req(jn, "socket_child_frame")?;
-        let (parent_body, parent_offset) = ctx.resolve(text_of(pnode)).map_err(|e| self.err(pnode, e))?;
-        let (child_body, child_offset) = ctx.resolve(text_of(cnode)).map_err(|e| self.err(cnode, e))?;
+        let (parent_body, parent_offset) = ctx
+            .resolve(text_of(pnode))
+            .map_err(|e| self.err(pnode, e))?;
+        let (child_body, child_offset) = ctx
+            .resolve(text_of(cnode))
+            .map_err(|e| self.err(cnode, e))?;
         if child_body == 0 {
             return Err(self.err(cnode, format!("joint {name}: ground cannot be a child")));
         }
@@ -586,19 +749,29 @@ impl<'a, 'i> Parser<'a, 'i> {
         if let Some(cs) = child(jn, "coordinates") {
             for c in elements(cs) {
                 if tag(&c) != "Coordinate" {
-                    return Err(self.err(c, format!("unexpected <{}> in joint coordinates", tag(&c))));
+                    return Err(
+                        self.err(c, format!("unexpected <{}> in joint coordinates", tag(&c)))
+                    );
                 }
                 let cname = self.name_of(c);
                 if coordinates.iter().any(|x| x.name == cname) {
                     return Err(self.err(c, format!("duplicate coordinate name {cname}")));
                 }
-                let r = match child(c, "range") { Some(rn) => self.nums(rn)?, None => vec![f64::NEG_INFINITY, f64::INFINITY] };
+                let r = match child(c, "range") {
+                    Some(rn) => self.nums(rn)?,
+                    None => vec![f64::NEG_INFINITY, f64::INFINITY],
+                };
                 if r.len() != 2 {
                     return Err(self.err(c, format!("coordinate {cname}: range needs 2 numbers")));
                 }
-                let pf = child(c, "prescribed_function").map(|p| elements(p).next().is_some()).unwrap_or(false);
+                let pf = child(c, "prescribed_function")
+                    .map(|p| elements(p).next().is_some())
+                    .unwrap_or(false);
                 if pf && self.bool_of(c, "prescribed")? {
-                    return Err(self.err(c, format!("coordinate {cname}: prescribed coordinates are not supported")));
+                    return Err(self.err(
+                        c,
+                        format!("coordinate {cname}: prescribed coordinates are not supported"),
+                    ));
                 }
                 coordinates.push(Coordinate {
                     name: cname.clone(),
@@ -613,12 +786,25 @@ impl<'a, 'i> Parser<'a, 'i> {
             }
         }
         let coords: Vec<usize> = local.iter().map(|(_, i)| *i).collect();
-        let ax = |v: [f64; 3], f: Function, c: Option<usize>| TransformAxis { axis: Vector3::new(v[0], v[1], v[2]), func: f, coord: c };
-        let lin = || Function::Linear { slope: 1.0, intercept: 0.0 };
+        let ax = |v: [f64; 3], f: Function, c: Option<usize>| TransformAxis {
+            axis: Vector3::new(v[0], v[1], v[2]),
+            func: f,
+            coord: c,
+        };
+        let lin = || Function::Linear {
+            slope: 1.0,
+            intercept: 0.0,
+        };
         let zero = || Function::Constant(0.0);
         let need = |n: usize| -> Result<(), OsimError> {
             if coords.len() != n {
-                Err(self.err(jn, format!("{kind} {name} needs {n} coordinates, found {}", coords.len())))
+                Err(self.err(
+                    jn,
+                    format!(
+                        "{kind} {name} needs {n} coordinates, found {}",
+                        coords.len()
+                    ),
+                ))
             } else {
                 Ok(())
             }
@@ -629,60 +815,157 @@ impl<'a, 'i> Parser<'a, 'i> {
             "CustomJoint" => self.spatial_transform(jn, &name, &local)?,
             "WeldJoint" => {
                 need(0)?;
-                vec![ax(x, zero(), None), ax(y, zero(), None), ax(z, zero(), None), ax(x, zero(), None), ax(y, zero(), None), ax(z, zero(), None)]
+                vec![
+                    ax(x, zero(), None),
+                    ax(y, zero(), None),
+                    ax(z, zero(), None),
+                    ax(x, zero(), None),
+                    ax(y, zero(), None),
+                    ax(z, zero(), None),
+                ]
             }
             "PinJoint" => {
                 need(1)?;
-                vec![ax(z, lin(), c(0)), ax(x, zero(), None), ax(y, zero(), None), ax(x, zero(), None), ax(y, zero(), None), ax(z, zero(), None)]
+                vec![
+                    ax(z, lin(), c(0)),
+                    ax(x, zero(), None),
+                    ax(y, zero(), None),
+                    ax(x, zero(), None),
+                    ax(y, zero(), None),
+                    ax(z, zero(), None),
+                ]
             }
             "SliderJoint" => {
                 need(1)?;
-                vec![ax(x, zero(), None), ax(y, zero(), None), ax(z, zero(), None), ax(x, lin(), c(0)), ax(y, zero(), None), ax(z, zero(), None)]
+                vec![
+                    ax(x, zero(), None),
+                    ax(y, zero(), None),
+                    ax(z, zero(), None),
+                    ax(x, lin(), c(0)),
+                    ax(y, zero(), None),
+                    ax(z, zero(), None),
+                ]
             }
             "UniversalJoint" => {
                 need(2)?;
-                vec![ax(x, lin(), c(0)), ax(y, lin(), c(1)), ax(z, zero(), None), ax(x, zero(), None), ax(y, zero(), None), ax(z, zero(), None)]
+                vec![
+                    ax(x, lin(), c(0)),
+                    ax(y, lin(), c(1)),
+                    ax(z, zero(), None),
+                    ax(x, zero(), None),
+                    ax(y, zero(), None),
+                    ax(z, zero(), None),
+                ]
             }
             "BallJoint" | "GimbalJoint" => {
                 need(3)?;
-                vec![ax(x, lin(), c(0)), ax(y, lin(), c(1)), ax(z, lin(), c(2)), ax(x, zero(), None), ax(y, zero(), None), ax(z, zero(), None)]
+                vec![
+                    ax(x, lin(), c(0)),
+                    ax(y, lin(), c(1)),
+                    ax(z, lin(), c(2)),
+                    ax(x, zero(), None),
+                    ax(y, zero(), None),
+                    ax(z, zero(), None),
+                ]
             }
             "PlanarJoint" => {
                 need(3)?;
-                vec![ax(z, lin(), c(0)), ax(x, zero(), None), ax(y, zero(), None), ax(x, lin(), c(1)), ax(y, lin(), c(2)), ax(z, zero(), None)]
+                vec![
+                    ax(z, lin(), c(0)),
+                    ax(x, zero(), None),
+                    ax(y, zero(), None),
+                    ax(x, lin(), c(1)),
+                    ax(y, lin(), c(2)),
+                    ax(z, zero(), None),
+                ]
             }
             "FreeJoint" => {
                 need(6)?;
-                vec![ax(x, lin(), c(0)), ax(y, lin(), c(1)), ax(z, lin(), c(2)), ax(x, lin(), c(3)), ax(y, lin(), c(4)), ax(z, lin(), c(5))]
+                vec![
+                    ax(x, lin(), c(0)),
+                    ax(y, lin(), c(1)),
+                    ax(z, lin(), c(2)),
+                    ax(x, lin(), c(3)),
+                    ax(y, lin(), c(4)),
+                    ax(z, lin(), c(5)),
+                ]
             }
             other => return Err(self.err(jn, format!("unsupported joint type <{other}> ({name})"))),
         };
         // Motion type: rotational if the coordinate drives any rotation.
         for &ci in &coords {
-            let rot = axes[..3].iter().any(|a| a.coord == Some(ci) && !a.func.is_constant());
-            let tr = axes[3..].iter().any(|a| a.coord == Some(ci) && !a.func.is_constant());
-            coordinates[ci].motion = if !rot && tr { MotionType::Translational } else { MotionType::Rotational };
+            let rot = axes[..3]
+                .iter()
+                .any(|a| a.coord == Some(ci) && !a.func.is_constant());
+            let tr = axes[3..]
+                .iter()
+                .any(|a| a.coord == Some(ci) && !a.func.is_constant());
+            coordinates[ci].motion = if !rot && tr {
+                MotionType::Translational
+            } else {
+                MotionType::Rotational
+            };
         }
-        Ok(Joint { name, kind, parent_body, child_body, parent_offset, child_offset, axes, coords })
+        Ok(Joint {
+            name,
+            kind,
+            parent_body,
+            child_body,
+            parent_offset,
+            child_offset,
+            axes,
+            coords,
+        })
     }
 
-    fn spatial_transform(&self, jn: Node<'a, 'i>, jname: &str, local: &[(String, usize)]) -> Result<Vec<TransformAxis>, OsimError> {
+    fn spatial_transform(
+        &self,
+        jn: Node<'a, 'i>,
+        jname: &str,
+        local: &[(String, usize)],
+    ) -> Result<Vec<TransformAxis>, OsimError> {
         let st = self.req(jn, "SpatialTransform")?;
-        let names = ["rotation1", "rotation2", "rotation3", "translation1", "translation2", "translation3"];
-        let defaults = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
+        let names = [
+            "rotation1",
+            "rotation2",
+            "rotation3",
+            "translation1",
+            "translation2",
+            "translation3",
+        ];
+        let defaults = [
+            [1.0, 0.0, 0.0],
+            [0.0, 1.0, 0.0],
+            [0.0, 0.0, 1.0],
+            [1.0, 0.0, 0.0],
+            [0.0, 1.0, 0.0],
+            [0.0, 0.0, 1.0],
+        ];
         let mut out = Vec::new();
         for (k, nm) in names.iter().enumerate() {
-            let ta = elements(st).find(|c| tag(c) == "TransformAxis" && c.attribute("name") == Some(nm));
+            let ta =
+                elements(st).find(|c| tag(c) == "TransformAxis" && c.attribute("name") == Some(nm));
             let Some(ta) = ta else {
-                out.push(TransformAxis { axis: Vector3::from(defaults[k]), func: Function::Constant(0.0), coord: None });
+                out.push(TransformAxis {
+                    axis: Vector3::from(defaults[k]),
+                    func: Function::Constant(0.0),
+                    coord: None,
+                });
                 continue;
             };
-            let a = match child(ta, "axis") { Some(_) => self.vec3(ta, "axis")?, None => Vector3::from(defaults[k]) };
+            let a = match child(ta, "axis") {
+                Some(_) => self.vec3(ta, "axis")?,
+                None => Vector3::from(defaults[k]),
+            };
             let norm = a.norm();
             if norm.is_nan() || norm <= 1e-12 {
                 return Err(self.err(ta, format!("joint {jname} {nm}: zero axis")));
             }
-            let cnames: Vec<&str> = child(ta, "coordinates").map(text_of).unwrap_or("").split_whitespace().collect();
+            let cnames: Vec<&str> = child(ta, "coordinates")
+                .map(text_of)
+                .unwrap_or("")
+                .split_whitespace()
+                .collect();
             if cnames.len() > 1 {
                 return Err(self.err(ta, format!("joint {jname} {nm}: functions of more than one coordinate are not supported")));
             }
@@ -698,15 +981,28 @@ impl<'a, 'i> Parser<'a, 'i> {
                 None if coord.is_none() => Function::Constant(0.0),
                 None => return Err(self.err(ta, format!("joint {jname} {nm}: no function"))),
             };
-            out.push(TransformAxis { axis: a / norm, func, coord });
+            out.push(TransformAxis {
+                axis: a / norm,
+                func,
+                coord,
+            });
         }
         Ok(out)
     }
 
-    fn coordinate_actuator(&self, f: Node<'a, 'i>, coord_idx: &HashMap<String, usize>) -> Result<CoordinateActuator, OsimError> {
+    fn coordinate_actuator(
+        &self,
+        f: Node<'a, 'i>,
+        coord_idx: &HashMap<String, usize>,
+    ) -> Result<CoordinateActuator, OsimError> {
         let name = self.name_of(f);
         let cn = child(f, "coordinate").map(text_of).unwrap_or("");
-        let coord = *coord_idx.get(last_component(cn)).ok_or_else(|| self.err(f, format!("CoordinateActuator {name}: unknown coordinate '{cn}'")))?;
+        let coord = *coord_idx.get(last_component(cn)).ok_or_else(|| {
+            self.err(
+                f,
+                format!("CoordinateActuator {name}: unknown coordinate '{cn}'"),
+            )
+        })?;
         Ok(CoordinateActuator {
             name,
             coord,
@@ -716,14 +1012,26 @@ impl<'a, 'i> Parser<'a, 'i> {
         })
     }
 
-    fn muscle(&mut self, f: Node<'a, 'i>, coord_idx: &HashMap<String, usize>, ctx: &FrameCtx, bodies: &[Body]) -> Result<Muscle, OsimError> {
+    fn muscle(
+        &mut self,
+        f: Node<'a, 'i>,
+        coord_idx: &HashMap<String, usize>,
+        ctx: &FrameCtx,
+        bodies: &[Body],
+    ) -> Result<Muscle, OsimError> {
         let name = self.name_of(f);
         let class = tag(&f).to_string();
         let gp = match child(f, "GeometryPath") {
             Some(g) => g,
             None => {
                 let other = elements(f).find(|c| tag(c).ends_with("Path")).unwrap_or(f);
-                return Err(self.err(other, format!("muscle {name}: only GeometryPath is supported (found <{}>)", tag(&other))));
+                return Err(self.err(
+                    other,
+                    format!(
+                        "muscle {name}: only GeometryPath is supported (found <{}>)",
+                        tag(&other)
+                    ),
+                ));
             }
         };
         let pps = self.req(gp, "PathPointSet")?;
@@ -731,32 +1039,64 @@ impl<'a, 'i> Parser<'a, 'i> {
         for p in self.objects(pps) {
             let pk = tag(&p);
             let pname = self.name_of(p);
-            let fnode = child(p, "socket_parent_frame").ok_or_else(|| self.err(p, format!("path point {pname} has no <socket_parent_frame>")))?;
-            let (body, frame) = ctx.resolve(text_of(fnode)).map_err(|e| self.err(fnode, e))?;
-            let location = match child(p, "location") { Some(_) => self.vec3(p, "location")?, None => Vector3::zeros() };
+            let fnode = child(p, "socket_parent_frame").ok_or_else(|| {
+                self.err(
+                    p,
+                    format!("path point {pname} has no <socket_parent_frame>"),
+                )
+            })?;
+            let (body, frame) = ctx
+                .resolve(text_of(fnode))
+                .map_err(|e| self.err(fnode, e))?;
+            let location = match child(p, "location") {
+                Some(_) => self.vec3(p, "location")?,
+                None => Vector3::zeros(),
+            };
             let coord = |sock: &str| -> Result<Option<usize>, OsimError> {
                 match child(p, sock).map(text_of) {
                     None | Some("") => Ok(None),
-                    Some(s) => coord_idx.get(last_component(s)).copied().map(Some)
-                        .ok_or_else(|| self.err(p, format!("path point {pname}: unknown coordinate '{s}'"))),
+                    Some(s) => coord_idx
+                        .get(last_component(s))
+                        .copied()
+                        .map(Some)
+                        .ok_or_else(|| {
+                            self.err(p, format!("path point {pname}: unknown coordinate '{s}'"))
+                        }),
                 }
             };
             let kind = match pk {
                 "PathPoint" => PointKind::Fixed,
                 "ConditionalPathPoint" => {
-                    let c = coord("socket_coordinate")?.ok_or_else(|| self.err(p, format!("conditional path point {pname} has no coordinate")))?;
+                    let c = coord("socket_coordinate")?.ok_or_else(|| {
+                        self.err(
+                            p,
+                            format!("conditional path point {pname} has no coordinate"),
+                        )
+                    })?;
                     let r = self.nums(self.req(p, "range")?)?;
                     if r.len() != 2 {
                         return Err(self.err(p, "ConditionalPathPoint range needs 2 numbers"));
                     }
-                    PointKind::Conditional { coord: c, range: [r[0], r[1]] }
+                    PointKind::Conditional {
+                        coord: c,
+                        range: [r[0], r[1]],
+                    }
                 }
                 "MovingPathPoint" => {
                     let mut loc: Vec<(Function, Option<usize>)> = Vec::new();
-                    for (k, (ln, sn)) in [("x_location", "socket_x_coordinate"), ("y_location", "socket_y_coordinate"), ("z_location", "socket_z_coordinate")].iter().enumerate() {
+                    for (k, (ln, sn)) in [
+                        ("x_location", "socket_x_coordinate"),
+                        ("y_location", "socket_y_coordinate"),
+                        ("z_location", "socket_z_coordinate"),
+                    ]
+                    .iter()
+                    .enumerate()
+                    {
                         let c = coord(sn)?;
                         let func = match child(p, ln) {
-                            Some(l) => self.inner_function(l)?.ok_or_else(|| self.err(l, format!("{ln} of {pname} has no function")))?,
+                            Some(l) => self.inner_function(l)?.ok_or_else(|| {
+                                self.err(l, format!("{ln} of {pname} has no function"))
+                            })?,
                             None => Function::Constant(location[k]),
                         };
                         if c.is_none() && !func.is_constant() {
@@ -767,16 +1107,32 @@ impl<'a, 'i> Parser<'a, 'i> {
                     let mut it = loc.into_iter();
                     let (a, b, c) = (it.next(), it.next(), it.next());
                     match (a, b, c) {
-                        (Some(a), Some(b), Some(c)) => PointKind::Moving { loc: Box::new([a, b, c]) },
+                        (Some(a), Some(b), Some(c)) => PointKind::Moving {
+                            loc: Box::new([a, b, c]),
+                        },
                         _ => return Err(self.err(p, "moving path point needs 3 locations")),
                     }
                 }
-                other => return Err(self.err(p, format!("muscle {name}: unsupported path point <{other}>"))),
+                other => {
+                    return Err(self.err(
+                        p,
+                        format!("muscle {name}: unsupported path point <{other}>"),
+                    ))
+                }
             };
-            points.push(PathPoint { name: pname, body, frame, location, kind });
+            points.push(PathPoint {
+                name: pname,
+                body,
+                frame,
+                location,
+                kind,
+            });
         }
         if points.len() < 2 {
-            return Err(self.err(pps, format!("muscle {name}: a path needs at least 2 points")));
+            return Err(self.err(
+                pps,
+                format!("muscle {name}: a path needs at least 2 points"),
+            ));
         }
         if let Some(ws) = child(gp, "PathWrapSet") {
             for w in self.objects(ws) {
@@ -824,8 +1180,14 @@ impl FrameCtx<'_> {
         if depth > 16 {
             return Err(format!("frame '{path}': frames nested too deep (a cycle?)"));
         }
-        let comps: Vec<&str> = path.trim().split('/').filter(|c| !c.is_empty() && *c != ".." && *c != ".").collect();
-        let Some(&last) = comps.last() else { return Err("empty frame path".into()) };
+        let comps: Vec<&str> = path
+            .trim()
+            .split('/')
+            .filter(|c| !c.is_empty() && *c != ".." && *c != ".")
+            .collect();
+        let Some(&last) = comps.last() else {
+            return Err("empty frame path".into());
+        };
         let chain = |f: &Frame| -> Result<(usize, Xform), String> {
             let (b, x) = self.resolve_depth(&f.parent, depth + 1)?;
             Ok((b, x.compose(&f.xform)))
@@ -840,10 +1202,15 @@ impl FrameCtx<'_> {
             if let Some(f) = self.joint_frames.get(last) {
                 return chain(f);
             }
-            return Err(format!("frame '{path}': frames of other joints must be read with that joint"));
+            return Err(format!(
+                "frame '{path}': frames of other joints must be read with that joint"
+            ));
         }
         if comps.len() >= 2 && comps[0] == "bodyset" && comps.len() > 2 {
-            if let Some(f) = self.body_frames.get(&(comps[1].to_string(), last.to_string())) {
+            if let Some(f) = self
+                .body_frames
+                .get(&(comps[1].to_string(), last.to_string()))
+            {
                 return chain(f);
             }
         }
@@ -854,7 +1221,12 @@ impl FrameCtx<'_> {
             return Ok((0, Xform::identity()));
         }
         // A frame of a body referenced by its name only.
-        let found: Vec<&Frame> = self.body_frames.iter().filter(|((_, n), _)| n == last).map(|(_, f)| f).collect();
+        let found: Vec<&Frame> = self
+            .body_frames
+            .iter()
+            .filter(|((_, n), _)| n == last)
+            .map(|(_, f)| f)
+            .collect();
         if found.len() == 1 {
             return chain(found[0]);
         }

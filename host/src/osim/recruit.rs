@@ -97,7 +97,12 @@ fn settings() -> DefaultSettings<f64> {
 }
 
 impl Instance {
-    fn new(layout: &Layout, with_upper: bool, coeff: &[Vec<f64>], tau: &[f64]) -> Result<Self, String> {
+    fn new(
+        layout: &Layout,
+        with_upper: bool,
+        coeff: &[Vec<f64>],
+        tau: &[f64],
+    ) -> Result<Self, String> {
         let na = layout.actuators.len();
         let quadratic = match layout.exponent {
             3 => false,
@@ -199,7 +204,11 @@ impl Instance {
         let mut colptr = vec![0usize; nvar + 1];
         let mut rowval = Vec::with_capacity(e.len());
         let mut nzval = Vec::with_capacity(e.len());
-        let mut coeff_index: Vec<Vec<usize>> = layout.actuators.iter().map(|a| vec![0; a.coords.len()]).collect();
+        let mut coeff_index: Vec<Vec<usize>> = layout
+            .actuators
+            .iter()
+            .map(|a| vec![0; a.coords.len()])
+            .collect();
         for &(r, c, v, slot) in &e {
             if let Some((i, k)) = slot {
                 coeff_index[i][k] = nzval.len();
@@ -216,7 +225,10 @@ impl Instance {
             let colptr: Vec<usize> = (0..=nvar).collect();
             let rowval: Vec<usize> = (0..nvar).collect();
             let vals: Vec<f64> = layout.actuators.iter().map(|a| 2.0 * a.weight).collect();
-            (CscMatrix::new(nvar, nvar, colptr, rowval, vals), vec![0.0; nvar])
+            (
+                CscMatrix::new(nvar, nvar, colptr, rowval, vals),
+                vec![0.0; nvar],
+            )
         } else {
             let mut q = vec![0.0; nvar];
             for (i, a) in layout.actuators.iter().enumerate() {
@@ -224,8 +236,14 @@ impl Instance {
             }
             (CscMatrix::zeros((nvar, nvar)), q)
         };
-        let solver = DefaultSolver::new(&p_mat, &q, &a_mat, &b, &cones, settings()).map_err(|e| format!("clarabel setup: {e}"))?;
-        Ok(Self { solver, nzval, coeff_index, b })
+        let solver = DefaultSolver::new(&p_mat, &q, &a_mat, &b, &cones, settings())
+            .map_err(|e| format!("clarabel setup: {e}"))?;
+        Ok(Self {
+            solver,
+            nzval,
+            coeff_index,
+            b,
+        })
     }
 
     fn solve(&mut self, coeff: &[Vec<f64>], tau: &[f64]) -> Result<(), String> {
@@ -235,8 +253,12 @@ impl Instance {
             }
         }
         self.b[..tau.len()].copy_from_slice(tau);
-        self.solver.update_A(&self.nzval).map_err(|e| format!("clarabel update_A: {e}"))?;
-        self.solver.update_b(&self.b).map_err(|e| format!("clarabel update_b: {e}"))?;
+        self.solver
+            .update_A(&self.nzval)
+            .map_err(|e| format!("clarabel update_A: {e}"))?;
+        self.solver
+            .update_b(&self.b)
+            .map_err(|e| format!("clarabel update_b: {e}"))?;
         self.solver.solve();
         Ok(())
     }
@@ -247,7 +269,12 @@ impl Recruiter {
     /// unit activation of actuator i on its k-th coordinate) and generalised forces `tau`.
     pub fn new(layout: Layout, coeff: &[Vec<f64>], tau: &[f64]) -> Result<Self, String> {
         let loose = Instance::new(&layout, false, coeff, tau)?;
-        Ok(Self { layout, loose, tight: None, last_iterations: 0 })
+        Ok(Self {
+            layout,
+            loose,
+            tight: None,
+            last_iterations: 0,
+        })
     }
 
     pub fn layout(&self) -> &Layout {
@@ -259,7 +286,13 @@ impl Recruiter {
         let na = self.layout.actuators.len();
         self.loose.solve(coeff, tau)?;
         let mut inst = &self.loose;
-        let over = |x: &[f64]| self.layout.actuators.iter().zip(x).any(|(a, &v)| v > a.upper + 1e-7);
+        let over = |x: &[f64]| {
+            self.layout
+                .actuators
+                .iter()
+                .zip(x)
+                .any(|(a, &v)| v > a.upper + 1e-7)
+        };
         let mut iterations = inst.solver.solution.iterations;
         if over(&inst.solver.solution.x[..na]) {
             if self.tight.is_none() {
@@ -276,7 +309,11 @@ impl Recruiter {
         let s = &inst.solver.solution;
         self.last_iterations = iterations;
         let ok = matches!(s.status, SolverStatus::Solved | SolverStatus::AlmostSolved);
-        Ok(Solution { activations: s.x[..na].to_vec(), status: format!("{:?}", s.status), ok })
+        Ok(Solution {
+            activations: s.x[..na].to_vec(),
+            status: format!("{:?}", s.status),
+            ok,
+        })
     }
 }
 
@@ -286,8 +323,19 @@ mod tests {
 
     fn layout(p: u32) -> Layout {
         // Two muscles on one coordinate with strengths folded in the coefficients.
-        let act = |n: &str| Actuator { name: n.into(), coords: vec![0], lower: 0.0, upper: 1.0, weight: 1.0 };
-        Layout { n_rows: 1, actuators: vec![act("a"), act("b")], exponent: p, cone: ConeForm::Power }
+        let act = |n: &str| Actuator {
+            name: n.into(),
+            coords: vec![0],
+            lower: 0.0,
+            upper: 1.0,
+            weight: 1.0,
+        };
+        Layout {
+            n_rows: 1,
+            actuators: vec![act("a"), act("b")],
+            exponent: p,
+            cone: ConeForm::Power,
+        }
     }
 
     #[test]
@@ -314,8 +362,20 @@ mod tests {
         let lay = Layout {
             n_rows: 1,
             actuators: vec![
-                Actuator { name: "m".into(), coords: vec![0], lower: 0.0, upper: 1.0, weight: 1.0 },
-                Actuator { name: "r".into(), coords: vec![0], lower: f64::NEG_INFINITY, upper: f64::INFINITY, weight: 1.0 },
+                Actuator {
+                    name: "m".into(),
+                    coords: vec![0],
+                    lower: 0.0,
+                    upper: 1.0,
+                    weight: 1.0,
+                },
+                Actuator {
+                    name: "r".into(),
+                    coords: vec![0],
+                    lower: f64::NEG_INFINITY,
+                    upper: f64::INFINITY,
+                    weight: 1.0,
+                },
             ],
             exponent: 3,
             cone,
@@ -323,10 +383,18 @@ mod tests {
         let c = vec![vec![100.0], vec![50.0]];
         let mut r = Recruiter::new(lay, &c, &[-20.0]).unwrap();
         let s = r.solve(&c, &[-20.0]).unwrap();
-        assert!(s.ok && s.activations[0].abs() < 1e-3 && (s.activations[1] + 0.4).abs() < 1e-3, "{cone:?} {:?}", s.activations);
+        assert!(
+            s.ok && s.activations[0].abs() < 1e-3 && (s.activations[1] + 0.4).abs() < 1e-3,
+            "{cone:?} {:?}",
+            s.activations
+        );
         // An upper bound that becomes active: 100a + 200b = 280 ⇒ b = 1 (bound), a = 0.8.
         let s = r_two(cone, 280.0);
-        assert!((s.activations[1] - 1.0).abs() < 1e-3 && (s.activations[0] - 0.8).abs() < 1e-3, "{cone:?} {:?}", s.activations);
+        assert!(
+            (s.activations[1] - 1.0).abs() < 1e-3 && (s.activations[0] - 0.8).abs() < 1e-3,
+            "{cone:?} {:?}",
+            s.activations
+        );
     }
 
     fn r_two(cone: ConeForm, tau: f64) -> Solution {
@@ -341,7 +409,11 @@ mod tests {
         let coeff = vec![vec![100.0], vec![200.0]];
         let mut r = Recruiter::new(layout(2), &coeff, &[250.0]).unwrap();
         let s = r.solve(&coeff, &[250.0]).unwrap();
-        assert!((s.activations[0] - 0.5).abs() < 5e-4 && (s.activations[1] - 1.0).abs() < 5e-4, "{:?}", s.activations);
+        assert!(
+            (s.activations[0] - 0.5).abs() < 5e-4 && (s.activations[1] - 1.0).abs() < 5e-4,
+            "{:?}",
+            s.activations
+        );
         // Beyond the strength: infeasible, reported as not ok.
         let s = r.solve(&coeff, &[400.0]).unwrap();
         assert!(!s.ok);

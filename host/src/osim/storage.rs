@@ -27,7 +27,8 @@ impl Table {
 
     pub fn read(path: impl AsRef<Path>) -> Result<Table, OsimError> {
         let path = path.as_ref();
-        let text = std::fs::read_to_string(path).map_err(|e| OsimError::new(path, None, format!("cannot read: {e}")))?;
+        let text = std::fs::read_to_string(path)
+            .map_err(|e| OsimError::new(path, None, format!("cannot read: {e}")))?;
         Self::parse(&text, path)
     }
 
@@ -52,18 +53,32 @@ impl Table {
             }
         }
         if !saw_end {
-            return Err(OsimError::new(path, None, "no 'endheader' line: not an OpenSim .mot/.sto file"));
+            return Err(OsimError::new(
+                path,
+                None,
+                "no 'endheader' line: not an OpenSim .mot/.sto file",
+            ));
         }
         let (li, label_line) = loop {
             match lines.next() {
                 Some((i, l)) if !l.trim().is_empty() => break (i, l),
                 Some(_) => continue,
-                None => return Err(OsimError::new(path, None, "no column labels after 'endheader'")),
+                None => {
+                    return Err(OsimError::new(
+                        path,
+                        None,
+                        "no column labels after 'endheader'",
+                    ))
+                }
             }
         };
         let mut labels: Vec<String> = split_fields(label_line).map(str::to_string).collect();
         if labels.first().map(|s| s.to_ascii_lowercase()) != Some("time".into()) {
-            return Err(OsimError::new(path, Some(li + 1), "the first column label must be 'time'"));
+            return Err(OsimError::new(
+                path,
+                Some(li + 1),
+                "the first column label must be 'time'",
+            ));
         }
         labels.remove(0);
         let mut time = Vec::new();
@@ -74,14 +89,29 @@ impl Table {
             }
             let mut vals = Vec::with_capacity(labels.len() + 1);
             for f in split_fields(line) {
-                vals.push(parse_f64(f).ok_or_else(|| OsimError::new(path, Some(i + 1), format!("'{f}' is not a number")))?);
+                vals.push(parse_f64(f).ok_or_else(|| {
+                    OsimError::new(path, Some(i + 1), format!("'{f}' is not a number"))
+                })?);
             }
             if vals.len() != labels.len() + 1 {
-                return Err(OsimError::new(path, Some(i + 1), format!("{} values, expected {} (time and {} labels)", vals.len(), labels.len() + 1, labels.len())));
+                return Err(OsimError::new(
+                    path,
+                    Some(i + 1),
+                    format!(
+                        "{} values, expected {} (time and {} labels)",
+                        vals.len(),
+                        labels.len() + 1,
+                        labels.len()
+                    ),
+                ));
             }
             if let Some(&t0) = time.last() {
                 if vals[0].is_nan() || vals[0] <= t0 {
-                    return Err(OsimError::new(path, Some(i + 1), format!("time {} does not increase", vals[0])));
+                    return Err(OsimError::new(
+                        path,
+                        Some(i + 1),
+                        format!("time {} does not increase", vals[0]),
+                    ));
                 }
             }
             time.push(vals[0]);
@@ -91,7 +121,13 @@ impl Table {
         if rows.is_empty() {
             return Err(OsimError::new(path, None, "no data rows"));
         }
-        Ok(Table { name, in_degrees, labels, time, rows })
+        Ok(Table {
+            name,
+            in_degrees,
+            labels,
+            time,
+            rows,
+        })
     }
 
     /// Writes an OpenSim storage file (`inDegrees=no`), 8 decimals as OpenSim does.
@@ -101,7 +137,11 @@ impl Table {
         writeln!(w, "version=1")?;
         writeln!(w, "nRows={}", self.rows.len())?;
         writeln!(w, "nColumns={}", self.labels.len() + 1)?;
-        writeln!(w, "inDegrees={}", if self.in_degrees { "yes" } else { "no" })?;
+        writeln!(
+            w,
+            "inDegrees={}",
+            if self.in_degrees { "yes" } else { "no" }
+        )?;
         writeln!(w, "endheader")?;
         write!(w, "time")?;
         for l in &self.labels {
@@ -121,7 +161,9 @@ impl Table {
 
 fn split_fields(line: &str) -> impl Iterator<Item = &str> {
     // OpenSim writes tabs; older files use spaces.
-    line.split(['\t', ' ', ',']).map(str::trim).filter(|s| !s.is_empty())
+    line.split(['\t', ' ', ','])
+        .map(str::trim)
+        .filter(|s| !s.is_empty())
 }
 
 /// A coordinate's name from a column label (`/jointset/hip_r/hip_flexion_r/value` → `hip_flexion_r`).
