@@ -1,11 +1,13 @@
 #![doc = include_str!("../README.md")]
+// Numerical loops here index several parallel arrays at once; an index reads clearer.
+#![allow(clippy::needless_range_loop)]
 
 pub mod imu;
+pub mod mocap;
 pub mod qemu;
 pub mod session;
 pub mod trc;
 pub mod trial;
-pub mod mocap;
 pub mod walker;
 
 pub use imu::{NoiseModel, SimConfig, Truth, VirtualImus};

@@ -8,7 +8,8 @@
 //!    of the ASIS breadth); knees and ankles functionally, as the point that moves least between
 //!    the two segments' marker clusters (SCoRE, Ehrig et al., *J. Biomech.* 39(15):2798–2809,
 //!    2006); shoulders, elbows and wrists from their markers. Where a segment's own markers do
-//!    not fix an axis, that axis is defined once (at the first frame) and carried by its cluster.
+//!    not fix an axis, that axis is defined once (at the first frame) and carried by its cluster;
+//!    each foot's long axis is levelled at its mid-stance.
 //! 3. Positions and orientations are interpolated with natural cubic splines (C², so virtual
 //!    accelerometers see continuous accelerations).
 //! 4. Before the recording the subject stands in N-pose (every segment frame aligned with the
@@ -28,7 +29,10 @@ pub const STAND_S: f64 = 2.0;
 pub const BLEND_S: f64 = 1.5;
 
 fn err(spec_path: &Path, message: String) -> TrialError {
-    TrialError { path: spec_path.to_path_buf(), message }
+    TrialError {
+        path: spec_path.to_path_buf(),
+        message,
+    }
 }
 
 /// Zero-phase 2nd-order Butterworth low-pass (forward and backward), on an evenly sampled signal.
@@ -58,7 +62,10 @@ pub fn lowpass(x: &[f64], cutoff_hz: f64, rate_hz: f64) -> Vec<f64> {
     };
     // Pad by reflection to tame the edges.
     let n = x.len().min(30);
-    let mut padded: Vec<f64> = (1..=n).rev().map(|i| 2.0 * x[0] - x[i.min(x.len() - 1)]).collect();
+    let mut padded: Vec<f64> = (1..=n)
+        .rev()
+        .map(|i| 2.0 * x[0] - x[i.min(x.len() - 1)])
+        .collect();
     padded.extend_from_slice(x);
     padded.extend((1..=n).map(|i| 2.0 * x[x.len() - 1] - x[x.len() - 1 - i.min(x.len() - 1)]));
     let mut y = pass(&padded);
@@ -105,7 +112,9 @@ impl Spline {
         let s = u - i as f64;
         let (a, b) = (1.0 - s, s);
         let h2 = self.h * self.h;
-        a * self.y[i] + b * self.y[i + 1] + ((a * a * a - a) * self.m[i] + (b * b * b - b) * self.m[i + 1]) * h2 / 6.0
+        a * self.y[i]
+            + b * self.y[i + 1]
+            + ((a * a * a - a) * self.m[i] + (b * b * b - b) * self.m[i + 1]) * h2 / 6.0
     }
 }
 
@@ -118,7 +127,9 @@ fn frame_yz(y: V3, z: V3) -> Q {
     let y = unit(y);
     let x = unit(y.cross(&z));
     let z = x.cross(&y);
-    Q::from_rotation_matrix(&Rotation3::from_matrix_unchecked(Matrix3::from_columns(&[x, y, z])))
+    Q::from_rotation_matrix(&Rotation3::from_matrix_unchecked(Matrix3::from_columns(&[
+        x, y, z,
+    ])))
 }
 
 /// A right-handed rotation from a primary axis `x` (kept exactly) and an approximate `z`.
@@ -126,7 +137,9 @@ fn frame_xz(x: V3, z: V3) -> Q {
     let x = unit(x);
     let y = unit(z.cross(&x));
     let z = x.cross(&y);
-    Q::from_rotation_matrix(&Rotation3::from_matrix_unchecked(Matrix3::from_columns(&[x, y, z])))
+    Q::from_rotation_matrix(&Rotation3::from_matrix_unchecked(Matrix3::from_columns(&[
+        x, y, z,
+    ])))
 }
 
 /// A technical frame from three markers (origin at the first).
@@ -134,7 +147,12 @@ fn cluster(p: &[V3]) -> (V3, Q) {
     let x = unit(p[1] - p[0]);
     let z = unit(x.cross(&(p[2] - p[0])));
     let y = z.cross(&x);
-    (p[0], Q::from_rotation_matrix(&Rotation3::from_matrix_unchecked(Matrix3::from_columns(&[x, y, z]))))
+    (
+        p[0],
+        Q::from_rotation_matrix(&Rotation3::from_matrix_unchecked(Matrix3::from_columns(&[
+            x, y, z,
+        ]))),
+    )
 }
 
 /// SCoRE: the joint centre as the point fixed in both clusters, least squares over frames. The
@@ -158,7 +176,10 @@ fn score(a: &[(V3, Q)], b: &[(V3, Q)], prior: V3) -> V3 {
             r[3 * k + i] = resid[i];
         }
     }
-    let sol = m.svd(true, true).solve(&r, 1e-6).unwrap_or_else(|_| DVector::zeros(6));
+    let sol = m
+        .svd(true, true)
+        .solve(&r, 1e-6)
+        .unwrap_or_else(|_| DVector::zeros(6));
     let ca = pa0 + V3::new(sol[0], sol[1], sol[2]);
     // The centre in the world at frame 0, as seen by cluster a.
     a[0].0 + a[0].1 * ca
@@ -194,19 +215,29 @@ impl MarkerMotion {
         STAND_S + BLEND_S + self.trial_duration
     }
 
-    pub fn from_trial(spec: &TrialSpec, spec_path: &Path, markers: &Markers) -> Result<MarkerMotion, TrialError> {
+    pub fn from_trial(
+        spec: &TrialSpec,
+        spec_path: &Path,
+        markers: &Markers,
+    ) -> Result<MarkerMotion, TrialError> {
         let e = |m: String| err(spec_path, m);
         let rate = markers.rate_hz;
         let n = markers.frames.len();
         // Filtered trajectory of a named marker.
         let track = |name: &str| -> Result<Vec<V3>, TrialError> {
             let Some(idx) = markers.index(name) else {
-                return Err(e(format!("marker {name:?} is not in {}", spec.markers_path().display())));
+                return Err(e(format!(
+                    "marker {name:?} is not in {}",
+                    spec.markers_path().display()
+                )));
             };
             let raw: Vec<Option<V3>> = markers.frames.iter().map(|f| f[idx]).collect();
             let seen: Vec<usize> = (0..n).filter(|&k| raw[k].is_some()).collect();
             if seen.len() < n * 9 / 10 {
-                return Err(e(format!("marker {name:?} is missing in {} of {n} frames", n - seen.len())));
+                return Err(e(format!(
+                    "marker {name:?} is missing in {} of {n} frames",
+                    n - seen.len()
+                )));
             }
             let mut filled = vec![V3::zeros(); n];
             for k in 0..n {
@@ -218,7 +249,8 @@ impl MarkerMotion {
                         match (before, after) {
                             (Some(&a), Some(&b)) => {
                                 let w = (k - a) as f64 / (b - a) as f64;
-                                raw[a].unwrap_or_default() * (1.0 - w) + raw[b].unwrap_or_default() * w
+                                raw[a].unwrap_or_default() * (1.0 - w)
+                                    + raw[b].unwrap_or_default() * w
                             }
                             (Some(&a), None) => raw[a].unwrap_or_default(),
                             (None, Some(&b)) => raw[b].unwrap_or_default(),
@@ -227,10 +259,14 @@ impl MarkerMotion {
                     }
                 };
             }
-            let f: Vec<Vec<f64>> = (0..3).map(|c| lowpass(&filled.iter().map(|p| p[c]).collect::<Vec<_>>(), 6.0, rate)).collect();
+            let f: Vec<Vec<f64>> = (0..3)
+                .map(|c| lowpass(&filled.iter().map(|p| p[c]).collect::<Vec<_>>(), 6.0, rate))
+                .collect();
             Ok((0..n).map(|k| V3::new(f[0][k], f[1][k], f[2][k])).collect())
         };
-        let group = |key: &str| -> Result<Vec<Vec<V3>>, TrialError> { spec.segment(key).iter().map(|m| track(m)).collect() };
+        let group = |key: &str| -> Result<Vec<Vec<V3>>, TrialError> {
+            spec.segment(key).iter().map(|m| track(m)).collect()
+        };
         let at = |g: &Vec<Vec<V3>>, k: usize| -> Vec<V3> { g.iter().map(|m| m[k]).collect() };
 
         let pelvis = group("pelvis")?;
@@ -240,10 +276,15 @@ impl MarkerMotion {
             Some(h) if h > 0.5 && h < 2.5 => h,
             Some(h) => return Err(e(format!("subject.height_m = {h} is not a human height"))),
             // The top-of-head marker's highest point (a marker sits about on the vertex).
-            None => head.last().map(|m| m.iter().map(|p| p.y).fold(f64::MIN, f64::max)).unwrap_or(0.0),
+            None => head
+                .last()
+                .map(|m| m.iter().map(|p| p.y).fold(f64::MIN, f64::max))
+                .unwrap_or(0.0),
         };
         if !(1.0..2.4).contains(&height_m) {
-            return Err(e(format!("height from the head markers is {height_m:.2} m: check segments.head")));
+            return Err(e(format!(
+                "height from the head markers is {height_m:.2} m: check segments.head"
+            )));
         }
         let dims = Dimensions::from_height(height_m as f32);
 
@@ -268,9 +309,17 @@ impl MarkerMotion {
         // Legs: clusters, functional knee and ankle centres.
         for (s, side, pre) in [(0usize, 1.0f64, "right"), (1, -1.0, "left")] {
             let (thigh_seg, shank_seg, foot_seg) = if s == 0 {
-                (Segment::RightUpperLeg, Segment::RightLowerLeg, Segment::RightFoot)
+                (
+                    Segment::RightUpperLeg,
+                    Segment::RightLowerLeg,
+                    Segment::RightFoot,
+                )
             } else {
-                (Segment::LeftUpperLeg, Segment::LeftLowerLeg, Segment::LeftFoot)
+                (
+                    Segment::LeftUpperLeg,
+                    Segment::LeftLowerLeg,
+                    Segment::LeftFoot,
+                )
             };
             let thigh = group(&format!("{pre}_thigh"))?;
             let shank = group(&format!("{pre}_shank"))?;
@@ -278,9 +327,18 @@ impl MarkerMotion {
             let ct: Vec<(V3, Q)> = (0..n).map(|k| cluster(&at(&thigh, k)[..3])).collect();
             let cs: Vec<(V3, Q)> = (0..n).map(|k| cluster(&at(&shank, k)[..3])).collect();
             let cf: Vec<(V3, Q)> = (0..n).map(|k| cluster(&at(&foot, k)[..3])).collect();
-            let centroid = |g: &Vec<Vec<V3>>, k: usize| at(g, k).iter().sum::<V3>() / g.len() as f64;
-            let knee0 = score(&ct, &cs, centroid(&thigh, 0) * 0.3 + centroid(&shank, 0) * 0.7);
-            let ankle0 = score(&cs, &cf, centroid(&shank, 0) * 0.2 + centroid(&foot, 0) * 0.8);
+            let centroid =
+                |g: &Vec<Vec<V3>>, k: usize| at(g, k).iter().sum::<V3>() / g.len() as f64;
+            let knee0 = score(
+                &ct,
+                &cs,
+                centroid(&thigh, 0) * 0.3 + centroid(&shank, 0) * 0.7,
+            );
+            let ankle0 = score(
+                &cs,
+                &cf,
+                centroid(&shank, 0) * 0.2 + centroid(&foot, 0) * 0.8,
+            );
             // Each centre fixed in the distal cluster (as SCoRE found it), then carried.
             let knee_local = cs[0].1.inverse() * (knee0 - cs[0].0);
             let ankle_local = cf[0].1.inverse() * (ankle0 - cf[0].0);
@@ -288,6 +346,41 @@ impl MarkerMotion {
             let z_pelvis0 = q[0][Segment::Pelvis.index()] * V3::z();
             let z_thigh_local = ct[0].1.inverse() * z_pelvis0;
             let z_shank_local = cs[0].1.inverse() * z_pelvis0;
+            // The heel and toe markers sit at different heights above the sole: level the
+            // foot's long axis at mid-stance — the middle of the longest run of frames in which
+            // the foot hardly turns (< 0.5 rad/s; a rate, so a treadmill's belt does not
+            // matter) — so that a flat foot has a horizontal X, as in the N-pose.
+            let foot_frame = |k: usize| {
+                let f = at(&foot, k);
+                frame_xz(f[1] - f[0], (f[3] - f[2]) * side)
+            };
+            let rate_at = |k: usize| {
+                let (a, b) = (k.saturating_sub(1), (k + 1).min(n - 1));
+                (foot_frame(a).inverse() * foot_frame(b)).angle() * rate / (b - a).max(1) as f64
+            };
+            let (mut best, mut run_start) = ((0usize, 0usize), None);
+            for k in 0..=n {
+                let still_k = k < n && rate_at(k) < 0.5;
+                match (still_k, run_start) {
+                    (true, None) => run_start = Some(k),
+                    (false, Some(a)) => {
+                        if k - a > best.1 - best.0 {
+                            best = (a, k);
+                        }
+                        run_start = None;
+                    }
+                    _ => {}
+                }
+            }
+            if best.1 == best.0 {
+                return Err(e(format!(
+                    "the {pre} foot never stops turning: no flat-foot phase to level the foot on"
+                )));
+            }
+            let still = (best.0 + best.1) / 2;
+            let fs = at(&foot, still);
+            let x_still = unit(fs[1] - fs[0]);
+            let level = Q::from_axis_angle(&V3::z_axis(), -x_still.y.clamp(-1.0, 1.0).asin());
             for k in 0..n {
                 let knee = cs[k].0 + cs[k].1 * knee_local;
                 let ankle = cf[k].0 + cf[k].1 * ankle_local;
@@ -298,7 +391,7 @@ impl MarkerMotion {
                 let f = at(&foot, k);
                 // [heel, toe, medial/top, lateral]: X heel → toe, Z towards the lateral marker.
                 let lateral = (f[3] - f[2]) * side;
-                q[k][foot_seg.index()] = frame_xz(f[1] - f[0], lateral);
+                q[k][foot_seg.index()] = frame_xz(f[1] - f[0], lateral) * level;
                 o[k][foot_seg.index()] = ankle;
             }
             if (knee0 - hip[0][s]).norm() < 0.25 || (ankle0 - knee0).norm() < 0.25 {
@@ -319,7 +412,8 @@ impl MarkerMotion {
         ];
         for k in 0..n {
             let pr = q[k][Segment::Pelvis.index()];
-            let lumbar = o[k][Segment::Pelvis.index()] + pr * V3::new(0.0, dims.pelvis_height as f64, 0.0);
+            let lumbar =
+                o[k][Segment::Pelvis.index()] + pr * V3::new(0.0, dims.pelvis_height as f64, 0.0);
             let t = at(&trunk, k); // [sternum, right acromion, left acromion]
             let mid_acr = (t[1] + t[2]) * 0.5;
             let rt = frame_yz(mid_acr - lumbar, t[1] - t[2]);
@@ -329,15 +423,28 @@ impl MarkerMotion {
             let h = at(&head, k); // [right temple, left temple, top of head]
             q[k][Segment::Head.index()] = frame_yz(h[2] - (h[0] + h[1]) * 0.5, h[0] - h[1]);
             o[k][Segment::Head.index()] = neck;
-            for (side, acr, seg_sh) in [(1.0, r_shoulder[0][k], Segment::RightShoulder), (-1.0, l_shoulder[0][k], Segment::LeftShoulder)] {
+            for (side, acr, seg_sh) in [
+                (1.0, r_shoulder[0][k], Segment::RightShoulder),
+                (-1.0, l_shoulder[0][k], Segment::LeftShoulder),
+            ] {
                 q[k][seg_sh.index()] = frame_yz(rt * V3::y(), (acr - neck) * side);
                 o[k][seg_sh.index()] = neck;
             }
             for (upper, fore, side) in &arms {
                 let (seg_ua, seg_fa, seg_ha, acr) = if *side > 0.0 {
-                    (Segment::RightUpperArm, Segment::RightForearm, Segment::RightHand, r_shoulder[0][k])
+                    (
+                        Segment::RightUpperArm,
+                        Segment::RightForearm,
+                        Segment::RightHand,
+                        r_shoulder[0][k],
+                    )
                 } else {
-                    (Segment::LeftUpperArm, Segment::LeftForearm, Segment::LeftHand, l_shoulder[0][k])
+                    (
+                        Segment::LeftUpperArm,
+                        Segment::LeftForearm,
+                        Segment::LeftHand,
+                        l_shoulder[0][k],
+                    )
                 };
                 let u = at(upper, k); // [biceps, elbow (lateral)]
                 let f = at(fore, k); // [wrist lateral, wrist medial, elbow]
@@ -363,7 +470,8 @@ impl MarkerMotion {
         let mut origins = Vec::with_capacity(SEGMENT_COUNT);
         let mut quats = Vec::with_capacity(SEGMENT_COUNT);
         for i in 0..SEGMENT_COUNT {
-            origins.push([0, 1, 2].map(|c| Spline::new(0.0, h, (0..n).map(|k| o[k][i][c]).collect())));
+            origins
+                .push([0, 1, 2].map(|c| Spline::new(0.0, h, (0..n).map(|k| o[k][i][c]).collect())));
             let mut comps = vec![[0.0; 4]; n];
             let mut prev = q[0][i].quaternion().coords;
             for k in 0..n {
@@ -374,7 +482,9 @@ impl MarkerMotion {
                 prev = c;
                 comps[k] = [c.w, c.x, c.y, c.z];
             }
-            quats.push([0, 1, 2, 3].map(|c| Spline::new(0.0, h, comps.iter().map(|v| v[c]).collect())));
+            quats.push(
+                [0, 1, 2, 3].map(|c| Spline::new(0.0, h, comps.iter().map(|v| v[c]).collect())),
+            );
         }
         let trial_duration = (n - 1) as f64 * h;
         let mut m = MarkerMotion {
@@ -386,9 +496,15 @@ impl MarkerMotion {
             rate_hz: rate,
             origins,
             quats,
-            first: [SegmentPose { origin: V3::zeros(), rotation: Q::identity() }; SEGMENT_COUNT],
+            first: [SegmentPose {
+                origin: V3::zeros(),
+                rotation: Q::identity(),
+            }; SEGMENT_COUNT],
             first_velocity: [(V3::zeros(), V3::zeros()); SEGMENT_COUNT],
-            stand: [SegmentPose { origin: V3::zeros(), rotation: Q::identity() }; SEGMENT_COUNT],
+            stand: [SegmentPose {
+                origin: V3::zeros(),
+                rotation: Q::identity(),
+            }; SEGMENT_COUNT],
         };
         m.first = m.recorded(0.0);
         let d = 1e-3;
@@ -405,7 +521,8 @@ impl MarkerMotion {
             let i = s.index();
             stand[i].rotation = Q::identity();
             if let Some(p) = s.parent() {
-                let local = m.first[p.index()].rotation.inverse() * (m.first[i].origin - m.first[p.index()].origin);
+                let local = m.first[p.index()].rotation.inverse()
+                    * (m.first[i].origin - m.first[p.index()].origin);
                 stand[i].origin = stand[p.index()].origin + local;
             }
         }
@@ -416,11 +533,19 @@ impl MarkerMotion {
 
     /// Poses from the recording at recording-relative time `tau` (0 = first frame).
     fn recorded(&self, tau: f64) -> [SegmentPose; SEGMENT_COUNT] {
-        let mut out = [SegmentPose { origin: V3::zeros(), rotation: Q::identity() }; SEGMENT_COUNT];
+        let mut out = [SegmentPose {
+            origin: V3::zeros(),
+            rotation: Q::identity(),
+        }; SEGMENT_COUNT];
         for i in 0..SEGMENT_COUNT {
             let o = &self.origins[i];
             let qs = &self.quats[i];
-            let qv = nalgebra::Quaternion::new(qs[0].eval(tau), qs[1].eval(tau), qs[2].eval(tau), qs[3].eval(tau));
+            let qv = nalgebra::Quaternion::new(
+                qs[0].eval(tau),
+                qs[1].eval(tau),
+                qs[2].eval(tau),
+                qs[3].eval(tau),
+            );
             out[i] = SegmentPose {
                 origin: V3::new(o[0].eval(tau), o[1].eval(tau), o[2].eval(tau)),
                 rotation: Q::from_quaternion(qv),
@@ -446,11 +571,15 @@ impl Motion for MarkerMotion {
         let mut out = self.first;
         for i in 0..SEGMENT_COUNT {
             let (v, w) = self.first_velocity[i];
-            let origin = self.stand[i].origin * h00 + self.first[i].origin * h01 + v * (h11 * BLEND_S);
+            let origin =
+                self.stand[i].origin * h00 + self.first[i].origin * h01 + v * (h11 * BLEND_S);
             // In the tangent space of the first frame's orientation.
             let start = (self.first[i].rotation.inverse() * self.stand[i].rotation).scaled_axis();
             let r = start * h00 + w * (h11 * BLEND_S);
-            out[i] = SegmentPose { origin, rotation: self.first[i].rotation * Q::from_scaled_axis(r) };
+            out[i] = SegmentPose {
+                origin,
+                rotation: self.first[i].rotation * Q::from_scaled_axis(r),
+            };
         }
         out
     }

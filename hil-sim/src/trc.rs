@@ -30,20 +30,31 @@ impl Markers {
     }
 
     pub fn read(path: &Path) -> Result<Markers, TrcError> {
-        let text = std::fs::read_to_string(path)
-            .map_err(|e| TrcError { path: path.to_path_buf(), line: None, message: format!("cannot read: {e}") })?;
+        let text = std::fs::read_to_string(path).map_err(|e| TrcError {
+            path: path.to_path_buf(),
+            line: None,
+            message: format!("cannot read: {e}"),
+        })?;
         Markers::parse(&text, path)
     }
 
     pub fn parse(text: &str, path: &Path) -> Result<Markers, TrcError> {
-        let err = |line: usize, message: String| TrcError { path: path.to_path_buf(), line: Some(line), message };
+        let err = |line: usize, message: String| TrcError {
+            path: path.to_path_buf(),
+            line: Some(line),
+            message,
+        };
         let lines: Vec<&str> = text.lines().collect();
         if lines.len() < 5 || !lines[0].starts_with("PathFileType") {
             return Err(err(1, "not a .trc file (no PathFileType header)".into()));
         }
         let keys: Vec<&str> = lines[1].split('\t').map(str::trim).collect();
         let vals: Vec<&str> = lines[2].split('\t').map(str::trim).collect();
-        let field = |k: &str| keys.iter().position(|x| *x == k).and_then(|i| vals.get(i).copied());
+        let field = |k: &str| {
+            keys.iter()
+                .position(|x| *x == k)
+                .and_then(|i| vals.get(i).copied())
+        };
         let rate_hz: f64 = field("DataRate")
             .and_then(|v| v.parse().ok())
             .filter(|r: &f64| *r > 0.0 && r.is_finite())
@@ -52,9 +63,20 @@ impl Markers {
             Some("mm") => 1e-3,
             Some("cm") => 1e-2,
             Some("m") => 1.0,
-            other => return Err(err(3, format!("unknown Units {other:?} (expected mm, cm or m)"))),
+            other => {
+                return Err(err(
+                    3,
+                    format!("unknown Units {other:?} (expected mm, cm or m)"),
+                ))
+            }
         };
-        let names: Vec<String> = lines[3].split('\t').skip(2).map(str::trim).filter(|s| !s.is_empty()).map(String::from).collect();
+        let names: Vec<String> = lines[3]
+            .split('\t')
+            .skip(2)
+            .map(str::trim)
+            .filter(|s| !s.is_empty())
+            .map(String::from)
+            .collect();
         if names.is_empty() {
             return Err(err(4, "no marker names".into()));
         }
@@ -66,9 +88,15 @@ impl Markers {
             }
             let cols: Vec<&str> = line.split('\t').collect();
             if cols.len() < 2 {
-                return Err(err(i + 1, "a data row needs a frame number and a time".into()));
+                return Err(err(
+                    i + 1,
+                    "a data row needs a frame number and a time".into(),
+                ));
             }
-            let t: f64 = cols[1].trim().parse().map_err(|_| err(i + 1, format!("time {:?} is not a number", cols[1])))?;
+            let t: f64 = cols[1]
+                .trim()
+                .parse()
+                .map_err(|_| err(i + 1, format!("time {:?} is not a number", cols[1])))?;
             let mut row = Vec::with_capacity(names.len());
             for m in 0..names.len() {
                 let get = |c: usize| cols.get(2 + 3 * m + c).map(|s| s.trim()).unwrap_or("");
@@ -77,7 +105,11 @@ impl Markers {
                     row.push(None);
                     continue;
                 }
-                let p = |s: &str| s.parse::<f64>().map_err(|_| err(i + 1, format!("marker {}: {s:?} is not a number", names[m])));
+                let p = |s: &str| {
+                    s.parse::<f64>().map_err(|_| {
+                        err(i + 1, format!("marker {}: {s:?} is not a number", names[m]))
+                    })
+                };
                 let v = V3::new(p(x)?, p(y)?, p(z)?) * scale;
                 row.push(v.iter().all(|c| c.is_finite()).then_some(v));
             }
@@ -85,9 +117,17 @@ impl Markers {
             frames.push(row);
         }
         if frames.len() < 4 {
-            return Err(err(lines.len(), format!("only {} frames of data", frames.len())));
+            return Err(err(
+                lines.len(),
+                format!("only {} frames of data", frames.len()),
+            ));
         }
-        Ok(Markers { rate_hz, names, time, frames })
+        Ok(Markers {
+            rate_hz,
+            names,
+            time,
+            frames,
+        })
     }
 }
 
@@ -112,6 +152,9 @@ mod tests {
         let bad = SMALL.replace("1000\t2000\t3000\t1\t2\t3", "1000\tabc\t3000\t1\t2\t3");
         let e = Markers::parse(&bad, Path::new("walk.trc")).expect_err("must fail");
         let text = e.to_string();
-        assert!(text.contains("walk.trc") && text.contains("line 7") && text.contains("marker A"), "{text}");
+        assert!(
+            text.contains("walk.trc") && text.contains("line 7") && text.contains("marker A"),
+            "{text}"
+        );
     }
 }

@@ -87,24 +87,39 @@ pub const REQUIRED_SEGMENTS: [(&str, usize); 15] = [
 
 impl TrialSpec {
     pub fn load(path: &Path) -> Result<TrialSpec, TrialError> {
-        let err = |message: String| TrialError { path: path.to_path_buf(), message };
+        let err = |message: String| TrialError {
+            path: path.to_path_buf(),
+            message,
+        };
         let text = std::fs::read_to_string(path).map_err(|e| err(format!("cannot read: {e}")))?;
         let mut spec: TrialSpec = toml::from_str(&text).map_err(|e| err(e.to_string()))?;
         spec.dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
         if !(spec.subject.mass_kg > 10.0 && spec.subject.mass_kg < 300.0) {
-            return Err(err(format!("subject.mass_kg = {} is not a human mass", spec.subject.mass_kg)));
+            return Err(err(format!(
+                "subject.mass_kg = {} is not a human mass",
+                spec.subject.mass_kg
+            )));
         }
         for (seg, n) in REQUIRED_SEGMENTS {
             match spec.segments.get(seg) {
                 None => return Err(err(format!("segments.{seg} is missing"))),
                 Some(m) if m.len() < n => {
-                    return Err(err(format!("segments.{seg} names {} markers, needs at least {n}", m.len())))
+                    return Err(err(format!(
+                        "segments.{seg} names {} markers, needs at least {n}",
+                        m.len()
+                    )))
                 }
                 _ => {}
             }
         }
-        if let Some(extra) = spec.segments.keys().find(|k| !REQUIRED_SEGMENTS.iter().any(|(s, _)| s == k)) {
-            return Err(err(format!("segments.{extra} is not a segment stride knows")));
+        if let Some(extra) = spec
+            .segments
+            .keys()
+            .find(|k| !REQUIRED_SEGMENTS.iter().any(|(s, _)| s == k))
+        {
+            return Err(err(format!(
+                "segments.{extra} is not a segment stride knows"
+            )));
         }
         Ok(spec)
     }

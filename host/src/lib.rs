@@ -3,6 +3,7 @@
 pub mod cli;
 pub mod demo;
 pub mod eval;
+pub mod metrics;
 pub mod osim;
 pub mod segments_csv;
 pub mod stream;

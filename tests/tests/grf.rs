@@ -96,9 +96,9 @@ fn hub_grf_from_noiseless_imus_follows_the_walkers_ground_reaction() {
         vert_est.push(est.y as f64);
     }
     let rms = (e2 / n as f64).sqrt() / bw;
-    // The goal is 1 %; the first-version orientation filter leaks its motion-induced
-    // tilt errors into the horizontal force (1° ≈ 1.7 %BW).
-    assert!(rms < 0.05, "total force RMS error {:.2} %BW", rms * 100.0);
+    // The goal is 1 % (measured: 1.8 %); orientation errors of the swinging segments
+    // leak into the force (1° of tilt ≈ 1.7 %BW).
+    assert!(rms < 0.025, "total force RMS error {:.2} %BW", rms * 100.0);
     // The vertical force has the walking double hump: between 0.6 and 1.5 BW, mean 1 BW.
     let mean = vert_est.iter().sum::<f64>() / vert_est.len() as f64 / bw;
     assert!(

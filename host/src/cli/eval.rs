@@ -15,6 +15,29 @@ pub struct Args {
 #[derive(clap::Subcommand, Debug)]
 pub enum What {
     Orientation(OrientationArgs),
+    Grf(GrfArgs),
+}
+
+/// Ground reaction forces and moments predicted on the hub from virtual IMUs of a marker trial,
+/// against its force plates, and joint angles against its optical IK, in the seed's metrics.
+///
+/// Example:
+///   stride eval grf --trial trials/gait2392_subject01_walk1.toml --json grf.json
+#[derive(clap::Args, Debug)]
+#[command(verbatim_doc_comment)]
+pub struct GrfArgs {
+    /// The trial description (trial.toml).
+    #[arg(long)]
+    pub trial: PathBuf,
+    /// Write the summary as JSON to this file.
+    #[arg(long)]
+    pub json: Option<PathBuf>,
+    /// Write the measured and predicted curves as CSV into this folder.
+    #[arg(long)]
+    pub write_curves: Option<PathBuf>,
+    /// Seed of the virtual sensors' noise and bias.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
 }
 
 /// Orientation filters on BROAD: stride 9D/6D against VQF (vqf-rs, default parameters).
@@ -38,6 +61,7 @@ pub struct OrientationArgs {
 pub fn run(a: Args) -> Result<(), CliError> {
     match a.what {
         What::Orientation(o) => orientation(o),
+        What::Grf(g) => grf(g),
     }
 }
 
@@ -53,6 +77,27 @@ fn orientation(a: OrientationArgs) -> Result<(), CliError> {
         std::fs::write(path, text + "\n")
             .map_err(|e| CliError::Failed(format!("cannot write {}: {e}", path.display())))?;
         println!("wrote {}", path.display());
+    }
+    Ok(())
+}
+
+fn grf(a: GrfArgs) -> Result<(), CliError> {
+    use crate::eval::grf;
+    let report =
+        grf::evaluate(&a.trial, a.seed).map_err(|e| CliError::InvalidData(e.to_string()))?;
+    print!("{}", grf::table(&report));
+    if let Some(path) = &a.json {
+        let text = serde_json::to_string_pretty(&grf::to_json(&report))
+            .map_err(|e| CliError::Failed(format!("encoding JSON: {e}")))?;
+        std::fs::write(path, text + "\n")
+            .map_err(|e| CliError::Failed(format!("cannot write {}: {e}", path.display())))?;
+        println!("wrote {}", path.display());
+    }
+    if let Some(dir) = &a.write_curves {
+        let files = grf::write_curves(&report, dir).map_err(|e| {
+            CliError::Failed(format!("cannot write curves to {}: {e}", dir.display()))
+        })?;
+        println!("wrote {} curve files to {}", files.len(), dir.display());
     }
     Ok(())
 }

@@ -1,5 +1,6 @@
 //! Evaluations against reference data: `stride eval orientation` on BROAD.
 
 pub mod broad;
+pub mod grf;
 pub mod metric;
 pub mod orientation;
