@@ -32,11 +32,10 @@ fn predicted_grf_and_angles_on_subject01_walk1_meet_the_goals_reached_so_far() {
     assert!(v.rho >= 0.98 && v.rmsd <= 8.0, "vertical {v:?}");
     let ml = get("grf_ml");
     assert!(ml.rho >= 0.80 && ml.rmsd <= 2.1, "ML {ml:?}");
-    // AP (goal ρ ≥ 0.93, ≤ 5 %BW) and the sagittal moment (ρ ≥ 0.90) are not reached yet: the
-    // split of the total force in double support cannot give the opposing braking and
-    // propulsive forces of the two feet. Guard what is reached.
     let ap = get("grf_ap");
-    assert!(ap.rho >= 0.8 && ap.rmsd <= 6.5, "AP {ap:?}");
+    assert!(ap.rho >= 0.93 && ap.rmsd <= 5.0, "AP {ap:?}");
+    // The sagittal moment's goal (ρ ≥ 0.90) is not reached yet (0.83: the centre of pressure
+    // relative to the pelvis comes out about a third too small); guard what is reached.
     let sag = get("grm_sagittal");
     assert!(sag.rho >= 0.8, "sagittal GRM {sag:?}");
     for (name, limit) in [

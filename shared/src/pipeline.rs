@@ -404,6 +404,8 @@ impl Pipeline {
             sensor_acceleration: &a,
             origins: &origins,
             foot_contact: [track.foot_contact(0), track.foot_contact(1)],
+            foot_points: feet.map(|f| f.map(|p| p + track.position)),
+            point_contact: track.points,
         };
         let out = self.grf.update(&self.body, &state);
         frame.pelvis_position = Vector::from_vec3(track.position);

@@ -48,6 +48,8 @@ fn newton_euler_from_exact_kinematics_matches_the_walkers_ground_reaction() {
             sensor_acceleration: &a,
             origins: &origins,
             foot_contact: [true, true],
+            foot_points: [[Vec3::ZERO; 2]; 2],
+            point_contact: [[true; 2]; 2],
         };
         let est = stride_core::grf::newton_euler(
             &model,

@@ -54,6 +54,9 @@ pub struct BodyState<'a> {
     pub origins: &'a [Vec3; SEGMENT_COUNT],
     /// Right (0) and left (1) foot on the floor.
     pub foot_contact: [bool; 2],
+    /// Heel and toe of each foot, world, m, and which of them are on the floor.
+    pub foot_points: [[Vec3; 2]; 2],
+    pub point_contact: [[bool; 2]; 2],
 }
 
 /// Total ground reaction about a floor point.
@@ -196,16 +199,13 @@ impl GrfEstimator {
         let total = newton_euler(model, s, &alpha, point);
         self.events(s.t, s.foot_contact);
         let share = self.shares(s.t);
+        let ap_force = self.anteroposterior(model, s, &total, &share);
         let mut feet = [FootLoad::default(); 2];
         for side in Side::BOTH {
             let k = side as usize;
-            let (vert, ap) = share[k];
+            let (vert, _) = share[k];
             let wrench = Wrench {
-                force: Vec3::new(
-                    total.force.x * ap,
-                    total.force.y * vert,
-                    total.force.z * vert,
-                ),
+                force: Vec3::new(ap_force[k], total.force.y * vert, total.force.z * vert),
                 moment: total.moment.scale(vert),
                 point,
             };
@@ -225,6 +225,54 @@ impl GrfEstimator {
             };
         }
         GrfOutput { total, feet }
+    }
+
+    /// Each foot's anteroposterior force. In single support the stance foot takes it all. In
+    /// double support the leading foot brakes while the trailing one pushes, which a split of
+    /// the total cannot give: each foot's force is first pointed from its contact towards the
+    /// whole-body COM (an inverted pendulum per foot, with Ren's vertical shares), and what
+    /// that leaves of the total is split by Ren's anteroposterior shares. The sum stays the
+    /// Newton–Euler total.
+    fn anteroposterior(
+        &self,
+        model: &BodyModel,
+        s: &BodyState,
+        total: &Wrench,
+        share: &[(f32, f32); 2],
+    ) -> [f32; 2] {
+        let split = [total.force.x * share[0].1, total.force.x * share[1].1];
+        if !(self.contact == [true, true] && self.double_support.is_some()) {
+            return split;
+        }
+        let (mut com, mut mass) = (Vec3::ZERO, 0.0);
+        for i in 0..SEGMENT_COUNT {
+            let m = model.segments[i].mass;
+            com += (s.origins[i] + s.orientation[i].rotate(model.segments[i].com)).scale(m);
+            mass += m;
+        }
+        let com = com.scale(1.0 / mass);
+        if !(com.y > 0.2) {
+            return split;
+        }
+        let mut pendulum = [0.0f32; 2];
+        for k in 0..2 {
+            let (mut x, mut n) = (0.0, 0.0);
+            for j in 0..2 {
+                if s.point_contact[k][j] {
+                    x += s.foot_points[k][j].x;
+                    n += 1.0;
+                }
+            }
+            if n == 0.0 {
+                return split;
+            }
+            pendulum[k] = total.force.y * share[k].0 * (com.x - x / n) / com.y;
+        }
+        let rest = total.force.x - pendulum[0] - pendulum[1];
+        [
+            pendulum[0] + rest * share[0].1,
+            pendulum[1] + rest * share[1].1,
+        ]
     }
 
     fn events(&mut self, t: Instant, contact: [bool; 2]) {
@@ -313,6 +361,8 @@ mod tests {
             sensor_acceleration: &zero,
             origins: &origins,
             foot_contact: [true, true],
+            foot_points: [[Vec3::ZERO; 2]; 2],
+            point_contact: [[true; 2]; 2],
         };
         let mut est = GrfEstimator::new(GrfParams::default());
         let out = est.update(&model, &s);
