@@ -251,7 +251,7 @@ impl GrfEstimator {
             mass += m;
         }
         let com = com.scale(1.0 / mass);
-        if !(com.y > 0.2) {
+        if com.y.is_nan() || com.y <= 0.2 {
             return split;
         }
         let mut pendulum = [0.0f32; 2];
