@@ -16,18 +16,7 @@ fn tmp(name: &str) -> PathBuf {
 
 /// ../shared/data/broad; with CI=true a missing folder fails the test, otherwise it is skipped.
 fn broad() -> Option<PathBuf> {
-    let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../shared/data/broad");
-    if dir.is_dir() {
-        return Some(dir);
-    }
-    if std::env::var("CI").is_ok_and(|v| v == "true") {
-        panic!(
-            "CI=true but the shared data folder {} is missing",
-            dir.display()
-        );
-    }
-    eprintln!("notice: {} not found; skipping", dir.display());
-    None
+    stride_sim::data::shared_data("broad")
 }
 
 #[test]

@@ -1,19 +1,11 @@
 //! `stride eval grf` on OpenSim's gait2392 walk (../shared/data), and its errors on bad trials.
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::process::Command;
 
 fn trial() -> Option<PathBuf> {
-    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
-    let data = root.join("../shared/data/opensim/gait2392");
-    if data.is_dir() {
-        return Some(root.join("trials/gait2392_subject01_walk1.toml"));
-    }
-    if std::env::var("CI").is_ok_and(|v| v == "true") {
-        panic!("CI=true but {} is missing", data.display());
-    }
-    eprintln!("notice: {} not found; skipping", data.display());
-    None
+    stride_sim::data::shared_data("opensim/gait2392")?;
+    Some(stride_sim::data::repo_root().join("trials/gait2392_subject01_walk1.toml"))
 }
 
 #[test]

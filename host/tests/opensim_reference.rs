@@ -8,21 +8,7 @@ use stride_host::osim::kinematics::{geometry, Geometry, GeometryWork};
 use stride_host::osim::Model;
 
 fn data_dir() -> Option<PathBuf> {
-    let d = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../shared/data/opensim/gait2392");
-    if d.join("subject01_simbody.osim").is_file() {
-        return Some(d);
-    }
-    if std::env::var("CI").map(|v| v == "true").unwrap_or(false) {
-        panic!(
-            "CI=true but the OpenSim reference data is missing at {}",
-            d.display()
-        );
-    }
-    eprintln!(
-        "NOTICE: skipping: OpenSim reference data not found at {}",
-        d.display()
-    );
-    None
+    stride_sim::data::shared_data("opensim/gait2392")
 }
 
 fn read_csv(path: &PathBuf) -> (Vec<String>, Vec<Vec<String>>) {

@@ -7,18 +7,7 @@
 
 use std::path::PathBuf;
 
-/// The project's shared data folder, if present. Panics under CI when it is missing.
+/// The project's shared data folder, if present (see [`stride_sim::data::shared_data`]).
 pub fn shared_data() -> Option<PathBuf> {
-    let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../shared/data");
-    if dir.is_dir() {
-        return Some(dir);
-    }
-    if std::env::var("CI").is_ok_and(|v| v == "true") {
-        panic!(
-            "CI=true but the shared data folder {} is missing",
-            dir.display()
-        );
-    }
-    eprintln!("notice: {} not found; skipping", dir.display());
-    None
+    stride_sim::data::shared_data("")
 }
