@@ -2,6 +2,8 @@
 //!
 //! - `cargo xtask test`: every check CI runs, ending with one line `N passed, N failed`.
 //! - `cargo xtask demo [--qemu] [--seconds S]`: simulated walking through the chain.
+//! - `cargo xtask bench [--json <file>]`: the orientation filters' cost on the Cortex-M4F
+//!   (instructions per update under QEMU `-icount shift=0`, state bytes).
 
 use std::io::{BufRead, BufReader};
 use std::path::{Path, PathBuf};
@@ -336,13 +338,150 @@ fn demo(args: &[String]) -> ExitCode {
     }
 }
 
+/// The filters in the bench's output, in table order.
+const BENCH_FILTERS: [&str; 4] = ["stride-9d", "stride-6d", "vqf-9d", "vqf-6d"];
+
+/// `key=value` fields of a `bench ...` line.
+fn bench_fields(line: &str) -> Vec<(&str, &str)> {
+    line.split_whitespace()
+        .skip(1)
+        .filter_map(|f| f.split_once('='))
+        .collect()
+}
+
+/// Builds `firmware/src/bin/bench.rs`, runs it under QEMU with `-icount shift=0` (one
+/// instruction per nanosecond of virtual time), prints the table and optionally writes the JSON.
+fn bench(args: &[String]) -> ExitCode {
+    let json = match args {
+        [] => None,
+        [flag, file] if flag == "--json" => Some(PathBuf::from(file)),
+        _ => {
+            eprintln!("xtask bench: use [--json <file>]");
+            return ExitCode::from(2);
+        }
+    };
+    if let Err(e) = ensure_qemu() {
+        eprintln!("xtask bench: {e}");
+        return ExitCode::FAILURE;
+    }
+    let root = root();
+    let (ok, _) = run(
+        "firmware bench build",
+        cargo()
+            .current_dir(root.join("firmware"))
+            .args(["build", "--release", "--bin", "bench"]),
+    );
+    if !ok {
+        return ExitCode::FAILURE;
+    }
+    let elf = root
+        .join("firmware/target")
+        .join(THUMB)
+        .join("release/bench");
+    let (ok, lines) = run(
+        "bench under QEMU",
+        Command::new("qemu-system-arm")
+            .args(["-machine", "mps2-an386", "-cpu", "cortex-m4", "-nographic"])
+            .args([
+                "-monitor",
+                "none",
+                "-semihosting-config",
+                "enable=on,target=native",
+            ])
+            .args(["-icount", "shift=0", "-kernel"])
+            .arg(&elf),
+    );
+    if !ok || !lines.iter().any(|l| l == "bench done") {
+        eprintln!("xtask bench: the bench did not finish");
+        return ExitCode::FAILURE;
+    }
+    // filter -> (instructions per update, state bytes, final error)
+    let mut rows: Vec<(String, u64, u64, String)> = Vec::new();
+    for l in lines.iter().filter(|l| l.starts_with("bench ")) {
+        let f = bench_fields(l);
+        let get = |k: &str| f.iter().find(|(key, _)| *key == k).map(|(_, v)| *v);
+        if l.starts_with("bench calib ") {
+            let (e, m) = (get("expected"), get("measured"));
+            let (Some(e), Some(m)) = (
+                e.and_then(|v| v.parse::<f64>().ok()),
+                m.and_then(|v| v.parse::<f64>().ok()),
+            ) else {
+                eprintln!("xtask bench: malformed line {l:?}");
+                return ExitCode::FAILURE;
+            };
+            println!(
+                "xtask bench: counter check: {m} measured / {e} known instructions = {:.5}",
+                m / e
+            );
+            if (m / e - 1.0).abs() > 0.001 {
+                eprintln!("xtask bench: the instruction counter is off by more than 0.1 %");
+                return ExitCode::FAILURE;
+            }
+        } else if let Some(name) = get("filter") {
+            let n = get("per_update").and_then(|v| v.parse().ok());
+            let b = get("state_bytes").and_then(|v| v.parse().ok());
+            let (Some(n), Some(b)) = (n, b) else {
+                eprintln!("xtask bench: malformed line {l:?}");
+                return ExitCode::FAILURE;
+            };
+            rows.push((
+                name.to_string(),
+                n,
+                b,
+                get("err_deg").unwrap_or("?").to_string(),
+            ));
+        }
+    }
+    let row = |name: &str| rows.iter().find(|r| r.0 == name);
+    if let Some(missing) = BENCH_FILTERS.iter().find(|f| row(f).is_none()) {
+        eprintln!("xtask bench: no figure for {missing}");
+        return ExitCode::FAILURE;
+    }
+    println!("\nfilter      instructions/update  state bytes  final error °");
+    for name in BENCH_FILTERS {
+        let (_, n, b, e) = row(name).expect("checked above");
+        println!("{name:<11} {n:>19}  {b:>11}  {e:>13}");
+    }
+    let ratio =
+        |a: &str, b: &str| row(a).expect("checked").1 as f64 / row(b).expect("checked").1 as f64;
+    println!(
+        "stride/vqf  9D {:.3}, 6D {:.3} (instructions per update)",
+        ratio("stride-9d", "vqf-9d"),
+        ratio("stride-6d", "vqf-6d")
+    );
+    if let Some(path) = json {
+        let obj = |field: fn(&(String, u64, u64, String)) -> u64| {
+            let items: Vec<String> = BENCH_FILTERS
+                .iter()
+                .map(|name| format!("\"{name}\": {}", field(row(name).expect("checked"))))
+                .collect();
+            format!("{{{}}}", items.join(", "))
+        };
+        let text = format!(
+            "{{\"fusion\": {{\"instructions_per_update\": {}, \"state_bytes\": {}}}}}\n",
+            obj(|r| r.1),
+            obj(|r| r.2)
+        );
+        if let Err(e) = std::fs::write(&path, text) {
+            eprintln!("xtask bench: cannot write {}: {e}", path.display());
+            return ExitCode::FAILURE;
+        }
+        println!("xtask bench: wrote {}", path.display());
+    }
+    ExitCode::SUCCESS
+}
+
 fn main() -> ExitCode {
     let args: Vec<String> = std::env::args().skip(1).collect();
     match args.first().map(String::as_str) {
         Some("test") => test(),
         Some("demo") => demo(&args[1..]),
+        Some("bench") => bench(&args[1..]),
         _ => {
-            eprintln!("usage: cargo xtask test | cargo xtask demo [--qemu] [--seconds S]");
+            eprintln!(
+                "usage: cargo xtask test | cargo xtask demo [--qemu] [--seconds S] | \
+                 cargo xtask bench [--json <file>]"
+            );
             ExitCode::from(2)
         }
     }
