@@ -215,6 +215,15 @@ fn arb_frame() -> impl Strategy<Value = SegmentFrame> {
 }
 
 proptest! {
+    // A fixed seed: the same cases on every run and machine (no flaky CI), none written back
+    // into the source tree.
+    #![proptest_config(ProptestConfig {
+        rng_seed: proptest::test_runner::RngSeed::Fixed(0x5742_1de5),
+        failure_persistence: None,
+        cases: 512,
+        ..ProptestConfig::default()
+    })]
+
     #[test]
     fn frames_round_trip_within_resolution(f in arb_frame(), seq in any::<u32>()) {
         let wire = encode_vec(&HubMessage::Frame(f), seq);
@@ -235,8 +244,9 @@ proptest! {
         }
         for (a, b) in f.feet.iter().zip(g.feet.iter()) {
             prop_assert!((a.force - b.force).norm() <= 1.0);
-            prop_assert!((a.cop[0] - b.cop[0]).abs() <= 0.0005 && (a.cop[1] - b.cop[1]).abs() <= 0.0005);
-            prop_assert!((a.free_moment - b.free_moment).abs() <= 0.005);
+            // Half a step, plus f32 rounding of the division and product.
+            prop_assert!((a.cop[0] - b.cop[0]).abs() <= 0.0005 + 1e-6 && (a.cop[1] - b.cop[1]).abs() <= 0.0005 + 1e-6);
+            prop_assert!((a.free_moment - b.free_moment).abs() <= 0.005 + 1e-5);
             prop_assert_eq!(a.contact, b.contact);
         }
         prop_assert!((f.pelvis_position - g.pelvis_position).norm() <= 1e-3);
