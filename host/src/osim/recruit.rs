@@ -59,17 +59,20 @@ struct Instance {
     nzval: Vec<f64>,
     /// Per actuator, per coordinate entry: index into nzval.
     coeff_index: Vec<Vec<usize>>,
+    /// Per actuator, per coordinate entry: its equilibrium row.
+    rows_of: Vec<Vec<usize>>,
+    row_scale: Vec<f64>,
     b: Vec<f64>,
 }
 
-/// Static optimisation with the problem structure kept between frames. Upper activation bounds
+/// Static optimisation with the problem structure kept between frames, split into independent
+/// components (see [`Recruiter::new`]). Within each, upper activation bounds
 /// are left out of the problem solved first; only if its solution exceeds one is the frame solved
 /// again with them (a second kept problem): the optimum is the same, and the usual problem is
 /// smaller.
 pub struct Recruiter {
     layout: Layout,
-    loose: Instance,
-    tight: Option<Instance>,
+    blocks: Vec<Block>,
     pub last_iterations: u32,
 }
 
@@ -86,12 +89,17 @@ fn settings() -> DefaultSettings<f64> {
         presolve_enable: false,
         input_sparse_dropzeros: false,
         max_iter: 100,
-        // OpenSim's SO stops at a convergence criterion of 1e-4; 1e-6 on the duality gap changes
-        // the forces by far less than the 1 %-of-F0 agreement with it, and saves iterations.
-        tol_gap_abs: 1e-6,
-        tol_gap_rel: 1e-6,
-        tol_feas: 1e-7,
+        // OpenSim's SO stops at a convergence criterion of 1e-4; 1e-5 on the duality gap and 1e-6
+        // on the (row-scaled) equilibrium residual change the forces by far less than the
+        // 1 %-of-F0 agreement with it, and save iterations.
+        tol_gap_abs: 1e-5,
+        tol_gap_rel: 1e-5,
+        tol_feas: 1e-6,
         iterative_refinement_enable: false,
+        // The variables are activations (order one) and every equilibrium row is scaled by its
+        // largest coefficient each frame (`Instance::solve`): clarabel's own Ruiz equilibration
+        // is not needed, and without it a few iterations fewer are taken.
+        equilibrate_enable: false,
         ..DefaultSettings::default()
     }
 }
@@ -242,17 +250,30 @@ impl Instance {
             solver,
             nzval,
             coeff_index,
+            rows_of: layout.actuators.iter().map(|a| a.coords.clone()).collect(),
+            row_scale: vec![1.0; n_eq],
             b,
         })
     }
 
     fn solve(&mut self, coeff: &[Vec<f64>], tau: &[f64]) -> Result<(), String> {
-        for (i, idx) in self.coeff_index.iter().enumerate() {
-            for (k, &j) in idx.iter().enumerate() {
-                self.nzval[j] = coeff[i][k];
+        // Each equilibrium row scaled by its largest coefficient (the solution is unchanged).
+        let scale = &mut self.row_scale;
+        scale.iter_mut().for_each(|s| *s = 0.0);
+        for (a, c) in self.rows_of.iter().zip(coeff) {
+            for (&r, &v) in a.iter().zip(c) {
+                scale[r] = scale[r].max(v.abs());
             }
         }
-        self.b[..tau.len()].copy_from_slice(tau);
+        scale.iter_mut().for_each(|s| *s = if *s > 0.0 { 1.0 / *s } else { 1.0 });
+        for (i, idx) in self.coeff_index.iter().enumerate() {
+            for (k, &j) in idx.iter().enumerate() {
+                self.nzval[j] = coeff[i][k] * scale[self.rows_of[i][k]];
+            }
+        }
+        for (b, (&t, &s)) in self.b.iter_mut().zip(tau.iter().zip(scale.iter())) {
+            *b = t * s;
+        }
         self.solver
             .update_A(&self.nzval)
             .map_err(|e| format!("clarabel update_A: {e}"))?;
@@ -264,15 +285,195 @@ impl Instance {
     }
 }
 
+/// One independent part of the problem: a connected component of the bipartite graph of
+/// actuators and equilibrium rows (an actuator joins the rows of the coordinates it acts on).
+enum Block {
+    /// One actuator alone on one row (a residual on a coordinate no muscle spans): `a = τ / c`.
+    Single { act: usize, row: usize },
+    /// Actuators on no row: the criterion alone, `a` = the bound nearest zero.
+    Free { act: usize },
+    /// A conic program over the component's actuators and rows.
+    Conic(Box<ConicBlock>),
+}
+
+struct ConicBlock {
+    layout: Layout,
+    /// Local actuator → global actuator, local row → global row.
+    acts: Vec<usize>,
+    rows: Vec<usize>,
+    loose: Instance,
+    tight: Option<Instance>,
+    /// Gathered per-frame data in local numbering.
+    coeff: Vec<Vec<f64>>,
+    tau: Vec<f64>,
+}
+
+impl ConicBlock {
+    fn gather(&mut self, coeff: &[Vec<f64>], tau: &[f64]) {
+        for (local, &g) in self.acts.iter().enumerate() {
+            self.coeff[local].copy_from_slice(&coeff[g]);
+        }
+        for (local, &g) in self.rows.iter().enumerate() {
+            self.tau[local] = tau[g];
+        }
+    }
+
+    /// Solves the block; writes its activations, returns (iterations, status, ok).
+    fn solve(
+        &mut self,
+        coeff: &[Vec<f64>],
+        tau: &[f64],
+        x: &mut [f64],
+    ) -> Result<(u32, SolverStatus), String> {
+        self.gather(coeff, tau);
+        let na = self.acts.len();
+        self.loose.solve(&self.coeff, &self.tau)?;
+        let over = |x: &[f64]| {
+            self.layout
+                .actuators
+                .iter()
+                .zip(x)
+                .any(|(a, &v)| v > a.upper + 1e-7)
+        };
+        let mut iterations = self.loose.solver.solution.iterations;
+        let mut inst = &self.loose;
+        if over(&inst.solver.solution.x[..na]) {
+            if self.tight.is_none() {
+                self.tight = Some(Instance::new(&self.layout, true, &self.coeff, &self.tau)?);
+            }
+            if let Some(t) = self.tight.as_mut() {
+                t.solve(&self.coeff, &self.tau)?;
+                iterations += t.solver.solution.iterations;
+            }
+            if let Some(t) = self.tight.as_ref() {
+                inst = t;
+            }
+        }
+        let s = &inst.solver.solution;
+        for (local, &g) in self.acts.iter().enumerate() {
+            x[g] = s.x[local];
+        }
+        Ok((iterations, s.status))
+    }
+}
+
+/// Connected components of the actuator–row graph: per component, its rows and actuators
+/// (ascending), and the actuators on no row each alone.
+fn components(layout: &Layout) -> Vec<(Vec<usize>, Vec<usize>)> {
+    let n = layout.n_rows;
+    let mut parent: Vec<usize> = (0..n).collect();
+    fn find(p: &mut [usize], mut i: usize) -> usize {
+        while p[i] != i {
+            p[i] = p[p[i]];
+            i = p[i];
+        }
+        i
+    }
+    for a in &layout.actuators {
+        if let Some((&first, rest)) = a.coords.split_first() {
+            for &r in rest {
+                let (x, y) = (find(&mut parent, first), find(&mut parent, r));
+                if x != y {
+                    parent[x.max(y)] = x.min(y);
+                }
+            }
+        }
+    }
+    let mut comp_of_root = vec![usize::MAX; n];
+    let mut comps: Vec<(Vec<usize>, Vec<usize>)> = Vec::new();
+    for r in 0..n {
+        let root = find(&mut parent, r);
+        if comp_of_root[root] == usize::MAX {
+            comp_of_root[root] = comps.len();
+            comps.push((Vec::new(), Vec::new()));
+        }
+        comps[comp_of_root[root]].0.push(r);
+    }
+    for (i, a) in layout.actuators.iter().enumerate() {
+        match a.coords.first() {
+            Some(&r) => {
+                let c = comp_of_root[find(&mut parent, r)];
+                comps[c].1.push(i);
+            }
+            None => comps.push((Vec::new(), vec![i])),
+        }
+    }
+    comps
+}
+
+fn worse(a: SolverStatus, b: SolverStatus) -> SolverStatus {
+    let rank = |s: SolverStatus| match s {
+        SolverStatus::Solved => 0,
+        SolverStatus::AlmostSolved => 1,
+        _ => 2,
+    };
+    if rank(b) > rank(a) {
+        b
+    } else {
+        a
+    }
+}
+
 impl Recruiter {
     /// Builds the problem with a first frame's coefficients (`coeff[i][k]`: generalised force per
-    /// unit activation of actuator i on its k-th coordinate) and generalised forces `tau`.
+    /// unit activation of actuator i on its k-th coordinate) and generalised forces `tau`. The
+    /// problem is split into its independent components (rows sharing no actuator), each solved
+    /// on its own.
     pub fn new(layout: Layout, coeff: &[Vec<f64>], tau: &[f64]) -> Result<Self, String> {
-        let loose = Instance::new(&layout, false, coeff, tau)?;
+        if !matches!(layout.exponent, 2 | 3) {
+            return Err(format!(
+                "exponent {}: only 2 and 3 are supported",
+                layout.exponent
+            ));
+        }
+        let mut blocks = Vec::new();
+        for (rows, acts) in components(&layout) {
+            if rows.is_empty() {
+                blocks.extend(acts.into_iter().map(|act| Block::Free { act }));
+                continue;
+            }
+            if rows.len() == 1 && acts.len() == 1 {
+                blocks.push(Block::Single {
+                    act: acts[0],
+                    row: rows[0],
+                });
+                continue;
+            }
+            let mut local_row = vec![usize::MAX; layout.n_rows];
+            for (l, &r) in rows.iter().enumerate() {
+                local_row[r] = l;
+            }
+            let sub = Layout {
+                n_rows: rows.len(),
+                actuators: acts
+                    .iter()
+                    .map(|&i| {
+                        let a = &layout.actuators[i];
+                        Actuator {
+                            coords: a.coords.iter().map(|&r| local_row[r]).collect(),
+                            ..a.clone()
+                        }
+                    })
+                    .collect(),
+                exponent: layout.exponent,
+                cone: layout.cone,
+            };
+            let bc: Vec<Vec<f64>> = acts.iter().map(|&i| coeff[i].clone()).collect();
+            let bt: Vec<f64> = rows.iter().map(|&r| tau[r]).collect();
+            let loose = Instance::new(&sub, false, &bc, &bt)?;
+            blocks.push(Block::Conic(Box::new(ConicBlock {
+                layout: sub,
+                acts,
+                rows,
+                loose,
+                tight: None,
+                coeff: bc,
+                tau: bt,
+            })));
+        }
         Ok(Self {
             layout,
-            loose,
-            tight: None,
+            blocks,
             last_iterations: 0,
         })
     }
@@ -281,37 +482,47 @@ impl Recruiter {
         &self.layout
     }
 
+    /// Number of independent parts the problem was split into.
+    pub fn n_blocks(&self) -> usize {
+        self.blocks.len()
+    }
+
     /// Solves one frame: overwrites the coefficients and τ, keeping the structure.
     pub fn solve(&mut self, coeff: &[Vec<f64>], tau: &[f64]) -> Result<Solution, String> {
         let na = self.layout.actuators.len();
-        self.loose.solve(coeff, tau)?;
-        let mut inst = &self.loose;
-        let over = |x: &[f64]| {
-            self.layout
-                .actuators
-                .iter()
-                .zip(x)
-                .any(|(a, &v)| v > a.upper + 1e-7)
-        };
-        let mut iterations = inst.solver.solution.iterations;
-        if over(&inst.solver.solution.x[..na]) {
-            if self.tight.is_none() {
-                self.tight = Some(Instance::new(&self.layout, true, coeff, tau)?);
-            }
-            if let Some(t) = self.tight.as_mut() {
-                t.solve(coeff, tau)?;
-                iterations += t.solver.solution.iterations;
-            }
-            if let Some(t) = self.tight.as_ref() {
-                inst = t;
+        let mut x = vec![0.0; na];
+        let mut iterations = 0;
+        let mut status = SolverStatus::Solved;
+        for b in &mut self.blocks {
+            match b {
+                Block::Free { act } => {
+                    let a = &self.layout.actuators[*act];
+                    x[*act] = 0.0f64.clamp(a.lower.min(a.upper), a.upper);
+                }
+                Block::Single { act, row } => {
+                    let a = &self.layout.actuators[*act];
+                    let c = coeff[*act][0];
+                    let v = if c != 0.0 { tau[*row] / c } else { 0.0 };
+                    let feasible = (c != 0.0 || tau[*row] == 0.0)
+                        && v >= a.lower - 1e-9
+                        && v <= a.upper + 1e-9;
+                    if !feasible {
+                        status = worse(status, SolverStatus::PrimalInfeasible);
+                    }
+                    x[*act] = v.clamp(a.lower.min(a.upper), a.upper);
+                }
+                Block::Conic(cb) => {
+                    let (it, st) = cb.solve(coeff, tau, &mut x)?;
+                    iterations += it;
+                    status = worse(status, st);
+                }
             }
         }
-        let s = &inst.solver.solution;
         self.last_iterations = iterations;
-        let ok = matches!(s.status, SolverStatus::Solved | SolverStatus::AlmostSolved);
+        let ok = matches!(status, SolverStatus::Solved | SolverStatus::AlmostSolved);
         Ok(Solution {
-            activations: s.x[..na].to_vec(),
-            status: format!("{:?}", s.status),
+            activations: x,
+            status: format!("{status:?}"),
             ok,
         })
     }
@@ -401,6 +612,61 @@ mod tests {
         let coeff = vec![vec![100.0], vec![200.0]];
         let mut r = Recruiter::new(Layout { cone, ..layout(3) }, &coeff, &[tau]).unwrap();
         r.solve(&coeff, &[tau]).unwrap()
+    }
+
+    #[test]
+    fn independent_components_are_solved_apart() {
+        let act = |n: &str, coords: Vec<usize>, lower: f64, upper: f64| Actuator {
+            name: n.into(),
+            coords,
+            lower,
+            upper,
+            weight: 1.0,
+        };
+        // Rows 0–1 share muscle "ab"; row 2 has two muscles of its own; row 3 only a residual;
+        // "z" acts on no row.
+        let lay = Layout {
+            n_rows: 4,
+            actuators: vec![
+                act("a", vec![0], 0.0, 1.0),
+                act("ab", vec![0, 1], 0.0, 1.0),
+                act("c1", vec![2], 0.0, 1.0),
+                act("r", vec![3], f64::NEG_INFINITY, f64::INFINITY),
+                act("c2", vec![2], 0.0, 1.0),
+                act("z", vec![], 0.01, 1.0),
+            ],
+            exponent: 3,
+            cone: ConeForm::Power,
+        };
+        let comps = components(&lay);
+        assert_eq!(
+            comps,
+            vec![
+                (vec![0, 1], vec![0, 1]),
+                (vec![2], vec![2, 4]),
+                (vec![3], vec![3]),
+                (vec![], vec![5]),
+            ]
+        );
+        let coeff = vec![
+            vec![100.0],
+            vec![100.0, 50.0],
+            vec![100.0],
+            vec![1000.0],
+            vec![200.0],
+            vec![],
+        ];
+        let tau = [30.0, 10.0, 60.0, -7.0];
+        let mut r = Recruiter::new(lay, &coeff, &tau).unwrap();
+        assert_eq!(r.n_blocks(), 4);
+        let s = r.solve(&coeff, &tau).unwrap();
+        assert!(s.ok, "{}", s.status);
+        let x = &s.activations;
+        // Row 1 fixes ab = 0.2, then row 0 a = 0.1; row 2 as the two-muscle optimum.
+        assert!((x[1] - 0.2).abs() < 1e-4 && (x[0] - 0.1).abs() < 1e-4, "{x:?}");
+        let b = 60.0 / (100.0 / 2f64.sqrt() + 200.0);
+        assert!((x[4] - b).abs() < 2e-4 && (x[2] - b / 2f64.sqrt()).abs() < 2e-4);
+        assert!((x[3] + 0.007).abs() < 1e-12 && x[5] == 0.01);
     }
 
     #[test]
