@@ -100,6 +100,9 @@ fn settings() -> DefaultSettings<f64> {
         // largest coefficient each frame (`Instance::solve`): clarabel's own Ruiz equilibration
         // is not needed, and without it a few iterations fewer are taken.
         equilibrate_enable: false,
+        // A finer backtracking line search (0.95 per step instead of 0.8) keeps longer steps in
+        // the power cones: about 15 % fewer iterations, and less time, on gait2392.
+        linesearch_backtrack_step: 0.95,
         ..DefaultSettings::default()
     }
 }
