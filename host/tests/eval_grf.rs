@@ -26,10 +26,12 @@ fn predicted_grf_and_angles_on_subject01_walk1_meet_the_goals_reached_so_far() {
     assert!(ml.rho >= 0.80 && ml.rmsd <= 2.1, "ML {ml:?}");
     let ap = get("grf_ap");
     assert!(ap.rho >= 0.93 && ap.rmsd <= 5.0, "AP {ap:?}");
-    // The sagittal moment's goal (ρ ≥ 0.90) is not reached yet (0.83: the centre of pressure
-    // relative to the pelvis comes out about a third too small); guard what is reached.
     let sag = get("grm_sagittal");
-    assert!(sag.rho >= 0.8, "sagittal GRM {sag:?}");
+    assert!(sag.rho >= 0.90, "sagittal GRM {sag:?}");
+    for name in ["grm_frontal", "grm_transverse"] {
+        let m = get(name);
+        assert!(m.rho >= 0.8, "{name} {m:?}");
+    }
     for (name, limit) in [
         ("knee_flexion", 4.0),
         ("hip_flexion", 5.0),

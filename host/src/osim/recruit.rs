@@ -268,7 +268,9 @@ impl Instance {
                 scale[r] = scale[r].max(v.abs());
             }
         }
-        scale.iter_mut().for_each(|s| *s = if *s > 0.0 { 1.0 / *s } else { 1.0 });
+        scale
+            .iter_mut()
+            .for_each(|s| *s = if *s > 0.0 { 1.0 / *s } else { 1.0 });
         for (i, idx) in self.coeff_index.iter().enumerate() {
             for (k, &j) in idx.iter().enumerate() {
                 self.nzval[j] = coeff[i][k] * scale[self.rows_of[i][k]];
@@ -666,7 +668,10 @@ mod tests {
         assert!(s.ok, "{}", s.status);
         let x = &s.activations;
         // Row 1 fixes ab = 0.2, then row 0 a = 0.1; row 2 as the two-muscle optimum.
-        assert!((x[1] - 0.2).abs() < 1e-4 && (x[0] - 0.1).abs() < 1e-4, "{x:?}");
+        assert!(
+            (x[1] - 0.2).abs() < 1e-4 && (x[0] - 0.1).abs() < 1e-4,
+            "{x:?}"
+        );
         let b = 60.0 / (100.0 / 2f64.sqrt() + 200.0);
         assert!((x[4] - b).abs() < 2e-4 && (x[2] - b / 2f64.sqrt()).abs() < 2e-4);
         assert!((x[3] + 0.007).abs() < 1e-12 && x[5] == 0.01);

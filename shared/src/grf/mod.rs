@@ -200,6 +200,7 @@ impl GrfEstimator {
         self.events(s.t, s.foot_contact);
         let share = self.shares(s.t);
         let ap_force = self.anteroposterior(model, s, &total, &share);
+        let cops = self.double_support_cops(s, &total, &share, point);
         let mut feet = [FootLoad::default(); 2];
         for side in Side::BOTH {
             let k = side as usize;
@@ -209,10 +210,20 @@ impl GrfEstimator {
                 moment: total.moment.scale(vert),
                 point,
             };
-            let (cop, free) = match centre_of_pressure(&wrench, self.params.min_vertical_n) {
+            let (mut cop, mut free) = match centre_of_pressure(&wrench, self.params.min_vertical_n)
+            {
                 Some((c, t)) => (c, t),
                 None => ([f32::NAN; 2], f32::NAN),
             };
+            if let (Some(c), Some((_, t_total))) = (
+                cops[k],
+                centre_of_pressure(&total, self.params.min_vertical_n),
+            ) {
+                if vert > 0.0 {
+                    cop = c;
+                    free = t_total * vert;
+                }
+            }
             feet[k] = FootLoad {
                 force: Vector::from_vec3(wrench.force),
                 cop,
@@ -225,6 +236,51 @@ impl GrfEstimator {
             };
         }
         GrfOutput { total, feet }
+    }
+
+    /// Each foot's centre of pressure in double support (relative to `point`): at its own
+    /// contact points, all shifted by one offset so that their average weighted by the vertical
+    /// shares is the Newton–Euler centre of pressure (the total moment is kept). `None` outside
+    /// double support, where the split of the total moment already gives it.
+    fn double_support_cops(
+        &self,
+        s: &BodyState,
+        total: &Wrench,
+        share: &[(f32, f32); 2],
+        point: Vec3,
+    ) -> [Option<[f32; 2]>; 2] {
+        if !(self.contact == [true, true] && self.double_support.is_some()) {
+            return [None; 2];
+        }
+        let Some((cop_total, _)) = centre_of_pressure(total, self.params.min_vertical_n) else {
+            return [None; 2];
+        };
+        let mut contact = [[0.0f32; 2]; 2];
+        for (c, (points, on)) in contact
+            .iter_mut()
+            .zip(s.foot_points.iter().zip(s.point_contact.iter()))
+        {
+            let (mut x, mut z, mut n) = (0.0, 0.0, 0.0);
+            for (p, _) in points.iter().zip(on.iter()).filter(|(_, on)| **on) {
+                x += p.x - point.x;
+                z += p.z - point.z;
+                n += 1.0;
+            }
+            if n == 0.0 {
+                return [None; 2];
+            }
+            *c = [x / n, z / n];
+        }
+        let w = [share[0].0, share[1].0];
+        let sum = w[0] + w[1];
+        if sum.is_nan() || sum <= 0.0 {
+            return [None; 2];
+        }
+        let shift = [
+            cop_total[0] - (w[0] * contact[0][0] + w[1] * contact[1][0]) / sum,
+            cop_total[1] - (w[0] * contact[0][1] + w[1] * contact[1][1]) / sum,
+        ];
+        [0, 1].map(|k| Some([contact[k][0] + shift[0], contact[k][1] + shift[1]]))
     }
 
     /// Each foot's anteroposterior force. In single support the stance foot takes it all. In
