@@ -70,38 +70,69 @@ fn newton_euler_from_exact_kinematics_matches_the_walkers_ground_reaction() {
     );
 }
 
-/// The whole hub pipeline on noiseless virtual IMUs: the sum of the two feet's forces follows
-/// the walker's ground reaction. Frames carry window means, so the truth is averaged over the
-/// same 1 kHz ticks.
+/// The whole hub pipeline on noiseless virtual IMUs: the sum of the two feet's forces and
+/// moments equals the walker's ground reaction to within 1 % (of BW and BW·BH). Frames carry
+/// window means, so the truth is averaged over the same 1 kHz ticks. Measured in steady walking
+/// (from 15 s): speeding up from standing tilts every filter's "up" for a while (a body
+/// accelerating at 0.4 m/s² reads as a 2° tilt), which decays with the filters' time constants.
 #[test]
-fn hub_grf_from_noiseless_imus_follows_the_walkers_ground_reaction() {
-    let mut s = Scenario::walk(12.0, 7);
+fn hub_grf_from_noiseless_imus_equals_the_walkers_ground_reaction_within_1_percent() {
+    let mut s = Scenario::walk(25.0, 7);
     s.sim.noise = NoiseModel::NONE;
     let (d, _, _) = decode_all(&s.run_in_process());
     let imus = s.imus();
     let bw = 72.0 * 9.80665;
-    let (mut e2, mut n) = (0.0f64, 0usize);
+    let bwbh = bw * 1.75;
+    let (mut f2, mut m2, mut n) = (0.0f64, 0.0f64, 0usize);
     let (mut vert_true, mut vert_est) = (Vec::new(), Vec::new());
     for k in 1..d.frames.len() {
         let (prev, f) = (&d.frames[k - 1], &d.frames[k]);
-        if f.t.micros < 5_500_000 {
-            continue; // steady walking: after the 2 s stand and the 3 s ramp
+        if f.t.micros < 15_000_000 {
+            continue;
         }
-        let ticks: Vec<_> = (prev.t.micros / 1000 + 1..=f.t.micros / 1000)
-            .map(|ms| imus.ground_truth_wrench(ms as f64 * 1e-3).0)
-            .collect();
-        let truth = ticks.iter().sum::<Vector3<f64>>() / ticks.len() as f64;
-        let est = f.feet[0].force.v + f.feet[1].force.v;
-        e2 += (est - v32(truth)).norm_squared() as f64;
+        // Both moments are about the floor point below the pelvis, each in its own frame (the
+        // hub's pelvis is tracked, so its absolute position drifts; its relative geometry
+        // is what the moment depends on).
+        let (mut ft, mut mt) = (Vector3::zeros(), Vector3::zeros());
+        let ticks: Vec<u64> = (prev.t.micros / 1000 + 1..=f.t.micros / 1000).collect();
+        for &ms in &ticks {
+            let (force, moment, _) = imus.ground_truth_wrench(ms as f64 * 1e-3);
+            ft += force;
+            mt += moment;
+        }
+        let (ft, mt) = (ft / ticks.len() as f64, mt / ticks.len() as f64);
+        let (mut fe, mut me) = (Vector3::zeros(), Vector3::zeros());
+        for foot in &f.feet {
+            let force = Vector3::new(
+                foot.force.v.x as f64,
+                foot.force.v.y as f64,
+                foot.force.v.z as f64,
+            );
+            fe += force;
+            if foot.cop[0].is_finite() {
+                let cop = Vector3::new(foot.cop[0] as f64, 0.0, foot.cop[1] as f64);
+                me += cop.cross(&force) + Vector3::new(0.0, foot.free_moment as f64, 0.0);
+            }
+        }
+        f2 += (fe - ft).norm_squared();
+        m2 += (me - mt).norm_squared();
         n += 1;
-        vert_true.push(truth.y);
-        vert_est.push(est.y as f64);
+        vert_true.push(ft.y);
+        vert_est.push(fe.y);
     }
-    let rms = (e2 / n as f64).sqrt() / bw;
-    // The goal is 1 % (measured: 1.8 %); orientation errors of the swinging segments
-    // leak into the force (1° of tilt ≈ 1.7 %BW).
-    assert!(rms < 0.025, "total force RMS error {:.2} %BW", rms * 100.0);
-    // The vertical force has the walking double hump: between 0.6 and 1.5 BW, mean 1 BW.
+    let f_rms = (f2 / n as f64).sqrt() / bw;
+    let m_rms = (m2 / n as f64).sqrt() / bwbh;
+    assert!(
+        f_rms < 0.01,
+        "total force RMS error {:.2} %BW",
+        f_rms * 100.0
+    );
+    assert!(
+        m_rms < 0.01,
+        "total moment RMS error {:.2} %BW·BH",
+        m_rms * 100.0
+    );
+    // The vertical force has the walking double hump: between 0.5 and 1.6 BW, mean 1 BW.
     let mean = vert_est.iter().sum::<f64>() / vert_est.len() as f64 / bw;
     assert!(
         (mean - 1.0).abs() < 0.02,
