@@ -205,6 +205,20 @@ pub fn evaluate(spec_path: &Path, seed: u64) -> Result<GrfReport, GrfEvalError> 
         .map(|f| f.t.micros as f64 * 1e-6 - motion.sim_time(0.0) + motion.trial_t0)
         .collect();
     let reference = |pelvis: Vector3<f64>| Vector3::new(pelvis.x, 0.0, pelvis.z);
+    // Force in %BW and moment in %BW·BH, appended to the six component series.
+    let push_normalised = |series: &mut Vec<Vec<f64>>, f: Vector3<f64>, m: Vector3<f64>| {
+        let v = [
+            f.x / bw,
+            f.y / bw,
+            f.z / bw,
+            m.x / bwbh,
+            m.y / bwbh,
+            m.z / bwbh,
+        ];
+        for (s, v) in series.iter_mut().zip(v) {
+            s.push(v * 100.0);
+        }
+    };
     let names = [
         "grf_ap",
         "grf_vertical",
@@ -227,17 +241,7 @@ pub fn evaluate(spec_path: &Path, seed: u64) -> Result<GrfReport, GrfEvalError> 
             let f = forces.f[side][i];
             let m = (forces.p[side][i] - reference(pelvis)).cross(&f)
                 + Vector3::new(0.0, forces.ty[side][i], 0.0);
-            let v = [
-                f.x / bw,
-                f.y / bw,
-                f.z / bw,
-                m.x / bwbh,
-                m.y / bwbh,
-                m.z / bwbh,
-            ];
-            for c in 0..6 {
-                meas[c].push(v[c] * 100.0);
-            }
+            push_normalised(&mut meas, f, m);
             tm.push(t);
         }
         let mut pred: Vec<Vec<f64>> = vec![Vec::new(); 6];
@@ -266,17 +270,7 @@ pub fn evaluate(spec_path: &Path, seed: u64) -> Result<GrfReport, GrfEvalError> 
                 0.0
             };
             let m = cop.cross(&f) + Vector3::new(0.0, free, 0.0);
-            let v = [
-                f.x / bw,
-                f.y / bw,
-                f.z / bw,
-                m.x / bwbh,
-                m.y / bwbh,
-                m.z / bwbh,
-            ];
-            for c in 0..6 {
-                pred[c].push(v[c] * 100.0);
-            }
+            push_normalised(&mut pred, f, m);
             tp.push(t);
         }
         if tm.len() < 10 || tp.len() < 10 {
