@@ -5,7 +5,7 @@ use crate::stream::{decode_all, Decoded};
 use std::path::Path;
 use stride_core::body::{Segment, SEGMENT_COUNT};
 use stride_core::math::Quat;
-use stride_core::protocol::{DecoderStats, FrameFlags};
+use stride_core::protocol::{Contact, DecoderStats, FrameFlags};
 use stride_sim::Scenario;
 
 /// How the frames compare with the truth.
@@ -48,12 +48,88 @@ pub fn orientation_error(scenario: &Scenario, decoded: &Decoded) -> OrientationE
     }
 }
 
+/// How the hub's kinetics compare with the walker's exact ground reaction.
+#[derive(Clone, Debug, PartialEq)]
+pub struct KineticsError {
+    /// RMS of the total (both feet) force error over steady walking, %BW.
+    pub force_rms_bw: f64,
+    /// Peak vertical force estimated and true, BW.
+    pub peak_vertical: (f64, f64),
+    /// Heel strikes seen per foot.
+    pub heel_strikes: [usize; 2],
+    /// Distance walked by the pelvis, estimated and true, m.
+    pub walked: (f64, f64),
+    pub frames: usize,
+}
+
+/// Compares each frame's GRF (sum of the feet) with the walker's exact ground reaction, averaged
+/// over the frame's samples, from `from_s` on.
+pub fn kinetics_error(scenario: &Scenario, decoded: &Decoded, from_s: f64) -> KineticsError {
+    let imus = scenario.imus();
+    let bw = scenario.walker.mass_kg * 9.80665;
+    let (mut e2, mut n, mut peak_est, mut peak_true) = (0.0, 0usize, 0.0f64, 0.0f64);
+    let mut strikes = [0usize; 2];
+    for w in decoded.frames.windows(2) {
+        let (prev, f) = (&w[0], &w[1]);
+        for (side, s) in strikes.iter_mut().enumerate() {
+            if f.feet[side].contact == Contact::Stance && prev.feet[side].contact == Contact::Swing
+            {
+                *s += 1;
+            }
+        }
+        if (f.t.micros as f64) < from_s * 1e6 {
+            continue;
+        }
+        let ticks: Vec<u64> = (prev.t.micros / 1000 + 1..=f.t.micros / 1000).collect();
+        let truth = ticks
+            .iter()
+            .map(|&ms| imus.ground_truth_wrench(ms as f64 * 1e-3).0)
+            .sum::<nalgebra::Vector3<f64>>()
+            / ticks.len().max(1) as f64;
+        let est = f.feet[0].force.v + f.feet[1].force.v;
+        let d = nalgebra::Vector3::new(est.x as f64, est.y as f64, est.z as f64) - truth;
+        e2 += d.norm_squared();
+        n += 1;
+        peak_est = peak_est.max(est.y as f64 / bw);
+        peak_true = peak_true.max(truth.y / bw);
+    }
+    let walked = match (
+        decoded
+            .frames
+            .iter()
+            .find(|f| f.flags.has(FrameFlags::CALIBRATED)),
+        decoded.frames.last(),
+    ) {
+        (Some(a), Some(b)) => {
+            let est = (b.pelvis_position.v - a.pelvis_position.v).norm() as f64;
+            let (ta, tb) = (
+                imus.truth(a.t.micros as f64 * 1e-6),
+                imus.truth(b.t.micros as f64 * 1e-6),
+            );
+            (est, (tb.segments[0].origin - ta.segments[0].origin).norm())
+        }
+        _ => (f64::NAN, f64::NAN),
+    };
+    KineticsError {
+        force_rms_bw: if n > 0 {
+            (e2 / n as f64).sqrt() / bw * 100.0
+        } else {
+            f64::NAN
+        },
+        peak_vertical: (peak_est, peak_true),
+        heel_strikes: strikes,
+        walked,
+        frames: n,
+    }
+}
+
 /// A demo run's results.
 pub struct DemoResult {
     pub decoded: Decoded,
     pub stats: DecoderStats,
     pub pending: usize,
     pub error: OrientationError,
+    pub kinetics: KineticsError,
     /// The raw hub → host stream.
     pub stream: Vec<u8>,
     /// "firmware under QEMU" or "in process".
@@ -77,7 +153,11 @@ pub fn run(
     };
     let (decoded, stats, pending) = decode_all(&bytes);
     let error = orientation_error(scenario, &decoded);
+    // Steady walking: 3 s after the start ramp, once the filters have settled from speeding up.
+    let steady = scenario.walker.stand_s + scenario.walker.ramp_s + 3.0;
+    let kinetics = kinetics_error(scenario, &decoded, steady);
     Ok(DemoResult {
+        kinetics,
         decoded,
         stats,
         pending,

@@ -91,6 +91,7 @@ fn demo_writes_segments_csv_and_prints_the_summary() {
         "lost / corrupt    0 / 0",
         "bytes per frame   375.0",
         "orientation error",
+        "pelvis tracked",
     ] {
         assert!(text.contains(needle), "missing {needle:?} in {text}");
     }

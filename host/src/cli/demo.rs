@@ -92,6 +92,17 @@ pub fn run(a: Args) -> Result<(), CliError> {
             .unwrap_or(0)]
         .name()
     );
+    let k = &r.kinetics;
+    println!(
+        "  pelvis tracked    {:.1} m walked (truth {:.1} m); heel strikes right {}, left {}",
+        k.walked.0, k.walked.1, k.heel_strikes[0], k.heel_strikes[1]
+    );
+    if k.frames > 0 {
+        println!(
+            "  GRF on the hub    total force off by {:.2} %BW RMS over {} steady frames; peak vertical {:.2} BW (walker {:.2})",
+            k.force_rms_bw, k.frames, k.peak_vertical.0, k.peak_vertical.1
+        );
+    }
     println!(
         "  wrote             {} and {}",
         csv.display(),
