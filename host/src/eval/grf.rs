@@ -52,6 +52,16 @@ pub struct GrfReport {
     pub components: Vec<Component>,
 }
 
+/// The GRF&M components in the seed's table order.
+pub const TABLE_ORDER: [&str; 6] = [
+    "grf_ap",
+    "grf_ml",
+    "grf_vertical",
+    "grm_frontal",
+    "grm_sagittal",
+    "grm_transverse",
+];
+
 /// Seed (Karatsidis et al.), IMC-driven with predicted GRF: ρ and RMSD.
 fn seed_figures(name: &str) -> Option<(f64, f64)> {
     match name {
@@ -299,18 +309,7 @@ pub fn evaluate(spec_path: &Path, seed: u64) -> Result<GrfReport, GrfEvalError> 
         })
         .collect();
     // Reorder to the seed's table: AP, ML, vertical; frontal, sagittal, transverse.
-    components.sort_by_key(|c| {
-        [
-            "grf_ap",
-            "grf_ml",
-            "grf_vertical",
-            "grm_frontal",
-            "grm_sagittal",
-            "grm_transverse",
-        ]
-        .iter()
-        .position(|n| *n == c.name)
-    });
+    components.sort_by_key(|c| TABLE_ORDER.iter().position(|n| *n == c.name));
 
     // Joint angles against the optical IK, over the recording.
     if let Some(ik_path) = spec.ik_path() {
