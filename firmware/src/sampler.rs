@@ -104,7 +104,8 @@ pub struct NodeHealth {
     pub samples: u32,
     /// The node's magnetometer is working.
     pub mag_ok: bool,
-    /// The part's clock error against the hub's, ppm (from ≥ 1 s of timestamps).
+    /// The part's clock error against the hub's, ppm (from ≥ 1 s of timestamps; refreshed every
+    /// 64 samples).
     pub clock_ppm: Option<i32>,
 }
 
@@ -491,7 +492,11 @@ impl<S: SpiDevice> Node<S> {
         };
         self.silent = 0;
         self.health.dropped += valid - 1;
-        self.health.clock_ppm = self.clock.ppm(now);
+        // Every 64th sample: the estimate moves slowly, and its 64-bit division is a library
+        // call that would otherwise cost each node a few hundred instructions per tick.
+        if self.health.samples.is_multiple_of(64) {
+            self.health.clock_ppm = self.clock.ppm(now);
+        }
         // Stuck output: the same sample over and over.
         if self.last == Some((p.acc, p.gyr)) {
             self.repeats += 1;

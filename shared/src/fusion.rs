@@ -32,7 +32,7 @@
 //! `Copy`. All arithmetic is `f32`, every transcendental through `libm`.
 
 use crate::imu::{ImuSample, STANDARD_GRAVITY};
-use crate::math::{Earth, Quat, Rotation, Sensor, Vec3, Vector};
+use crate::math::{max, min, sin_cos, sqrt, Earth, Quat, Rotation, Sensor, Vec3, Vector};
 
 const DEG: f32 = core::f32::consts::PI / 180.0;
 
@@ -227,9 +227,16 @@ impl Strapdown {
         }
         let a = &mut self.acc;
         let step = gyr.scale(dt);
+        // The specific force acts at the sample's midpoint orientation.
         let half = Quat::from_rotation_vector(step.scale(0.5));
-        a.dv += (a.dq * half).rotate(acc).scale(dt);
-        a.dq = (a.dq * half * half).normalized();
+        let mid = a.dq * half;
+        a.dv += mid.rotate(acc).scale(dt);
+        a.dq = mid * half;
+        // Renormalised now and then, not every sample: a product of unit quaternions drifts
+        // by an ulp or so per step, and `take`/`peek` return it normalised.
+        if a.samples % 8 == 7 {
+            a.dq = a.dq.normalized();
+        }
         a.dtheta += step;
         a.dt += dt;
         a.last_gyr = gyr;
@@ -245,19 +252,24 @@ impl Strapdown {
     /// added) for a non-finite sample or step.
     pub fn push_sample(&mut self, s: &ImuSample, dt: f32, p: &FilterParams) -> bool {
         let (gyr, acc) = (s.gyr.v, s.acc.v);
-        let gyr_sat = s.gyr_saturated || max_abs(gyr) >= p.gyr_range;
-        let acc_sat = s.acc_saturated || max_abs(acc) >= p.acc_range;
+        let gyr_sat = s.gyr_saturated || reaches(gyr, p.gyr_range);
+        let acc_sat = s.acc_saturated || reaches(acc, p.acc_range);
         self.push(gyr, acc, dt, gyr_sat, acc_sat)
     }
 
     /// The increments so far, without resetting.
     pub fn peek(&self) -> Increment {
-        self.acc
+        Increment {
+            dq: self.acc.dq.normalized(),
+            ..self.acc
+        }
     }
 
     /// The increments since the last `take`, and a reset.
     pub fn take(&mut self) -> Increment {
-        core::mem::take(&mut self.acc)
+        let inc = self.peek();
+        self.acc = Increment::ZERO;
+        inc
     }
 }
 
@@ -297,8 +309,10 @@ pub struct OrientationFilter {
     q_gyr: Quat,
     /// Inclination correction I → E6.
     q_acc: Quat,
-    /// Heading offset E6 → E, rad.
+    /// Heading offset E6 → E, rad, and its rotation about z (kept with it, as the orientation
+    /// is read several times per update).
     delta: f32,
+    q_delta: Quat,
     bias: Vec3,
     /// Specific force in I, low-passed (value and rate), m/s² and m/s³.
     acc_lp: Vec3,
@@ -326,6 +340,16 @@ pub struct OrientationFilter {
 /// `x` wrapped to (−π, π].
 fn wrap(x: f32) -> f32 {
     use core::f32::consts::PI;
+    // The filter's angles are sums of two wrapped ones: one step, without a division.
+    if x > PI && x <= 3.0 * PI {
+        return x - 2.0 * PI;
+    }
+    if x <= -PI && x > -3.0 * PI {
+        return x + 2.0 * PI;
+    }
+    if x > -PI && x <= PI {
+        return x;
+    }
     let mut y = libm::fmodf(x + PI, 2.0 * PI);
     if y < 0.0 {
         y += 2.0 * PI;
@@ -338,13 +362,19 @@ fn clip(v: Vec3, m: f32) -> Vec3 {
 }
 
 fn max_abs(v: Vec3) -> f32 {
-    libm::fabsf(v.x).max(libm::fabsf(v.y)).max(libm::fabsf(v.z))
+    max(max(libm::fabsf(v.x), libm::fabsf(v.y)), libm::fabsf(v.z))
+}
+
+/// Whether any component reaches `range` in magnitude (cheaper than `max_abs` per sample).
+fn reaches(v: Vec3, range: f32) -> bool {
+    libm::fabsf(v.x) >= range || libm::fabsf(v.y) >= range || libm::fabsf(v.z) >= range
 }
 
 /// Rotation about earth z by `angle` rad.
 fn quat_z(angle: f32) -> Quat {
     let h = 0.5 * angle;
-    Quat::new(libm::cosf(h), 0.0, 0.0, libm::sinf(h))
+    let (s, c) = sin_cos(h);
+    Quat::new(c, 0.0, 0.0, s)
 }
 
 impl OrientationFilter {
@@ -354,6 +384,7 @@ impl OrientationFilter {
             q_gyr: Quat::IDENTITY,
             q_acc: Quat::IDENTITY,
             delta: 0.0,
+            q_delta: Quat::IDENTITY,
             bias: Vec3::ZERO,
             acc_lp: Vec3::ZERO,
             acc_lp_rate: Vec3::ZERO,
@@ -404,7 +435,7 @@ impl OrientationFilter {
     /// propagated over that lead along the last bias-corrected rate (first order: the angle is
     /// a few mrad). The state itself is not changed by it.
     pub fn orientation(&self) -> Rotation<Earth, Sensor> {
-        Rotation::from_quat_unchecked(self.at_stamp(quat_z(self.delta) * self.quat_6d()))
+        Rotation::from_quat_unchecked(self.at_stamp(self.q_delta * self.quat_6d()))
     }
     /// The magnetometer-free orientation at the last sample's time stamp: exact inclination,
     /// heading of its own.
@@ -418,7 +449,11 @@ impl OrientationFilter {
     /// The filter's state: the orientation at the end of the last integrated interval, not
     /// propagated to the time stamp. A [`Strapdown`] interval started now starts from it.
     pub fn state_orientation(&self) -> Rotation<Earth, Sensor> {
-        Rotation::from_quat_unchecked((quat_z(self.delta) * self.quat_6d()).normalized())
+        Rotation::from_quat_unchecked((self.q_delta * self.quat_6d()).normalized())
+    }
+    fn set_delta(&mut self, delta: f32) {
+        self.delta = delta;
+        self.q_delta = quat_z(delta);
     }
     fn quat_6d(&self) -> Quat {
         (self.q_acc * self.q_gyr).normalized()
@@ -461,8 +496,8 @@ impl OrientationFilter {
             self.gap(dt);
             return;
         }
-        let gyr_sat = s.gyr_saturated || max_abs(gyr) >= self.params.gyr_range;
-        let acc_sat = s.acc_saturated || max_abs(acc) >= self.params.acc_range;
+        let gyr_sat = s.gyr_saturated || reaches(gyr, self.params.gyr_range);
+        let acc_sat = s.acc_saturated || reaches(acc, self.params.acc_range);
         // One-sample increment: the bias removed before integration.
         let dq = Quat::from_rotation_vector((gyr - self.bias).scale(dt));
         self.step(dq, gyr, acc, mag, dt, gyr_sat, acc_sat);
@@ -495,8 +530,8 @@ impl OrientationFilter {
         }
         let b = self.bias.scale(-0.5 * inc.dt);
         let dq = (inc.dq * Quat::new(1.0, b.x, b.y, b.z)).normalized();
-        let gyr_sat = inc.gyr_saturated || max_abs(gyr) >= self.params.gyr_range;
-        let acc_sat = inc.acc_saturated || max_abs(acc) >= self.params.acc_range;
+        let gyr_sat = inc.gyr_saturated || reaches(gyr, self.params.gyr_range);
+        let acc_sat = inc.acc_saturated || reaches(acc, self.params.acc_range);
         self.step(dq, gyr, acc, mag, inc.dt, gyr_sat, acc_sat);
         if inc.last_gyr.is_finite() && inc.last_dt.is_finite() {
             self.rate = inc.last_gyr - self.bias;
@@ -550,7 +585,7 @@ impl OrientationFilter {
         }
 
         // Rest detection on the raw readings against their low-passes.
-        let kr = (dt / p.rest_tau).min(1.0);
+        let kr = min(dt / p.rest_tau, 1.0);
         self.rest_gyr_lp += (gyr - self.rest_gyr_lp).scale(kr);
         self.rest_acc_lp += (acc - self.rest_acc_lp).scale(kr);
         let still = !gyr_sat
@@ -561,7 +596,7 @@ impl OrientationFilter {
         self.rest_s = if still { self.rest_s + dt } else { 0.0 };
         let at_rest = self.rest_s >= p.rest_min_s;
         if at_rest {
-            let k = (dt / p.rest_bias_tau).min(1.0);
+            let k = min(dt / p.rest_bias_tau, 1.0);
             self.bias = clip(
                 self.bias + (self.rest_gyr_lp - self.bias).scale(k),
                 p.bias_clip,
@@ -573,16 +608,18 @@ impl OrientationFilter {
 
         // Inclination: low-pass the specific force in I, turn it vertical.
         if !acc_sat {
-            let a_i = self.q_gyr.rotate(acc);
+            // R_IS once; its columns are the sensor axes in I.
+            let [r0, r1, r2] = self.q_gyr.matrix().map(Vec3::from_array);
+            let a_i = Vec3::new(r0.dot(acc), r1.dot(acc), r2.dot(acc));
             let cols = [
-                self.q_gyr.rotate(Vec3::new(1.0, 0.0, 0.0)),
-                self.q_gyr.rotate(Vec3::new(0.0, 1.0, 0.0)),
-                self.q_gyr.rotate(Vec3::new(0.0, 0.0, 1.0)),
+                Vec3::new(r0.x, r1.x, r2.x),
+                Vec3::new(r0.y, r1.y, r2.y),
+                Vec3::new(r0.z, r1.z, r2.z),
             ];
             self.acc_s += dt;
             if self.acc_s < p.tau_acc {
                 // Start-up: running mean, then the low-pass continues from it.
-                let k = (dt / self.acc_s).min(1.0);
+                let k = min(dt / self.acc_s, 1.0);
                 self.acc_lp += (a_i - self.acc_lp).scale(k);
                 self.acc_lp_rate = Vec3::ZERO;
                 for (c, x) in self.rot_lp.iter_mut().zip(cols) {
@@ -604,7 +641,7 @@ impl OrientationFilter {
             }
             if let Some(up) = self.q_acc.rotate(self.acc_lp).normalized() {
                 // The rotation about a horizontal axis taking `up` to +z.
-                let qw = libm::sqrtf(0.5 * (1.0 + up.z).max(0.0));
+                let qw = sqrt(0.5 * max(1.0 + up.z, 0.0));
                 let corr = if qw > 1e-6 {
                     let s = 0.5 / qw;
                     Quat::new(qw, up.y * s, -up.x * s, 0.0)
@@ -628,7 +665,7 @@ impl OrientationFilter {
         self.mag.since_s += dt;
         match mag {
             Some(m) => {
-                let dt_mag = self.mag.since_s.min(p.max_dt);
+                let dt_mag = min(self.mag.since_s, p.max_dt);
                 self.mag.since_s = 0.0;
                 self.heading(m, dt_mag, at_rest || gyr_sat);
             }
@@ -643,14 +680,14 @@ impl OrientationFilter {
         let m_e = q6.rotate(m);
         let st = &mut self.mag;
         if p.mag_current_tau > 0.0 && st.current != Vec3::ZERO {
-            let k = (dt / p.mag_current_tau).min(1.0);
+            let k = min(dt / p.mag_current_tau, 1.0);
             st.current += (m_e - st.current).scale(k);
         } else {
             st.current = m_e;
         }
         let c = st.current;
         let norm = c.norm();
-        let horizontal = libm::sqrtf(c.x * c.x + c.y * c.y);
+        let horizontal = sqrt(c.x * c.x + c.y * c.y);
         let dip = libm::atan2f(-c.z, horizontal);
         if st.ref_norm <= 0.0 {
             st.ref_norm = norm;
@@ -668,7 +705,7 @@ impl OrientationFilter {
                 && libm::fabsf(norm - st.cand_norm) < p.mag_norm_th * st.cand_norm
                 && libm::fabsf(dip - st.cand_dip) < p.mag_dip_th;
             if same {
-                let k = (dt / p.mag_ref_tau).min(1.0);
+                let k = min(dt / p.mag_ref_tau, 1.0);
                 st.cand_norm += (norm - st.cand_norm) * k;
                 st.cand_dip += (dip - st.cand_dip) * k;
                 if moving {
@@ -693,7 +730,7 @@ impl OrientationFilter {
         } else {
             0.0
         };
-        st.heading_unc = (st.heading_unc + p.mag_heading_drift * dt).min(core::f32::consts::PI);
+        st.heading_unc = min(st.heading_unc + p.mag_heading_drift * dt, core::f32::consts::PI);
         let h_th = p.mag_heading_th + st.heading_unc;
         let h_ok = !heading_known || st.recovering || libm::fabsf(err) < h_th;
         if nd_ok && !h_ok {
@@ -705,7 +742,7 @@ impl OrientationFilter {
             }
         } else if !nd_ok {
             // Leaky: short norm/dip outliers do not restart the count.
-            st.recover_s = (st.recover_s - dt).max(0.0);
+            st.recover_s = max(st.recover_s - dt, 0.0);
         } else {
             st.recover_s = 0.0;
         }
@@ -719,19 +756,20 @@ impl OrientationFilter {
             self.counters.mag_rejected += 1;
             return;
         }
-        let kr = (dt / p.mag_ref_tau).min(1.0);
+        let kr = min(dt / p.mag_ref_tau, 1.0);
         st.ref_norm += (norm - st.ref_norm) * kr;
         st.ref_dip += (dip - st.ref_dip) * kr;
         st.heading_s += dt;
         let k = if st.heading_s < p.tau_mag {
-            (dt / st.heading_s).min(1.0)
+            min(dt / st.heading_s, 1.0)
         } else {
             dt / p.tau_mag
         };
         let d = err * k;
         st.heading_unc *= 1.0 - k;
-        self.delta = wrap(self.delta + d);
-        if !no_bias && p.tau_bias_mag > 0.0 && st.heading_s >= p.tau_mag {
+        let settled = st.heading_s >= p.tau_mag;
+        self.set_delta(wrap(self.delta + d));
+        if !no_bias && p.tau_bias_mag > 0.0 && settled {
             // The heading correction about earth z, in sensor axes (q_z(δ) commutes with it).
             let r_s = q6.conj().rotate(Vec3::new(0.0, 0.0, d));
             self.bias = clip(self.bias - r_s.scale(1.0 / p.tau_bias_mag), p.bias_clip);
@@ -760,7 +798,7 @@ impl OrientationFilter {
         // Rows of R_ES are the earth axes in sensor coordinates; I starts as E.
         self.q_gyr = quat_from_rows(east, north, up);
         self.q_acc = Quat::IDENTITY;
-        self.delta = 0.0;
+        self.set_delta(0.0);
         self.acc_lp = Vec3::new(0.0, 0.0, acc.norm());
         self.acc_lp_rate = Vec3::ZERO;
         self.acc_s = 0.0;
@@ -778,16 +816,16 @@ pub fn quat_from_rows(r0: Vec3, r1: Vec3, r2: Vec3) -> Quat {
     let (m20, m21, m22) = (r2.x, r2.y, r2.z);
     let trace = m00 + m11 + m22;
     let q = if trace > 0.0 {
-        let s = 2.0 * libm::sqrtf(1.0 + trace);
+        let s = 2.0 * sqrt(1.0 + trace);
         Quat::new(0.25 * s, (m21 - m12) / s, (m02 - m20) / s, (m10 - m01) / s)
     } else if m00 > m11 && m00 > m22 {
-        let s = 2.0 * libm::sqrtf(1.0 + m00 - m11 - m22);
+        let s = 2.0 * sqrt(1.0 + m00 - m11 - m22);
         Quat::new((m21 - m12) / s, 0.25 * s, (m01 + m10) / s, (m02 + m20) / s)
     } else if m11 > m22 {
-        let s = 2.0 * libm::sqrtf(1.0 + m11 - m00 - m22);
+        let s = 2.0 * sqrt(1.0 + m11 - m00 - m22);
         Quat::new((m02 - m20) / s, (m01 + m10) / s, 0.25 * s, (m12 + m21) / s)
     } else {
-        let s = 2.0 * libm::sqrtf(1.0 + m22 - m00 - m11);
+        let s = 2.0 * sqrt(1.0 + m22 - m00 - m11);
         Quat::new((m10 - m01) / s, (m02 + m20) / s, (m12 + m21) / s, 0.25 * s)
     };
     q.normalized()

@@ -1,6 +1,7 @@
 #![no_std]
 #![doc = include_str!("../README.md")]
-#![forbid(unsafe_code)]
+// Denied, not forbidden: `math::sqrt` uses the FPU instruction on the hub, the one exception.
+#![deny(unsafe_code)]
 
 pub mod body;
 pub mod fusion;

@@ -2,7 +2,8 @@
 //!
 //! Why not nalgebra here: its `f32` transcendental functions resolve to `std` on the host and to
 //! `libm` on the target, and the hub's frames must be byte-identical on both. Every function below
-//! calls `libm` explicitly, so host tests check the arithmetic the hub runs.
+//! calls [`sqrt`], [`sin_cos`] or `libm` explicitly, so host tests check the arithmetic the hub
+//! runs.
 //!
 //! Frames are zero-sized marker types. `Vector<F>` is a vector expressed in frame `F`;
 //! `Rotation<A, B>` (`q_AB`) rotates vectors from frame `B` to frame `A`, so
@@ -23,6 +24,99 @@ pub struct Earth;
 /// The world/lab frame for kinetics: X anterior (walking direction at calibration), Y up, Z right.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct World;
+
+/// √x, correctly rounded (IEEE 754), so the same bits on every target. On the Cortex-M4F it is
+/// the FPU's `vsqrt.f32` (one instruction, 14 cycles); libm's `sqrtf` there is an integer
+/// routine of some fifty instructions, and the fusion takes several square roots per sample.
+#[inline]
+pub fn sqrt(x: f32) -> f32 {
+    #[cfg(all(target_arch = "arm", target_abi = "eabihf"))]
+    {
+        let bits: u32;
+        // SAFETY: saves s0 on the stack, takes the root there and restores it, so no register
+        // the compiler uses changes; it touches no Rust-visible memory or flags. (The value
+        // travels through core registers because rustc's `sreg` operands need the `vfp2`
+        // target feature, which it does not infer from the hard-float target.) Invalid input
+        // gives the default NaN, as libm does.
+        #[allow(unsafe_code)]
+        unsafe {
+            core::arch::asm!(
+                "vpush {{s0}}",
+                "vmov s0, {x}",
+                "vsqrt.f32 s0, s0",
+                "vmov {r}, s0",
+                "vpop {{s0}}",
+                x = in(reg) x.to_bits(),
+                r = lateout(reg) bits,
+                options(pure, nomem, preserves_flags)
+            );
+        }
+        f32::from_bits(bits)
+    }
+    #[cfg(not(all(target_arch = "arm", target_abi = "eabihf")))]
+    {
+        libm::sqrtf(x)
+    }
+}
+
+/// The smaller of `a` and `b`, by one comparison: `f32::min` is a library call (`fminf`) on the
+/// hub. As with `f32::min`, a NaN `a` gives `b` (a NaN `b` is passed through).
+#[inline]
+pub fn min(a: f32, b: f32) -> f32 {
+    if a < b {
+        a
+    } else {
+        b
+    }
+}
+
+/// The larger of `a` and `b`; as [`min`].
+#[inline]
+pub fn max(a: f32, b: f32) -> f32 {
+    if a > b {
+        a
+    } else {
+        b
+    }
+}
+
+/// (sin x, cos x) in single precision only, within 2 ulp of the true values for |x| ≤ 64 rad.
+///
+/// Why not libm's `sinf`/`cosf`: they evaluate their kernels in `f64`, which the Cortex-M4F
+/// has no hardware for (about a thousand instructions per call in soft-float); the hub takes
+/// several per sensor and frame. Here: reduction by π/2 in three parts (the first two with
+/// short mantissas, so `k·part` is exact for |k| < 128), then the Taylor series of sin and cos
+/// on |r| ≤ π/4 to the x¹¹ and x¹² terms, whose first omitted terms are below 2·10⁻⁹. Larger
+/// or non-finite arguments go to libm.
+pub fn sin_cos(x: f32) -> (f32, f32) {
+    if x.is_nan() || libm::fabsf(x) > 64.0 {
+        return (libm::sinf(x), libm::cosf(x));
+    }
+    // π/2 = P1 + P2 + P3 (1.570770263671875, 2.6063062250614166e-5, 6.077094383272197e-11):
+    // P1 and P2 hold 16 significant bits each.
+    const P1: f32 = f32::from_bits(0x3fc9_0f00);
+    const P2: f32 = f32::from_bits(0x37da_a200);
+    const P3: f32 = f32::from_bits(0x2e85_a300);
+    let kf = x * core::f32::consts::FRAC_2_PI;
+    let k = (if kf < 0.0 { kf - 0.5 } else { kf + 0.5 }) as i32;
+    let kf = k as f32;
+    let r = ((x - kf * P1) - kf * P2) - kf * P3;
+    let r2 = r * r;
+    let s = r + r * r2
+        * (-1.0 / 6.0
+            + r2 * (1.0 / 120.0 + r2 * (-1.0 / 5040.0 + r2 * (1.0 / 362_880.0
+                - r2 * (1.0 / 39_916_800.0)))));
+    let c = 1.0
+        + r2 * (-0.5
+            + r2 * (1.0 / 24.0
+                + r2 * (-1.0 / 720.0 + r2 * (1.0 / 40_320.0 - r2 * (1.0 / 3_628_800.0)))));
+    match k & 3 {
+        0 => (s, c),
+        1 => (c, -s),
+        2 => (-s, -c),
+        _ => (-c, s),
+    }
+}
 
 /// A plain 3-vector without a frame, for internal arithmetic.
 #[derive(Clone, Copy, Debug, PartialEq, Default)]
@@ -65,7 +159,7 @@ impl Vec3 {
         self.dot(self)
     }
     pub fn norm(self) -> f32 {
-        libm::sqrtf(self.norm_squared())
+        sqrt(self.norm_squared())
     }
     pub fn scale(self, s: f32) -> Vec3 {
         Vec3::new(self.x * s, self.y * s, self.z * s)
@@ -80,7 +174,9 @@ impl Vec3 {
         }
     }
     pub fn is_finite(self) -> bool {
-        self.x.is_finite() && self.y.is_finite() && self.z.is_finite()
+        // x·0 is ±0 for finite x and NaN for ±∞ or NaN: one comparison instead of three
+        // bit tests (the hub checks every sample).
+        self.x * 0.0 + self.y * 0.0 + self.z * 0.0 == 0.0
     }
 }
 
@@ -154,7 +250,7 @@ impl Quat {
         self.w * o.w + self.x * o.x + self.y * o.y + self.z * o.z
     }
     pub fn norm(self) -> f32 {
-        libm::sqrtf(self.dot(self))
+        sqrt(self.dot(self))
     }
     /// Unit quaternion with non-negative w; identity if the input is degenerate.
     pub fn normalized(self) -> Quat {
@@ -166,22 +262,28 @@ impl Quat {
         Quat::new(self.w * s, self.x * s, self.y * s, self.z * s)
     }
     pub fn is_finite(self) -> bool {
-        self.w.is_finite() && self.x.is_finite() && self.y.is_finite() && self.z.is_finite()
+        // As `Vec3::is_finite`.
+        self.w * 0.0 + self.x * 0.0 + self.y * 0.0 + self.z * 0.0 == 0.0
     }
     /// Rotation by `angle` radians about the unit `axis`.
     pub fn from_axis_angle(axis: Vec3, angle: f32) -> Quat {
         let h = 0.5 * angle;
-        let s = libm::sinf(h);
-        Quat::new(libm::cosf(h), axis.x * s, axis.y * s, axis.z * s)
+        let (s, c) = sin_cos(h);
+        Quat::new(c, axis.x * s, axis.y * s, axis.z * s)
     }
     /// Rotation by the rotation vector `v` (axis × angle, rad).
     pub fn from_rotation_vector(v: Vec3) -> Quat {
-        let angle = v.norm();
-        if angle < 1e-6 {
-            // Second-order series keeps tiny increments accurate without dividing by ~0.
-            let h = v.scale(0.5);
-            return Quat::new(1.0 - 0.5 * h.norm_squared(), h.x, h.y, h.z).normalized();
+        let h = v.scale(0.5);
+        let h2 = h.norm_squared();
+        if h2 < 0.01 {
+            // Half angle below 0.1 rad (every gyro sample at 1 kHz, up to 11 000 °/s): the
+            // series of cos h and sin h / h in h², no square root, division or reduction; the
+            // first omitted terms are below 3·10⁻¹⁰.
+            let c = 1.0 + h2 * (-0.5 + h2 * (1.0 / 24.0 - h2 * (1.0 / 720.0)));
+            let sinc = 1.0 + h2 * (-1.0 / 6.0 + h2 * (1.0 / 120.0 - h2 * (1.0 / 5040.0)));
+            return Quat::new(c, h.x * sinc, h.y * sinc, h.z * sinc);
         }
+        let angle = 2.0 * sqrt(h2);
         Quat::from_axis_angle(v.scale(1.0 / angle), angle)
     }
     /// The rotation vector (axis × angle, rad) of this rotation, angle in [0, π].
@@ -397,11 +499,57 @@ mod tests {
     use super::*;
 
     #[test]
+    fn sin_cos_agrees_with_libm_to_two_ulp() {
+        // Every 1/1000 rad over the fast range, and the quadrant boundaries' neighbours.
+        let ulp = |v: f32| f32::EPSILON * libm::fabsf(v).max(f32::MIN_POSITIVE);
+        let mut worst = 0.0f32;
+        let mut x = -64.0f32;
+        while x <= 64.0 {
+            let (s, c) = sin_cos(x);
+            for (got, want) in [(s, libm::sin(x as f64)), (c, libm::cos(x as f64))] {
+                let err = libm::fabs(got as f64 - want) as f32;
+                // Relative near ±1, absolute (one ulp of 1) near the zeros.
+                worst = worst.max(err / ulp(want as f32).max(f32::EPSILON * 0.5));
+            }
+            x += 1e-3;
+        }
+        assert!(worst <= 2.0, "worst error {worst} ulp");
+        assert_eq!(sin_cos(0.0), (0.0, 1.0));
+        let (s, c) = sin_cos(1e3);
+        assert_eq!((s, c), (libm::sinf(1e3), libm::cosf(1e3)));
+        assert!(sin_cos(f32::NAN).0.is_nan());
+    }
+
+    #[test]
+    fn sqrt_is_correctly_rounded() {
+        for x in [0.0f32, 1e-30, 0.5, 2.0, 3.0, 1e10, f32::MAX] {
+            assert_eq!(sqrt(x), libm::sqrtf(x));
+            let r = sqrt(x) as f64;
+            assert!(libm::fabs(r * r - x as f64) <= (x as f64) * f32::EPSILON as f64);
+        }
+        assert!(sqrt(-1.0).is_nan());
+    }
+
+    #[test]
     fn rotation_vector_round_trip() {
         let v = Vec3::new(0.3, -1.2, 0.7);
         let q = Quat::from_rotation_vector(v);
         let back = q.to_rotation_vector();
         assert!((back - v).norm() < 1e-5, "{back:?}");
+    }
+
+    #[test]
+    fn rotation_vector_series_and_closed_form_agree() {
+        // Either side of the switch to the series, and tiny angles.
+        for angle in [1e-9f32, 1e-4, 0.05, 0.199, 0.2, 0.201, 1.0, 3.0] {
+            let axis = Vec3::new(0.48, -0.6, 0.64);
+            let q = Quat::from_rotation_vector(axis.scale(angle));
+            let (s, c) = (libm::sin(0.5 * angle as f64), libm::cos(0.5 * angle as f64));
+            let want = [c, 0.48 * s, -0.6 * s, 0.64 * s];
+            for (got, want) in q.to_array().into_iter().zip(want) {
+                assert!(libm::fabs(got as f64 - want) < 2e-7, "{angle}: {q:?}");
+            }
+        }
     }
 
     #[test]

@@ -97,6 +97,8 @@ pub struct Pipeline {
     last_state: [SegmentState; SEGMENT_COUNT],
     t0: Option<Instant>,
     next_frame: u64,
+    /// When frame `next_frame` is due (from `t0`; kept to spare a 64-bit division per tick).
+    next_due: Instant,
     calibration: CalibrationState,
     world_from_earth: Rotation<World, Earth>,
     sensor_from_segment: [Rotation<Sensor, crate::math::Segment>; SEGMENT_COUNT],
@@ -125,6 +127,7 @@ impl Pipeline {
             last_state: [SegmentState::default(); SEGMENT_COUNT],
             t0: None,
             next_frame: 0,
+            next_due: Instant::ZERO,
             calibration: CalibrationState::Idle,
             world_from_earth: Rotation::IDENTITY,
             sensor_from_segment: [Rotation::IDENTITY; SEGMENT_COUNT],
@@ -200,15 +203,21 @@ impl Pipeline {
     pub fn push(&mut self, set: &SampleSet) -> Option<SegmentFrame> {
         let t = set.time();
         self.counters.sample_sets = self.counters.sample_sets.wrapping_add(1);
-        let t0 = *self.t0.get_or_insert(t);
+        let t0 = match self.t0 {
+            Some(t0) => t0,
+            None => {
+                self.t0 = Some(t);
+                self.next_due = self.frame_time(t, self.next_frame);
+                t
+            }
+        };
         if t < t0 {
             return None;
         }
         for i in 0..SEGMENT_COUNT {
             self.ingest(i, set, t);
         }
-        let due = self.frame_time(t0, self.next_frame);
-        if t < due {
+        if t < self.next_due {
             self.accumulate_calibration(t, None);
             return None;
         }
@@ -218,6 +227,7 @@ impl Pipeline {
         let k_now = (t.micros - t0.micros) * self.cfg.frame_rate_hz as u64 / 1_000_000;
         let skipped = (k_now - self.next_frame) as u32;
         self.next_frame = k_now + 1;
+        self.next_due = self.frame_time(t0, self.next_frame);
         self.counters.frames_skipped = self.counters.frames_skipped.wrapping_add(skipped);
         self.counters.frames = self.counters.frames.wrapping_add(1);
         Some(self.build_frame(t, skipped > 0, &kinematics))
@@ -231,7 +241,7 @@ impl Pipeline {
         let s = ImuSample::from_raw(raw, &self.cfg.scale);
         let dt = match self.last_sample[i] {
             Some(prev) => match t.since(prev) {
-                Some(us) if us > 0 => us as f32 * 1e-6,
+                Some(us) if us > 0 => crate::time::seconds(us),
                 _ => {
                     self.counters.sensor_errors[i] =
                         self.counters.sensor_errors[i].saturating_add(1);
@@ -415,7 +425,7 @@ impl Pipeline {
                 if let (Some((t0, r0)), Some(t1)) = (self.prev_rate[i], self.last_sample[i]) {
                     if let Some(us) = t1.since(t0).filter(|&us| us > 0 && us < 100_000) {
                         let alpha_sensor =
-                            Vector::from_vec3((last_gyr - r0).scale(1e6 / us as f32));
+                            Vector::from_vec3((last_gyr - r0).scale(1e6 / crate::time::micros_f32(us)));
                         self.alpha[i] = seg_from_sensor.rotate(alpha_sensor).v;
                     }
                 }
@@ -462,7 +472,7 @@ impl Pipeline {
                 self.tracker.track()
             }
             Some(t0) => {
-                let dt = frame.t.since(t0).unwrap_or(0) as f32 * 1e-6;
+                let dt = crate::time::seconds(frame.t.since(t0).unwrap_or(0));
                 self.tracker.update(&feet, a[Segment::Pelvis.index()], dt)
             }
         };

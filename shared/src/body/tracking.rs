@@ -110,7 +110,7 @@ impl PelvisTracker {
                 let speed = (v_pred + d).norm();
                 points[f][j] = world.y < p.contact_height && speed < p.contact_speed;
                 if points[f][j] {
-                    lowest = lowest.min(world.y);
+                    lowest = crate::math::min(lowest, world.y);
                 }
             }
         }

@@ -348,7 +348,7 @@ impl GrfEstimator {
         if let Some((_, start)) = self.double_support {
             if !(contact[0] && contact[1]) {
                 if let Some(us) = t.since(start) {
-                    let d = us as f32 * 1e-6;
+                    let d = crate::time::seconds(us);
                     let (lo, hi) = self.params.double_support_range_s;
                     if d >= lo && d <= hi {
                         self.t_ds = d;
@@ -364,7 +364,7 @@ impl GrfEstimator {
     fn shares(&self, t: Instant) -> [(f32, f32); 2] {
         match (self.contact, self.double_support) {
             ([true, true], Some((leading, start))) => {
-                let dt = t.since(start).unwrap_or(0) as f32 * 1e-6;
+                let dt = crate::time::seconds(t.since(start).unwrap_or(0));
                 let (f, f_ap) = smooth_transition(dt, self.t_ds);
                 let mut s = [(0.0, 0.0); 2];
                 s[leading as usize] = (1.0 - f, 1.0 - f_ap);

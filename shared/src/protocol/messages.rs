@@ -235,6 +235,16 @@ pub(crate) enum HubWire {
     Pong { token: u32 },
 }
 
+/// [`HubWire`] by reference, for encoding: the same variants in the same order, so the same
+/// bytes, without copying a frame (or cloning the strings) on the way.
+#[derive(Serialize)]
+pub(crate) enum HubWireRef<'a> {
+    DeviceInfo(&'a DeviceInfo),
+    Frame(&'a WireFrame),
+    Status(&'a Status),
+    Pong { token: u32 },
+}
+
 use resolution as res;
 
 impl WireFrame {
@@ -304,6 +314,21 @@ impl WireFrame {
 }
 
 impl HubMessage {
+    /// The message's wire body into `buf` (postcard); its length.
+    pub(crate) fn encode_wire(&self, buf: &mut [u8]) -> Result<usize, postcard::Error> {
+        let frame;
+        let wire = match self {
+            HubMessage::DeviceInfo(d) => HubWireRef::DeviceInfo(d),
+            HubMessage::Frame(f) => {
+                frame = WireFrame::from_frame(f);
+                HubWireRef::Frame(&frame)
+            }
+            HubMessage::Status(s) => HubWireRef::Status(s),
+            HubMessage::Pong { token } => HubWireRef::Pong { token: *token },
+        };
+        postcard::to_slice(&wire, buf).map(|b| b.len())
+    }
+    #[cfg(test)]
     pub(crate) fn to_wire(&self) -> HubWire {
         match self {
             HubMessage::DeviceInfo(d) => HubWire::DeviceInfo(d.clone()),

@@ -78,8 +78,7 @@ impl Channel for HubMessage {
          rejected u16,supply u16} | Pong{token u32}",
     );
     fn encode_body(&self, buf: &mut [u8]) -> Result<usize, EncodeError> {
-        postcard::to_slice(&self.to_wire(), buf)
-            .map(|s| s.len())
+        self.encode_wire(buf)
             .map_err(|_| EncodeError::BufferTooSmall)
     }
     fn decode_body(buf: &[u8]) -> Result<Self, postcard::Error> {

@@ -36,18 +36,28 @@ fixed_le!(Fx16, i16, 2);
 fixed_le!(Fx32, i32, 4);
 fixed_le!(Fxu64, u64, 8);
 
+/// `x` (|x| < 2³¹) rounded to the nearest integer, halves away from zero: libm's `roundf`
+/// straight to an integer, without its bit manipulation (the hub quantises some 200 values a
+/// frame).
+fn round_i32(x: f32) -> i32 {
+    let t = x as i32; // toward zero
+    let frac = x - t as f32; // exact
+    t + i32::from(frac >= 0.5) - i32::from(frac <= -0.5)
+}
+
 /// Quantises `x` to steps of `step`; NaN/Inf become `i16::MIN` (not available).
 pub fn q16(x: f32, step: f32) -> Fx16 {
     if !x.is_finite() {
         return Fx16(i16::MIN);
     }
-    let r = libm::roundf(x / step);
-    Fx16(if r >= i16::MAX as f32 {
+    let r = x / step;
+    // Saturated before rounding: round(r) ≥ 32767 exactly when r ≥ 32766.5.
+    Fx16(if r >= 32_766.5 {
         i16::MAX
-    } else if r <= (i16::MIN + 1) as f32 {
+    } else if r <= -32_766.5 {
         i16::MIN + 1
     } else {
-        r as i16
+        round_i32(r) as i16
     })
 }
 
@@ -119,15 +129,17 @@ impl PackedQuat {
             if i == largest {
                 continue;
             }
-            let u = libm::roundf((ci * sign + INV_SQRT2) / SQRT2 * QMAX);
-            let u = if u < 0.0 {
+            let y = (ci * sign + INV_SQRT2) / SQRT2 * QMAX;
+            // Clamped to [0, QMAX] before rounding (round(y) ≤ 0 for y < 0.5, ≥ QMAX from
+            // QMAX − 0.5), then through u32: f32 → u64 is a library call on the hub.
+            let u = if y < 0.5 {
                 0
-            } else if u > QMAX {
-                QMAX as u64
+            } else if y >= QMAX - 0.5 {
+                QMAX as u32
             } else {
-                u as u64
+                round_i32(y) as u32
             };
-            bits |= u << shift;
+            bits |= u64::from(u) << shift;
             shift += 15;
         }
         let b = bits.to_le_bytes();
@@ -150,7 +162,7 @@ impl PackedQuat {
             sum += *ci * *ci;
             shift += 15;
         }
-        c[largest] = libm::sqrtf(if sum < 1.0 { 1.0 - sum } else { 0.0 });
+        c[largest] = crate::math::sqrt(if sum < 1.0 { 1.0 - sum } else { 0.0 });
         Quat::from_array(c).normalized()
     }
 }
@@ -159,6 +171,24 @@ impl PackedQuat {
 mod tests {
     use super::*;
     use crate::math::Vec3;
+
+    #[test]
+    fn quantising_rounds_as_roundf() {
+        let step = 0.1f32;
+        let mut x = -3300.0f32;
+        while x < 3300.0 {
+            for v in [x, x + 0.05, x - 0.05, libm::nextafterf(x + 0.05, 0.0)] {
+                let r = libm::roundf(v / step);
+                let want = r.clamp((i16::MIN + 1) as f32, i16::MAX as f32) as i16;
+                assert_eq!(q16(v, step), Fx16(want), "{v}");
+            }
+            x += 0.731;
+        }
+        for v in [-0.5f32, 0.5, -1.5, 2.5, 0.49999997, -0.49999997, 32_766.5, -32_766.5] {
+            let want = libm::roundf(v).clamp((i16::MIN + 1) as f32, i16::MAX as f32) as i16;
+            assert_eq!(q16(v, 1.0), Fx16(want), "{v}");
+        }
+    }
 
     #[test]
     fn sentinel_and_saturation() {

@@ -225,6 +225,26 @@ proptest! {
     })]
 
     #[test]
+    fn the_borrowed_wire_form_encodes_as_the_owned_one(f in arb_frame(), token in any::<u32>()) {
+        let status = crate::protocol::Status { t_us: 12_345, frames: token, ..Default::default() };
+        let identity = crate::hub::HubIdentity { firmware_version: "0.1.0", board: "test" };
+        let info = crate::hub::Hub::new(identity, crate::pipeline::PipelineConfig::default())
+            .device_info();
+        for m in [
+            HubMessage::Frame(f),
+            HubMessage::Status(status.clone()),
+            HubMessage::DeviceInfo(info.clone()),
+            HubMessage::Pong { token },
+        ] {
+            let mut fast = [0u8; MAX_PAYLOAD];
+            let n = m.encode_wire(&mut fast).map_err(|e| TestCaseError::fail(std::format!("{e}")))?;
+            let mut owned = [0u8; MAX_PAYLOAD];
+            let owned = postcard::to_slice(&m.to_wire(), &mut owned).map_err(|e| TestCaseError::fail(std::format!("{e}")))?;
+            prop_assert_eq!(&fast[..n], &owned[..]);
+        }
+    }
+
+    #[test]
     fn frames_round_trip_within_resolution(f in arb_frame(), seq in any::<u32>()) {
         let wire = encode_vec(&HubMessage::Frame(f), seq);
         let (ok, err, _) = decode_all::<HubMessage>(&wire);
