@@ -730,7 +730,10 @@ impl OrientationFilter {
         } else {
             0.0
         };
-        st.heading_unc = min(st.heading_unc + p.mag_heading_drift * dt, core::f32::consts::PI);
+        st.heading_unc = min(
+            st.heading_unc + p.mag_heading_drift * dt,
+            core::f32::consts::PI,
+        );
         let h_th = p.mag_heading_th + st.heading_unc;
         let h_ok = !heading_known || st.recovering || libm::fabsf(err) < h_th;
         if nd_ok && !h_ok {

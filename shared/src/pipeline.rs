@@ -233,6 +233,9 @@ impl Pipeline {
         Some(self.build_frame(t, skipped > 0, &kinematics))
     }
 
+    // Not inlined: in the per-tick loop it is the whole cost, and inlined into `push` (with the
+    // frame building) its induction variables spill to the stack.
+    #[inline(never)]
     fn ingest(&mut self, i: usize, set: &SampleSet, t: Instant) {
         let Some(raw) = set.get(i) else {
             self.counters.sensor_errors[i] = self.counters.sensor_errors[i].saturating_add(1);

@@ -44,7 +44,15 @@ mod tests {
 
     #[test]
     fn conversions_round_like_the_u64_cast() {
-        for us in [0u64, 1, 999, 16_777_217, 4_294_967_295, 4_294_967_296, u64::MAX] {
+        for us in [
+            0u64,
+            1,
+            999,
+            16_777_217,
+            4_294_967_295,
+            4_294_967_296,
+            u64::MAX,
+        ] {
             assert_eq!(micros_f32(us), us as f32, "{us}");
         }
         assert_eq!(seconds(1000), 1000.0 * 1e-6);
