@@ -30,55 +30,17 @@
 
 use core::hint::black_box;
 use core::panic::PanicInfo;
-use core::sync::atomic::{compiler_fence, Ordering};
 
 use cortex_m_rt::{entry, exception, ExceptionFrame};
 use cortex_m_semihosting::{debug, heprintln, hprintln};
 use stride_core::fusion::{FilterParams, OrientationFilter};
+use stride_firmware::boards::qemu::timer;
 use stride_core::imu::ImuSample;
 use stride_core::math::{Quat, Vec3, Vector};
 
 /// Updates per batch (3 s at the hub's 1 kHz sample rate).
 const UPDATES: usize = 3000;
 const DT: f32 = 0.001;
-/// Instructions per tick of the 25 MHz timer at `-icount shift=0` (1 ns per instruction).
-const INSTR_PER_TICK: u32 = 40;
-
-/// CMSDK APB timer 0 on mps2-an386: a 32-bit down counter.
-mod timer {
-    const BASE: usize = 0x4000_0000;
-    const CTRL: *mut u32 = BASE as *mut u32;
-    const VALUE: *mut u32 = (BASE + 0x4) as *mut u32;
-    const RELOAD: *mut u32 = (BASE + 0x8) as *mut u32;
-
-    pub fn start() {
-        // SAFETY: the timer's registers on this board; nothing else in the binary uses them.
-        unsafe {
-            CTRL.write_volatile(0);
-            RELOAD.write_volatile(u32::MAX);
-            VALUE.write_volatile(u32::MAX);
-            CTRL.write_volatile(1); // enable, PCLK, no interrupt
-        }
-    }
-
-    pub fn now() -> u32 {
-        // SAFETY: as above; reading VALUE has no side effect.
-        unsafe { VALUE.read_volatile() }
-    }
-}
-
-/// Instructions retired while `f` runs (timer resolution: 40 instructions).
-fn instructions(f: impl FnOnce()) -> u32 {
-    compiler_fence(Ordering::SeqCst);
-    let t0 = timer::now();
-    compiler_fence(Ordering::SeqCst);
-    f();
-    compiler_fence(Ordering::SeqCst);
-    let t1 = timer::now();
-    compiler_fence(Ordering::SeqCst);
-    t0.wrapping_sub(t1) * INSTR_PER_TICK
-}
-
 /// A loop of `12 * iters` instructions (10 `nop`s, `subs`, `bne` per iteration) plus about 4 for
 /// the call, the argument and the return.
 #[inline(never)]
@@ -207,7 +169,7 @@ fn main() -> ! {
     // The counter against a loop of known length: 12 instructions per iteration.
     let iters = 100_000;
     let expected = 12 * iters + 4;
-    let measured = instructions(|| known_loop(black_box(iters)));
+    let measured = timer::count(|| known_loop(black_box(iters)));
     hprintln!("bench calib expected={} measured={}", expected, measured);
 
     let mut raw = [Raw::default(); UPDATES];
@@ -216,12 +178,12 @@ fn main() -> ! {
     let s6 = stride_samples(&raw, false);
 
     // The loop without a filter: subtracted from every batch.
-    let baseline = instructions(|| {
+    let baseline = timer::count(|| {
         for s in s9.iter() {
             black_box(s);
         }
     });
-    let baseline_raw = instructions(|| {
+    let baseline_raw = timer::count(|| {
         for r in raw.iter() {
             black_box(r);
         }
@@ -229,7 +191,7 @@ fn main() -> ! {
     hprintln!("bench baseline stride={} vqf={}", baseline, baseline_raw);
 
     let mut f = OrientationFilter::new(FilterParams::default());
-    let n = instructions(|| {
+    let n = timer::count(|| {
         for s in s9.iter() {
             f.update(black_box(s), DT);
         }
@@ -245,7 +207,7 @@ fn main() -> ! {
     );
 
     let mut f = OrientationFilter::new(FilterParams::default());
-    let n = instructions(|| {
+    let n = timer::count(|| {
         for s in s6.iter() {
             f.update(black_box(s), DT);
         }
@@ -258,7 +220,7 @@ fn main() -> ! {
     let vqf_bytes = core::mem::size_of::<vqf_rs::VQF>();
     let quat = |q: vqf_rs::Quaternion| Quat::new(q.0, q.1, q.2, q.3);
     let mut v = vqf_rs::VQF::new(DT, None, None, None);
-    let n = instructions(|| {
+    let n = timer::count(|| {
         for r in raw.iter() {
             let r = black_box(r);
             v.update_gyr_with_ts(r.gyr, DT);
@@ -276,7 +238,7 @@ fn main() -> ! {
     );
 
     let mut v = vqf_rs::VQF::new(DT, None, None, None);
-    let n = instructions(|| {
+    let n = timer::count(|| {
         for r in raw.iter() {
             let r = black_box(r);
             v.update_gyr_with_ts(r.gyr, DT);

@@ -48,7 +48,6 @@ use core::cell::Cell;
 use core::convert::Infallible;
 use core::hint::black_box;
 use core::panic::PanicInfo;
-use core::sync::atomic::{compiler_fence, Ordering};
 
 use cortex_m_rt::{entry, exception, ExceptionFrame};
 use cortex_m_semihosting::{debug, heprintln, hprintln};
@@ -59,12 +58,11 @@ use stride_core::pipeline::{Pipeline, PipelineConfig};
 use stride_core::protocol::{encode, HostMessage, HubMessage, MAX_WIRE};
 use stride_core::time::Instant;
 use stride_firmware::boards::qemu;
+use stride_firmware::boards::qemu::timer;
 use stride_firmware::sampler::Sampler;
 use stride_firmware::sensor_app::SensorApp;
 use stride_firmware::watchdog::CountingWatchdog;
 
-/// Instructions per tick of the 25 MHz timer at `-icount shift=0`.
-const INSTR_PER_TICK: u32 = 40;
 /// The hub's sample period, µs.
 const TICK_US: u64 = 1000;
 /// Calibration window (the subject "stands" through it).
@@ -74,38 +72,6 @@ const CALIBRATE_WINDOW_US: u32 = 250_000;
 const WARMUP_US: u64 = 1_000_000;
 /// Length of the run after boot.
 const RUN_US: u64 = 3_500_000;
-
-mod timer {
-    const BASE: usize = 0x4000_0000;
-    const CTRL: *mut u32 = BASE as *mut u32;
-    const VALUE: *mut u32 = (BASE + 0x4) as *mut u32;
-    const RELOAD: *mut u32 = (BASE + 0x8) as *mut u32;
-
-    pub fn start() {
-        // SAFETY: the timer's registers on this board; nothing else in the binary uses them.
-        unsafe {
-            CTRL.write_volatile(0);
-            RELOAD.write_volatile(u32::MAX);
-            VALUE.write_volatile(u32::MAX);
-            CTRL.write_volatile(1);
-        }
-    }
-
-    /// Instructions elapsed since `start` (wraps after 171 s of virtual time).
-    #[inline(always)]
-    pub fn instructions() -> u32 {
-        // SAFETY: as above; reading VALUE has no side effect.
-        let v = unsafe { VALUE.read_volatile() };
-        (u32::MAX - v).wrapping_mul(super::INSTR_PER_TICK)
-    }
-}
-
-fn stamp() -> u32 {
-    compiler_fence(Ordering::SeqCst);
-    let t = timer::instructions();
-    compiler_fence(Ordering::SeqCst);
-    t
-}
 
 // ---- The fake parts --------------------------------------------------------------------------
 
@@ -564,7 +530,7 @@ fn main() -> ! {
             continue;
         }
         frames_seen = frames;
-        let i = stamp();
+        let i = timer::instructions();
         if now.get() < warm {
             continue;
         }
@@ -598,23 +564,23 @@ fn main() -> ! {
     let mut ages = [9u8; SEGMENT_COUNT];
     replay(&replay_bus, &mut fakes, &mut ages, &mut scratch, 1000);
     replay_bus.transactions.set(0);
-    let i0 = stamp();
+    let i0 = timer::instructions();
     replay(&replay_bus, &mut fakes, &mut ages, &mut scratch, ticks);
-    let with_fakes = stamp().wrapping_sub(i0);
+    let with_fakes = timer::instructions().wrapping_sub(i0);
     let replay_transactions = replay_bus.transactions.get();
     black_box(&scratch);
 
     let mut nulls: [(NullPart, NullPart); SEGMENT_COUNT] =
         core::array::from_fn(|_| (NullPart, NullPart));
     let mut ages = [9u8; SEGMENT_COUNT];
-    let i0 = stamp();
+    let i0 = timer::instructions();
     for _ in 0..ticks {
         replay_bus.now.set(replay_bus.now.get() + TICK_US);
         for ((imu, mag), age) in nulls.iter_mut().zip(ages.iter_mut()) {
             replay_node(imu, mag, age, &mut scratch, |_, age| age >= 10);
         }
     }
-    let without = stamp().wrapping_sub(i0);
+    let without = timer::instructions().wrapping_sub(i0);
     black_box(&scratch);
     let fake = with_fakes.saturating_sub(without);
     let fake_per_tick = fake / ticks.max(1);
@@ -697,19 +663,19 @@ fn breakdown(fake_per_tick: u32) {
     while now.get() < t0 + RUN_US {
         now.set(now.get() + TICK_US);
         let t = Instant::from_micros(now.get());
-        let i0 = stamp();
+        let i0 = timer::instructions();
         let set = sampler.tick(t);
-        let i1 = stamp();
+        let i1 = timer::instructions();
         let frame = calibrated.push(&set);
-        let i2 = stamp();
+        let i2 = timer::instructions();
         black_box(plain.push(&set));
-        let i3 = stamp();
+        let i3 = timer::instructions();
         let mut i4 = i3;
         if let Some(f) = frame {
             let n = encode(&HubMessage::Frame(f), seq, &mut out).ok();
             seq = seq.wrapping_add(1);
             black_box((n, &out));
-            i4 = stamp();
+            i4 = timer::instructions();
         }
         let costs = [
             i1.wrapping_sub(i0),

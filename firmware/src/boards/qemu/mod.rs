@@ -2,8 +2,10 @@
 //!
 //! The sensor bus is tunnelled over UART1 to a stride-sim process that runs the 17 simulated
 //! nodes ([`tunnel`]); UART0 carries the stride protocol to and from the host. Memory map and
-//! UART addresses follow QEMU's `hw/arm/mps2.c`.
+//! UART addresses follow QEMU's `hw/arm/mps2.c`. [`timer`] counts retired instructions for the
+//! benchmarks.
 
+pub mod timer;
 pub mod tunnel;
 mod uart;
 
