@@ -34,9 +34,9 @@ use core::panic::PanicInfo;
 use cortex_m_rt::{entry, exception, ExceptionFrame};
 use cortex_m_semihosting::{debug, heprintln, hprintln};
 use stride_core::fusion::{FilterParams, OrientationFilter};
-use stride_firmware::boards::qemu::timer;
 use stride_core::imu::ImuSample;
 use stride_core::math::{Quat, Vec3, Vector};
+use stride_firmware::boards::qemu::timer;
 
 /// Updates per batch (3 s at the hub's 1 kHz sample rate).
 const UPDATES: usize = 3000;
