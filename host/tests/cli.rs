@@ -1,15 +1,12 @@
 //! The `stride` binary on small inputs.
 
-use std::process::Command;
+mod common;
 
-fn stride() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_stride"))
-}
+use common::{exited, scratch, stride, succeeded};
+use std::path::PathBuf;
 
-fn tmp(name: &str) -> std::path::PathBuf {
-    let dir = std::env::temp_dir().join(format!("stride-cli-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).expect("temp dir");
-    dir.join(name)
+fn tmp(name: &str) -> PathBuf {
+    scratch("cli", name)
 }
 
 #[test]
@@ -27,11 +24,7 @@ fn decode_summarises_a_stream_as_json_and_writes_csv() {
         .arg("--json")
         .output()
         .expect("runs");
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    succeeded(&out);
     let text = String::from_utf8_lossy(&out.stdout);
     assert!(text.contains("\"frames\":720"), "{text}");
     assert!(
@@ -53,8 +46,7 @@ fn decode_rejects_a_file_that_is_not_a_stride_stream() {
     let path = tmp("noise.bin");
     std::fs::write(&path, b"this is not a stride stream\0at all\0").expect("write");
     let out = stride().arg("decode").arg(&path).output().expect("runs");
-    assert_eq!(out.status.code(), Some(3));
-    let err = String::from_utf8_lossy(&out.stderr);
+    let err = exited(&out, 3);
     assert!(
         err.contains("noise.bin") && err.contains("no valid stride message"),
         "{err}"
@@ -67,8 +59,7 @@ fn decode_names_a_missing_file() {
         .args(["decode", "/nonexistent/capture.bin"])
         .output()
         .expect("runs");
-    assert_eq!(out.status.code(), Some(1));
-    assert!(String::from_utf8_lossy(&out.stderr).contains("/nonexistent/capture.bin"));
+    assert!(exited(&out, 1).contains("/nonexistent/capture.bin"));
 }
 
 #[test]
@@ -80,11 +71,7 @@ fn demo_writes_segments_csv_and_prints_the_summary() {
         .arg(&dir)
         .output()
         .expect("runs");
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    succeeded(&out);
     let text = String::from_utf8_lossy(&out.stdout);
     for needle in [
         "frames received   960",
@@ -117,8 +104,7 @@ fn analyze_reports_malformed_input_with_file_and_line() {
         .arg(tmp("out"))
         .output()
         .expect("runs");
-    assert_eq!(out.status.code(), Some(3));
-    let err = String::from_utf8_lossy(&out.stderr);
+    let err = exited(&out, 3);
     assert!(
         err.contains("bad.osim:5:") && err.contains("HingeJoint"),
         "{err}"
@@ -135,7 +121,6 @@ fn analyze_reports_malformed_input_with_file_and_line() {
         .arg(tmp("out"))
         .output()
         .expect("runs");
-    assert_eq!(out.status.code(), Some(3));
-    let err = String::from_utf8_lossy(&out.stderr);
+    let err = exited(&out, 3);
     assert!(err.contains("q.mot:7:") && err.contains("'x'"), "{err}");
 }

@@ -1,21 +1,15 @@
 //! `stride import bvh` and `stride convert` on small inputs.
 
+mod common;
+
+use common::{exited, scratch, stride, succeeded};
 use std::fmt::Write as _;
 use std::path::PathBuf;
-use std::process::Command;
 use stride_host::osim::storage::Table;
 use stride_host::recording::Recording;
 
-fn stride() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_stride"))
-}
-
 fn tmp(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("stride-formats-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).expect("temp dir");
-    let p = dir.join(name);
-    let _ = std::fs::remove_file(&p);
-    p
+    scratch("formats", name)
 }
 
 /// A joint: name, parent, offset, end site.
@@ -145,11 +139,7 @@ fn an_mvn_bvh_imports_to_a_recording_whose_angles_convert_to_opensim() {
         .args(["--mass", "70", "--json"])
         .output()
         .expect("runs");
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    succeeded(&out);
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).expect("json");
     assert_eq!(v["frames"], 120);
     assert!(
@@ -192,11 +182,7 @@ fn an_mvn_bvh_imports_to_a_recording_whose_angles_convert_to_opensim() {
         .arg(&mot)
         .output()
         .expect("runs");
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    succeeded(&out);
     let t = Table::read(&mot).expect("an OpenSim table");
     assert!(t.in_degrees);
     let k = t.column("knee_angle_r").expect("knee_angle_r");
@@ -220,11 +206,7 @@ fn an_mvn_bvh_imports_to_a_recording_whose_angles_convert_to_opensim() {
         .arg(&sto)
         .output()
         .expect("runs");
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    succeeded(&out);
     let text = std::fs::read_to_string(&sto).expect("sto");
     assert!(text.starts_with("DataRate=240.000000\nDataType=Quaternion\nversion=3\n"));
     assert_eq!(text.lines().count(), 6 + 120);
@@ -237,7 +219,7 @@ fn an_mvn_bvh_imports_to_a_recording_whose_angles_convert_to_opensim() {
         .arg(&csv)
         .output()
         .expect("runs");
-    assert!(out.status.success());
+    succeeded(&out);
     assert_eq!(
         std::fs::read_to_string(&csv).expect("csv").lines().count(),
         1 + 120 * 17
@@ -267,8 +249,7 @@ fn a_bad_bvh_is_refused_naming_its_line_and_a_non_recording_with_exit_3() {
         .arg(tmp("bad.rec"))
         .output()
         .expect("runs");
-    assert_eq!(out.status.code(), Some(3));
-    let err = String::from_utf8_lossy(&out.stderr);
+    let err = exited(&out, 3);
     assert!(
         err.contains("bad.bvh:4:") && err.contains("'zero'"),
         "{err}"
@@ -282,8 +263,7 @@ fn a_bad_bvh_is_refused_naming_its_line_and_a_non_recording_with_exit_3() {
         .args(["--to", "mot"])
         .output()
         .expect("runs");
-    assert_eq!(out.status.code(), Some(3));
-    assert!(String::from_utf8_lossy(&out.stderr).contains("not a stride recording"));
+    assert!(exited(&out, 3).contains("not a stride recording"));
 }
 
 #[test]
@@ -298,8 +278,7 @@ fn a_recording_from_a_newer_stride_is_refused_naming_the_version() {
         .args(["--to", "csv"])
         .output()
         .expect("runs");
-    assert_eq!(out.status.code(), Some(3));
-    let err = String::from_utf8_lossy(&out.stderr);
+    let err = exited(&out, 3);
     assert!(
         err.contains(&format!("format v{}", h.format)) && err.contains("needed"),
         "{err}"
@@ -321,11 +300,7 @@ fn analyze_then_report_a_recording_and_decode_reads_recordings() {
         .arg("--json")
         .output()
         .expect("runs");
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    succeeded(&out);
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).expect("json");
     for f in [
         "joint_angles.mot",
@@ -349,11 +324,7 @@ fn analyze_then_report_a_recording_and_decode_reads_recordings() {
         .arg("--json")
         .output()
         .expect("runs");
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    succeeded(&out);
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).expect("json");
     assert!(v["plots"].as_u64().expect("plots") >= 8, "{v}");
     assert!(dir.join("report.html").is_file());
@@ -361,7 +332,7 @@ fn analyze_then_report_a_recording_and_decode_reads_recordings() {
     let empty = tmp("empty_dir");
     std::fs::create_dir_all(&empty).expect("dir");
     let out = stride().arg("report").arg(&empty).output().expect("runs");
-    assert_eq!(out.status.code(), Some(3));
+    exited(&out, 3);
 
     let out = stride()
         .arg("decode")
@@ -369,7 +340,7 @@ fn analyze_then_report_a_recording_and_decode_reads_recordings() {
         .arg("--json")
         .output()
         .expect("runs");
-    assert!(out.status.success());
+    succeeded(&out);
     let (d, _, _) = stride_host::stream::decode_all(&stream);
     assert!(
         String::from_utf8_lossy(&out.stdout).contains(&format!("\"frames\":{}", d.frames.len()))
@@ -388,7 +359,7 @@ fn every_subcommand_documents_examples_and_exit_codes() {
         vec!["simulate"],
     ] {
         let out = stride().args(&cmd).arg("--help").output().expect("runs");
-        assert!(out.status.success());
+        succeeded(&out);
         let help = String::from_utf8_lossy(&out.stdout);
         assert!(
             help.contains("Example") && help.contains("Exit codes"),

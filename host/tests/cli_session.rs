@@ -1,24 +1,18 @@
 //! `stride record`, `stride live` and `stride simulate` against hubs on local TCP ports.
 
+mod common;
+
+use common::{exited, scratch, stride, succeeded};
 use std::io::{Read, Write};
 use std::net::TcpListener;
 use std::path::{Path, PathBuf};
-use std::process::Command;
 use std::time::{Duration, Instant};
 use stride_core::protocol::{Decoder, HostMessage};
 use stride_host::recording::Recording;
 use stride_host::stream::decode_all;
 
-fn stride() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_stride"))
-}
-
 fn tmp(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("stride-session-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).expect("temp dir");
-    let p = dir.join(name);
-    let _ = std::fs::remove_file(&p);
-    p
+    scratch("session", name)
 }
 
 /// A hub that sends `bytes` (after `hold` more, keeps the connection open until the client
@@ -89,11 +83,7 @@ fn record_keeps_every_frame_the_hub_sent_and_the_commands() {
         .arg(&file)
         .output()
         .expect("runs");
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    succeeded(&out);
     let cmds = hub.join().expect("hub");
     assert!(
         matches!(cmds[0], HostMessage::SetBodyDimensions(_)),
@@ -127,7 +117,7 @@ fn record_keeps_every_frame_the_hub_sent_and_the_commands() {
         .arg(&file)
         .output()
         .expect("runs");
-    assert_eq!(again.status.code(), Some(1));
+    exited(&again, 1);
 }
 
 #[cfg(unix)]
@@ -159,11 +149,7 @@ fn ctrl_c_ends_a_recording_cleanly_with_everything_received_and_stops_the_hub() 
         libc::kill(child.id() as libc::pid_t, libc::SIGINT);
     }
     let out = child.wait_with_output().expect("ends");
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    succeeded(&out);
     let cmds = hub.join().expect("hub");
     assert_eq!(cmds.last(), Some(&HostMessage::Stop), "{cmds:?}");
     let rec = Recording::open(&file).expect("reads");
@@ -236,11 +222,7 @@ fn live_against_the_simulated_hub_sees_calibrated_frames_without_loss() {
         .args(["live", "--tcp", &addr, "--json"])
         .output()
         .expect("runs");
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    succeeded(&out);
     let _ = sim.wait();
     let text = String::from_utf8_lossy(&out.stdout);
     let v: serde_json::Value =

@@ -1,12 +1,10 @@
 //! `stride eval orientation` on the real BROAD trials (when ../shared/data is present) and on
 //! broken input.
 
-use std::path::PathBuf;
-use std::process::Command;
+mod common;
 
-fn stride() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_stride"))
-}
+use common::{exited, stride, succeeded};
+use std::path::PathBuf;
 
 fn tmp(name: &str) -> PathBuf {
     let dir = std::env::temp_dir().join(format!("stride-eval-{}-{name}", std::process::id()));
@@ -34,11 +32,7 @@ fn stride_beats_vqf_on_broad() {
         .arg(&est)
         .output()
         .expect("runs");
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    succeeded(&out);
     let text = String::from_utf8_lossy(&out.stdout);
     assert!(
         text.contains("removing one constant heading offset"),
@@ -132,8 +126,7 @@ fn a_malformed_mat_file_is_named_with_exit_code_3() {
         .arg(&dir)
         .output()
         .expect("runs");
-    assert_eq!(out.status.code(), Some(3));
-    let err = String::from_utf8_lossy(&out.stderr);
+    let err = exited(&out, 3);
     assert!(
         err.contains("bad_trial.mat") && err.contains("not a readable MATLAB v5 file"),
         "{err}"
@@ -147,8 +140,7 @@ fn missing_folder_or_trials_json_are_named_with_exit_code_1() {
         .args(["eval", "orientation", "--broad", "/nonexistent/broad"])
         .output()
         .expect("runs");
-    assert_eq!(out.status.code(), Some(1));
-    assert!(String::from_utf8_lossy(&out.stderr).contains("/nonexistent/broad/trials.json"));
+    assert!(exited(&out, 1).contains("/nonexistent/broad/trials.json"));
 
     let dir = tmp("nojson");
     std::fs::write(dir.join("x.mat"), b"").expect("write");
@@ -157,8 +149,7 @@ fn missing_folder_or_trials_json_are_named_with_exit_code_1() {
         .arg(&dir)
         .output()
         .expect("runs");
-    assert_eq!(out.status.code(), Some(1));
-    assert!(String::from_utf8_lossy(&out.stderr).contains("trials.json"));
+    assert!(exited(&out, 1).contains("trials.json"));
     // Malformed trials.json: invalid data.
     std::fs::write(dir.join("trials.json"), b"{ not json").expect("write");
     let out = stride()
@@ -166,7 +157,6 @@ fn missing_folder_or_trials_json_are_named_with_exit_code_1() {
         .arg(&dir)
         .output()
         .expect("runs");
-    assert_eq!(out.status.code(), Some(3));
-    assert!(String::from_utf8_lossy(&out.stderr).contains("trials.json"));
+    assert!(exited(&out, 3).contains("trials.json"));
     let _ = std::fs::remove_dir_all(&dir);
 }

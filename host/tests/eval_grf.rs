@@ -1,7 +1,9 @@
 //! `stride eval grf` on OpenSim's gait2392 walk (../shared/data), and its errors on bad trials.
 
+mod common;
+
+use common::{stride, succeeded};
 use std::path::PathBuf;
-use std::process::Command;
 
 fn trial() -> Option<PathBuf> {
     stride_sim::data::shared_data("opensim/gait2392")?;
@@ -48,7 +50,7 @@ fn the_cli_writes_json_in_the_issues_shape() {
     let dir = std::env::temp_dir().join(format!("stride-eval-grf-{}", std::process::id()));
     std::fs::create_dir_all(&dir).expect("dir");
     let json = dir.join("grf.json");
-    let out = Command::new(env!("CARGO_BIN_EXE_stride"))
+    let out = stride()
         .args(["eval", "grf", "--trial"])
         .arg(&trial)
         .arg("--json")
@@ -57,11 +59,7 @@ fn the_cli_writes_json_in_the_issues_shape() {
         .arg(dir.join("curves"))
         .output()
         .expect("runs");
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    succeeded(&out);
     let text = String::from_utf8_lossy(&out.stdout);
     assert!(
         text.contains("grf_vertical") && text.contains("0.97 / 9.3"),
