@@ -32,7 +32,7 @@
 //! `Copy`. All arithmetic is `f32`, every transcendental through `libm`.
 
 use crate::imu::{ImuSample, STANDARD_GRAVITY};
-use crate::math::{max, min, sin_cos, sqrt, Earth, Quat, Rotation, Sensor, Vec3, Vector};
+use crate::math::{clamp, max, min, sin_cos, sqrt, Earth, Quat, Rotation, Sensor, Vec3, Vector};
 
 const DEG: f32 = core::f32::consts::PI / 180.0;
 
@@ -358,7 +358,7 @@ fn wrap(x: f32) -> f32 {
 }
 
 fn clip(v: Vec3, m: f32) -> Vec3 {
-    Vec3::new(v.x.clamp(-m, m), v.y.clamp(-m, m), v.z.clamp(-m, m))
+    Vec3::new(clamp(v.x, -m, m), clamp(v.y, -m, m), clamp(v.z, -m, m))
 }
 
 fn max_abs(v: Vec3) -> f32 {

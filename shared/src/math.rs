@@ -80,6 +80,20 @@ pub fn max(a: f32, b: f32) -> f32 {
     }
 }
 
+/// `x` limited to [`lo`, `hi`] (NaN stays NaN). Not `f32::clamp`: that one asserts `lo ≤ hi`
+/// with a message that formats floats, which alone brings some 20 KB of float formatting into
+/// the firmware.
+#[inline]
+pub fn clamp(x: f32, lo: f32, hi: f32) -> f32 {
+    if x < lo {
+        lo
+    } else if x > hi {
+        hi
+    } else {
+        x
+    }
+}
+
 /// (sin x, cos x) in single precision only, within 2 ulp of the true values for |x| ≤ 64 rad.
 ///
 /// Why not libm's `sinf`/`cosf`: they evaluate their kernels in `f64`, which the Cortex-M4F

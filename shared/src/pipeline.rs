@@ -427,8 +427,9 @@ impl Pipeline {
                 // Mean angular acceleration between frames from the gyro's end-of-window rates.
                 if let (Some((t0, r0)), Some(t1)) = (self.prev_rate[i], self.last_sample[i]) {
                     if let Some(us) = t1.since(t0).filter(|&us| us > 0 && us < 100_000) {
-                        let alpha_sensor =
-                            Vector::from_vec3((last_gyr - r0).scale(1e6 / crate::time::micros_f32(us)));
+                        let alpha_sensor = Vector::from_vec3(
+                            (last_gyr - r0).scale(1e6 / crate::time::micros_f32(us)),
+                        );
                         self.alpha[i] = seg_from_sensor.rotate(alpha_sensor).v;
                     }
                 }

@@ -57,7 +57,7 @@ pub fn foot_points_relative(
 /// Y; Grood & Suntay 1983 for the knee; Wu et al. 2002).
 pub fn zxy_angles(r: Quat) -> (f32, f32, f32) {
     let m = r.matrix();
-    let b = libm::asinf(m[2][1].clamp(-1.0, 1.0));
+    let b = libm::asinf(crate::math::clamp(m[2][1], -1.0, 1.0));
     let c = libm::atan2f(-m[2][0], m[2][2]);
     let a = libm::atan2f(-m[0][1], m[1][1]);
     (a, b, c)

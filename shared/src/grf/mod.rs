@@ -121,13 +121,13 @@ pub fn centre_of_pressure(w: &Wrench, min_vertical: f32) -> Option<([f32; 2], f3
 /// The trailing foot's share in double support at time `t` after the leading foot's heel
 /// strike, for a double support lasting `t_ds`: `(vertical, mediolateral and moments, AP)`.
 pub fn smooth_transition(t: f32, t_ds: f32) -> (f32, f32) {
-    let x = (t / t_ds).clamp(0.0, 1.0);
+    let x = crate::math::clamp(t / t_ds, 0.0, 1.0);
     let f = libm::expf(-(2.0 * x) * (2.0 * x) * (2.0 * x));
     let k1 = libm::expf(4.0 / 9.0);
     let k2 = 0.5 * libm::expf(-4.0 / 3.0);
     let u = 2.0 * (x - 1.0 / 3.0);
     let f_ap = k1 * libm::expf(-u * u) - 2.0 * k2 * x;
-    (f, f_ap.clamp(0.0, 1.0))
+    (f, crate::math::clamp(f_ap, 0.0, 1.0))
 }
 
 /// Gait events and the split, per frame.
