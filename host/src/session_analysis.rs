@@ -53,7 +53,10 @@ pub fn kinetics_from_frames(
         Err(e) => return Kinetics::NotAvailable(format!("kinetics: {e}")),
     };
     let owned: Vec<SegmentFrame> = frames.iter().map(|f| **f).collect();
-    let opts = KineticsOptions::default();
+    let opts = KineticsOptions {
+        height_m: (body.height_m > 0.0).then_some(body.height_m as f64),
+        ..KineticsOptions::default()
+    };
     let mut warnings = Vec::new();
     let time = |f: &SegmentFrame| f.t.micros as f64 * 1e-6;
     let kin = match fit(&model, &mapping, &owned, &time, &opts, &mut warnings) {

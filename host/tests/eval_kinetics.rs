@@ -23,11 +23,11 @@ fn imu_driven_kinetics_on_subject01_walk1_meet_the_goals_reached_so_far() {
     };
     assert_eq!(r.report.stances, 2);
     let v = get("grf_vertical");
-    assert!(v.rho >= 0.985 && v.rmsd <= 6.0, "vertical {v:?}");
+    assert!(v.rho >= 0.99 && v.rmsd <= 6.0, "vertical {v:?}");
     let ap = get("grf_ap");
-    assert!(ap.rho >= 0.95 && ap.rmsd <= 4.5, "AP {ap:?}");
+    assert!(ap.rho >= 0.95 && ap.rmsd <= 4.0, "AP {ap:?}");
     let ml = get("grf_ml");
-    assert!(ml.rho >= 0.65 && ml.rmsd <= 3.5, "ML {ml:?}");
+    assert!(ml.rho >= 0.85 && ml.rmsd <= 2.0, "ML {ml:?}");
     let sag = get("grm_sagittal");
     assert!(sag.rho >= 0.95, "sagittal GRM {sag:?}");
     let knee = get("knee_force_pd");
@@ -53,12 +53,45 @@ fn imu_driven_kinetics_on_subject01_walk1_meet_the_goals_reached_so_far() {
     }
     // The bounded residuals balance most of the trial; the rest is reported, not hidden.
     assert!(
-        r.residual_frames < r.trial_frames / 4,
+        r.residual_frames < r.trial_frames / 10,
         "{} of {}",
         r.residual_frames,
         r.trial_frames
     );
     assert!(r.predicted.failures.len() >= r.residual_frames);
+}
+
+#[test]
+fn the_built_in_model_driven_by_the_imus_beats_the_seeds_predicted_ground_reaction() {
+    let Some(trial) = trial() else { return };
+    let opts = stride_host::kinetics::KineticsOptions::default();
+    let builtin = std::path::Path::new("builtin");
+    let r =
+        stride_host::eval::kinetics::evaluate(&trial, Some(builtin), 1, &opts).expect("evaluates");
+    assert_eq!(r.model, "built-in lower-limb model");
+    let get = |name: &str| {
+        r.report
+            .components
+            .iter()
+            .find(|c| c.name == name)
+            .map(|c| c.agreement)
+            .expect(name)
+    };
+    // The seed's IMC-PGRF figures (Karatsidis et al., Table 2): vertical 0.97 / 9.3 %BW, AP
+    // 0.91 / 5.5, ML 0.80 / 2.1, sagittal GRM 0.91.
+    let v = get("grf_vertical");
+    assert!(v.rho >= 0.97 && v.rmsd <= 9.3, "vertical {v:?}");
+    let ap = get("grf_ap");
+    assert!(ap.rho >= 0.91 && ap.rmsd <= 5.5, "AP {ap:?}");
+    let ml = get("grf_ml");
+    assert!(ml.rho >= 0.80 && ml.rmsd <= 2.1, "ML {ml:?}");
+    assert!(get("grm_sagittal").rho >= 0.91);
+    assert!(
+        r.residual_frames < r.trial_frames / 10,
+        "{} of {}",
+        r.residual_frames,
+        r.trial_frames
+    );
 }
 
 #[test]

@@ -49,9 +49,16 @@ pub struct KineticsArgs {
     #[arg(long, default_value_t = 6.0)]
     pub lowpass_hz: f64,
     /// Contact activation with linear ramps starting at this fraction of the thresholds
-    /// (default: on/off, as in the seed).
-    #[arg(long)]
+    /// (default 0.5).
+    #[arg(long, conflicts_with = "contact_on_off")]
     pub contact_ramp: Option<f64>,
+    /// Contact points on or off at the thresholds, as in the seed (no ramps).
+    #[arg(long)]
+    pub contact_on_off: bool,
+    /// Differentiate the fitted coordinates twice for the accelerations instead of fitting them
+    /// to the sensors' measured accelerations.
+    #[arg(long)]
+    pub differentiated_accelerations: bool,
     /// Drive the model's whole-body linear momentum by the hub's Newton–Euler total force.
     #[arg(long)]
     pub hub_total_force: bool,
@@ -148,8 +155,18 @@ fn kinetics(a: KineticsArgs) -> Result<(), CliError> {
         lowpass_hz: Some(a.lowpass_hz),
         ..Default::default()
     };
-    opts.contact.ramp_start = a.contact_ramp;
+    if a.contact_on_off {
+        opts.contact.ramp_start = None;
+    } else if let Some(r) = a.contact_ramp {
+        if !(0.0..1.0).contains(&r) {
+            return Err(CliError::InvalidData(format!(
+                "--contact-ramp {r}: the ramp starts at a fraction of the thresholds in [0, 1)"
+            )));
+        }
+        opts.contact.ramp_start = Some(r);
+    }
     opts.hub_total_force = a.hub_total_force;
+    opts.sensor_accelerations = !a.differentiated_accelerations;
     let report = kinetics::evaluate(&a.trial, a.model.as_deref(), a.seed, &opts)
         .map_err(|e| CliError::InvalidData(e.to_string()))?;
     for w in &report.warnings {

@@ -218,6 +218,9 @@ pub fn evaluate(
     let offset = motion.trial_t0 - motion.sim_time(0.0);
     let to_trial = |f: &stride_core::protocol::SegmentFrame| f.t.micros as f64 * 1e-6 + offset;
     let mapping = Mapping::default_for(&model).map_err(GrfEvalError::Input)?;
+    let mut opts = opts.clone();
+    opts.height_m = opts.height_m.or(Some(height));
+    let opts = &opts;
     let clock = std::time::Instant::now();
     let imc = kinematics_from_frames(&model, &mapping, &frames, &to_trial, opts, &mut warnings)
         .map_err(input)?;

@@ -7,6 +7,7 @@
 //! The same recruitment and reaction code also runs the reference: the model driven by optical
 //! kinematics with measured ground reactions (OMC-MGRF), see [`measured`].
 
+pub mod acceleration;
 pub mod contact;
 pub mod mapping;
 pub mod orientation_ik;
@@ -58,11 +59,18 @@ pub struct KineticsOptions {
     /// sensor's acceleration above), Hz; None: tracking alone.
     pub fusion_hz: Option<f64>,
     /// Set the pelvis' translational acceleration so that the model's whole-body linear momentum
-    /// changes as the hub's Newton–Euler total force says (the sum over all 17 sensors' measured
-    /// accelerations, not a twice-differentiated position). Off by default: on gait2392's walk
-    /// it improves the mediolateral force (ρ 0.71 → 0.77) but costs vertical and
-    /// anteroposterior agreement (ρ 0.989 → 0.978, 0.952 → 0.946).
+    /// changes as the hub's Newton–Euler total force says (the hub's own body model over all 17
+    /// sensors). Off by default: with `sensor_accelerations` the model's own bodies already move
+    /// as their sensors say, and the hub's force, applied at the model's mass centre, shifts the
+    /// split between the feet in double support (on gait2392's walk: ML ρ 0.900 → 0.875,
+    /// vertical RMSD 4.7 → 5.3 %BW).
     pub hub_total_force: bool,
+    /// Fit the generalised accelerations to the sensors' measured linear and angular
+    /// accelerations (see [`acceleration`]) instead of differentiating the coordinates twice.
+    pub sensor_accelerations: bool,
+    /// Body height, m, for the sensors' nominal places on the segments; None: from the model's
+    /// leg length.
+    pub height_m: Option<f64>,
 }
 
 impl Default for KineticsOptions {
@@ -81,6 +89,8 @@ impl Default for KineticsOptions {
             calibration_s: 0.25,
             fusion_hz: Some(0.5),
             hub_total_force: false,
+            sensor_accelerations: true,
+            height_m: None,
         }
     }
 }
@@ -178,6 +188,10 @@ pub fn kinematics_from_frames(
     let mut omega_w: Vec<Vector3<f64>> = Vec::new();
     // The hub's total ground reaction per kept frame (None where it has no estimate).
     let mut hub_force: Vec<Option<Vector3<f64>>> = Vec::new();
+    // Per kept frame, per mapping target: the sensor's acceleration and the segment's angular
+    // velocity, world.
+    let mut target_acc: Vec<Vec<Vector3<f64>>> = Vec::new();
+    let mut target_omega: Vec<Vec<Vector3<f64>>> = Vec::new();
     for f in &calibrated {
         if let Some(t0) = last_t {
             if f.t.micros <= t0 {
@@ -226,6 +240,24 @@ pub fn kinematics_from_frames(
             }
         }
         hub_force.push(any.then_some(total));
+        let v3 = |v: stride_core::math::Vec3| Vector3::new(v.x as f64, v.y as f64, v.z as f64);
+        target_acc.push(
+            mapping
+                .targets
+                .iter()
+                .map(|t| v3(f.segments[t.segment.index()].acceleration.v))
+                .collect(),
+        );
+        target_omega.push(
+            mapping
+                .targets
+                .iter()
+                .map(|t| {
+                    let i = t.segment.index();
+                    measured[i] * v3(f.segments[i].angular_velocity.v)
+                })
+                .collect(),
+        );
         times.push(time(f));
         rows.push(q.clone());
         fit_rms.push(quality.rms_error);
@@ -233,9 +265,11 @@ pub fn kinematics_from_frames(
             *acc += e * e;
         }
     }
+    let height = opts.height_m.unwrap_or_else(|| model_height(model));
+    let dims = stride_core::body::Dimensions::from_height(height as f32);
     if let (Some(fc), Some(axes)) = (opts.fusion_hz, tracker.world_axes_coords(model)) {
         fuse_root(
-            model, &tracker, axes, &times, &mut rows, &acc_w, &omega_w, fc,
+            model, &tracker, axes, &times, &mut rows, &acc_w, &omega_w, fc, &dims,
         );
     } else if opts.fusion_hz.is_some() {
         warnings.push(format!(
@@ -261,6 +295,26 @@ pub fn kinematics_from_frames(
         warnings,
     )
     .map_err(|e| KineticsError::Input(e.to_string()))?;
+    if opts.sensor_accelerations {
+        let sites = acceleration::SensorSites::nominal(model, mapping, &cal, &dims);
+        let measured = acceleration::measured_on_grid(
+            &frame_times,
+            &target_acc,
+            &target_omega,
+            &motion.times,
+            opts.lowpass_hz,
+        );
+        let mut coords = ik.fitted.clone();
+        if let Some(axes) = tracker.world_axes_coords(model) {
+            coords.extend(axes);
+        }
+        acceleration::AccelerationFit {
+            sites,
+            coords,
+            regularisation: 1e-3,
+        }
+        .motion(model, &mut motion, &measured);
+    }
     if opts.hub_total_force {
         match tracker.world_axes_coords(model) {
             Some(axes) => match_total_force(model, axes, &frame_times, &hub_force, &mut motion),
@@ -283,6 +337,24 @@ pub fn kinematics_from_frames(
         fit_per_segment,
         fitted: ik.fitted.clone(),
     })
+}
+
+/// A body height for a model from its leg: hip-to-ankle over stride's anthropometric fraction
+/// of height (thigh 0.245 H + shank 0.246 H, Winter 2009).
+fn model_height(model: &Model) -> f64 {
+    let mut poses = Vec::new();
+    body_poses(model, &model.default_q(), &mut poses);
+    let centre = |name: &str| {
+        model
+            .joints
+            .iter()
+            .find(|j| j.name == name)
+            .map(|j| poses[j.child_body].compose(&j.child_offset).trans)
+    };
+    match (centre("hip_r"), centre("ankle_r")) {
+        (Some(h), Some(a)) if (h - a).norm() > 0.3 => (h - a).norm() / (0.245 + 0.246),
+        _ => 1.75,
+    }
 }
 
 /// Shifts the root's translational accelerations so that `Σ m (a − g)` over the model's bodies
@@ -344,6 +416,7 @@ fn fuse_root(
     acc: &[Vector3<f64>],
     omega: &[Vector3<f64>],
     fc: f64,
+    dims: &stride_core::body::Dimensions,
 ) {
     let n = rows.len();
     if n < 8 {
@@ -364,8 +437,7 @@ fn fuse_root(
     } else {
         hips.iter().sum::<Vector3<f64>>() / hips.len() as f64
     };
-    let mount = stride_core::body::anthropometry::Dimensions::from_height(1.75)
-        .sensor_offset(stride_core::body::Segment::Pelvis);
+    let mount = dims.sensor_offset(stride_core::body::Segment::Pelvis);
     let r_local = mid + Vector3::new(mount.x as f64, mount.y as f64, mount.z as f64);
     let mut poses = Vec::new();
     let mut a_origin = vec![[0.0; 3]; n];
@@ -992,7 +1064,10 @@ mod tests {
 
     #[test]
     fn contact_points_switch_at_the_seeds_thresholds_or_ramp() {
-        let on_off = ContactParams::default();
+        let on_off = ContactParams {
+            ramp_start: None,
+            ..ContactParams::default()
+        };
         assert_eq!(activation(&on_off, 0.029, 1.19), 1.0);
         assert_eq!(activation(&on_off, 0.031, 0.1), 0.0);
         assert_eq!(activation(&on_off, 0.0, 1.21), 0.0);
