@@ -2,8 +2,9 @@
 //!
 //! - IMC-PGRF (stride): virtual IMUs from the trial's markers → the hub (fusion, calibration on
 //!   the synthetic N-pose) → frames → the host pipeline ([`crate::kinetics`]): the model fitted to
-//!   the segment orientations, pelvis tracked from foot contacts, inverse dynamics, recruitment
-//!   with foot contact actuators → predicted GRF&M, joint reaction forces and net moments.
+//!   the segment orientations, pelvis tracked from foot contacts, accelerations fitted to the
+//!   sensors', inverse dynamics, recruitment with foot contact actuators → predicted GRF&M, joint
+//!   reaction forces and net moments.
 //! - OMC-MGRF (reference): the same model driven by the trial's optical IK (`.mot`) with the
 //!   measured forces (its ExternalLoads `.xml`), the same recruitment (pelvis residuals absorb the
 //!   plates' inconsistency with the motion) and the same reaction code.
@@ -39,7 +40,8 @@ pub struct KineticsReport {
     pub trial_frames: usize,
     /// Mean orientation-fit RMS error, degrees.
     pub fit_error_deg: f64,
-    /// Wall time per frame of the whole host pipeline (orientation fit, filtering, geometry,
+    /// Wall time per frame of the whole host pipeline (orientation fit, filtering, acceleration
+    /// fit, geometry,
     /// inverse dynamics, contacts, recruitment, reactions), ms, single thread.
     pub ms_per_frame: f64,
     pub stage_ms: [(&'static str, f64); 6],
@@ -498,7 +500,7 @@ pub fn evaluate(
         fit_error_deg,
         ms_per_frame: wall / nf * 1e3,
         stage_ms: [
-            ("orientation fit + filtering", fit_s / nf * 1e3),
+            ("orientation fit, filtering, acceleration fit", fit_s / nf * 1e3),
             ("geometry", st.geometry / nf * 1e3),
             ("inverse dynamics", st.inverse_dynamics / nf * 1e3),
             ("contacts", st.contacts / nf * 1e3),

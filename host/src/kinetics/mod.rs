@@ -1,6 +1,7 @@
 //! Kinetics from IMU frames on the host (the seed's IMC-PGRF method): a musculoskeletal model
 //! driven by the hub's segment orientations ([`orientation_ik`]) with its pelvis translation
-//! tracked from foot contacts ([`translation`]), inverse dynamics, and muscle recruitment in which
+//! tracked from foot contacts ([`translation`]) and its accelerations fitted to the sensors'
+//! measured ones ([`acceleration`]), inverse dynamics, and muscle recruitment in which
 //! foot–floor contact actuators ([`contact`]) predict the ground reaction; then joint reaction
 //! forces and net moments ([`reaction`]).
 //!
