@@ -500,7 +500,10 @@ pub fn evaluate(
         fit_error_deg,
         ms_per_frame: wall / nf * 1e3,
         stage_ms: [
-            ("orientation fit, filtering, acceleration fit", fit_s / nf * 1e3),
+            (
+                "orientation fit, filtering, acceleration fit",
+                fit_s / nf * 1e3,
+            ),
             ("geometry", st.geometry / nf * 1e3),
             ("inverse dynamics", st.inverse_dynamics / nf * 1e3),
             ("contacts", st.contacts / nf * 1e3),
