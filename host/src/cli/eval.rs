@@ -48,13 +48,10 @@ pub struct KineticsArgs {
     /// Low-pass cut-off for the fitted coordinates before differentiation, Hz.
     #[arg(long, default_value_t = 6.0)]
     pub lowpass_hz: f64,
-    /// Contact activation with linear ramps starting at this fraction of the thresholds
-    /// (default 0.5).
-    #[arg(long, conflicts_with = "contact_on_off")]
-    pub contact_ramp: Option<f64>,
-    /// Contact points on or off at the thresholds, as in the seed (no ramps).
+    /// Contact activation with linear ramps starting at this fraction of the thresholds, e.g.
+    /// 0.5 (default: on/off, as in the seed).
     #[arg(long)]
-    pub contact_on_off: bool,
+    pub contact_ramp: Option<f64>,
     /// Differentiate the fitted coordinates twice for the accelerations instead of fitting them
     /// to the sensors' measured accelerations.
     #[arg(long)]
@@ -155,9 +152,7 @@ fn kinetics(a: KineticsArgs) -> Result<(), CliError> {
         lowpass_hz: Some(a.lowpass_hz),
         ..Default::default()
     };
-    if a.contact_on_off {
-        opts.contact.ramp_start = None;
-    } else if let Some(r) = a.contact_ramp {
+    if let Some(r) = a.contact_ramp {
         if !(0.0..1.0).contains(&r) {
             return Err(CliError::InvalidData(format!(
                 "--contact-ramp {r}: the ramp starts at a fraction of the thresholds in [0, 1)"

@@ -6,9 +6,9 @@
 //! the friction pyramid, t₁ anterior and t₂ lateral in the floor plane), so any non-negative
 //! combination keeps the tangential force within μ times the normal force. A point is active when
 //! it is lower than `height` above the floor and slower than `speed` (the seed's 0.03 m and
-//! 1.2 m/s), by default with linear ramps (full strength below half the thresholds, none at them)
-//! instead of the seed's on/off, which keeps the predicted force from jumping when a point
-//! crosses a threshold.
+//! 1.2 m/s), on/off as in the seed or optionally with linear ramps (full strength below a
+//! fraction of the thresholds, none at them), which keeps the predicted force from jumping when
+//! a point crosses a threshold.
 //!
 //! The floor is the plane Y = 0 of ground (the lab frame: X anterior, Y up, Z right).
 
@@ -16,8 +16,7 @@ use crate::osim::model::Model;
 use nalgebra::Vector3;
 
 /// Parameters of the contact model; the defaults are the seed's values (Karatsidis et al.,
-/// Methods: 18 points 1 mm beneath each foot, μ = 0.5, thresholds 0.03 m and 1.2 m/s), with
-/// activation ramps below the thresholds.
+/// Methods: 18 points 1 mm beneath each foot, μ = 0.5, thresholds 0.03 m and 1.2 m/s, on/off).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ContactParams {
     /// Friction coefficient of the pyramid.
@@ -34,10 +33,11 @@ pub struct ContactParams {
     /// single support is comparable to the leg muscles'.
     pub strength_bw: f64,
     /// Linear ramps from full strength at `ramp_start` × threshold to none at the threshold
-    /// (height and speed alike); `None`: on/off as in the seed. Default 0.5: a foot landing or
-    /// lifting off then loads or unloads its points gradually. On subject01 walk1 the ramps
-    /// improve every ground and joint reaction figure on gait2392 and the built-in model alike
-    /// (starts 0.3–0.7 all do; 0.5 is not fitted to it).
+    /// (height and speed alike); `None` (the default): on/off as in the seed. With ramps a foot
+    /// landing or lifting off loads or unloads its points gradually; on subject01 walk1 a start
+    /// of 0.5 improves every ground and joint reaction figure on gait2392 and the built-in model
+    /// alike (starts 0.3–0.7 all do), an option rather than the default so the model stays the
+    /// seed's unless asked.
     pub ramp_start: Option<f64>,
 }
 
@@ -49,7 +49,7 @@ impl Default for ContactParams {
             speed: 1.2,
             depth: 0.001,
             strength_bw: 0.3,
-            ramp_start: Some(0.5),
+            ramp_start: None,
         }
     }
 }
