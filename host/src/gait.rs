@@ -62,7 +62,12 @@ pub fn event_timing(reference: &[Stance], predicted: &[Stance]) -> (f64, f64, us
     for r in reference {
         let best = predicted
             .iter()
-            .map(|p| (r.toe_off.min(p.toe_off) - r.heel_strike.max(p.heel_strike), p))
+            .map(|p| {
+                (
+                    r.toe_off.min(p.toe_off) - r.heel_strike.max(p.heel_strike),
+                    p,
+                )
+            })
             .filter(|o| o.0 > 0.0)
             .max_by(|a, b| a.0.total_cmp(&b.0));
         if let Some((_, p)) = best {
@@ -185,7 +190,10 @@ mod tests {
         assert_eq!(kin.len(), 2);
         let (hs, to, n) = event_timing(&plates, &kin);
         assert_eq!(n, 2);
-        assert!((hs - 0.02).abs() < 1e-6 && (to - 0.03).abs() < 1e-6, "{hs} {to}");
+        assert!(
+            (hs - 0.02).abs() < 1e-6 && (to - 0.03).abs() < 1e-6,
+            "{hs} {to}"
+        );
         // A fast foot is not down however low.
         let fast = vec![2.0; t.len()];
         assert!(stances_from_kinematics(&t, &h, &fast, 0.03, 1.2).is_empty());
