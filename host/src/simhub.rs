@@ -148,8 +148,8 @@ pub fn serve_in_process(
 
 /// Serves one client on `listener` with the firmware image `elf` under QEMU: the client's bytes
 /// go to the firmware's UART0 and back, the scenario's setup commands first; the firmware's
-/// sensor bus (tunnelled over UART1) is served from stride-sim's simulated parts once the hub
-/// streams.
+/// sensor bus (tunnelled over the board's Ethernet) is served from stride-sim's simulated
+/// parts once the hub streams, paced to the wall clock (the hub streams in real time).
 pub fn serve_qemu(
     listener: &TcpListener,
     elf: &Path,
@@ -188,7 +188,7 @@ pub fn serve_qemu(
                     }
                     Err(e) if e.kind() == std::io::ErrorKind::WouldBlock => {
                         if Instant::now() > deadline {
-                            return Err("QEMU did not connect its UARTs within 10 s".into());
+                            return Err("QEMU did not connect UART0 and its Ethernet tunnel within 10 s".into());
                         }
                         std::thread::sleep(Duration::from_millis(5));
                     }
@@ -197,7 +197,7 @@ pub fn serve_qemu(
             }
         };
         let mut uart0 = accept(&l0)?;
-        let mut uart1 = accept(&l1)?;
+        let mut tunnel = accept(&l1)?;
         let mut served = Served::default();
         let mut wire = [0u8; MAX_WIRE];
         // The scenario's setup goes first, with sequence numbers of its own; the client's
@@ -206,7 +206,7 @@ pub fn serve_qemu(
             let n = encode(&cmd, seq as u32, &mut wire).map_err(|e| e.to_string())?;
             uart0.write_all(&wire[..n]).map_err(|e| e.to_string())?;
         }
-        // Client → UART0 in a thread; samples → UART1 in another; UART0 → client here.
+        // Client → UART0 in a thread; the bus tunnel in another; UART0 → client here.
         let mut c_in = client.try_clone().map_err(|e| e.to_string())?;
         let mut u0_out = uart0.try_clone().map_err(|e| e.to_string())?;
         let up = std::thread::spawn(move || -> (u64, u64) {
@@ -221,10 +221,10 @@ pub fn serve_qemu(
             let st = d.stats();
             (st.ok, st.corrupt + st.schema_mismatch + st.malformed)
         });
-        let u1_ctl = uart1.try_clone().map_err(|e| e.to_string())?;
-        // The firmware's sensor bus, tunnelled over UART1, served from the simulated parts. Its
-        // first tick waits until the hub streams (the client's Start), as a hub takes samples
-        // only while streaming; the simulated walk then starts with its N-pose.
+        let tunnel_ctl = tunnel.try_clone().map_err(|e| e.to_string())?;
+        // The firmware's sensor bus, tunnelled over Ethernet, served from the simulated parts.
+        // Its first tick waits until the hub streams (the client's Start), as a hub takes
+        // samples only while streaming; the simulated walk then starts with its N-pose.
         let streaming = Arc::new(AtomicBool::new(false));
         let quit = Arc::new(AtomicBool::new(false));
         let (st, q) = (Arc::clone(&streaming), Arc::clone(&quit));
@@ -233,9 +233,10 @@ pub fn serve_qemu(
             let mut bus = stride_sim::bus::Bus::new(sc.imus(), stride_sim::bus::FaultScript::new());
             let end_us = (sc.seconds * 1e6) as u64;
             let r = stride_sim::qemu::serve_bus_tunnel(
-                &mut uart1,
+                &mut tunnel,
                 &mut bus,
                 end_us,
+                stride_sim::qemu::Pace::RealTime,
                 &mut || {
                     while !st.load(Ordering::SeqCst) && !q.load(Ordering::SeqCst) {
                         std::thread::sleep(Duration::from_millis(5));
@@ -294,7 +295,7 @@ pub fn serve_qemu(
         let _ = uart0.shutdown(std::net::Shutdown::Both);
         // Unblock the bus server if the firmware stopped asking.
         quit.store(true, Ordering::SeqCst);
-        let _ = u1_ctl.shutdown(std::net::Shutdown::Both);
+        let _ = tunnel_ctl.shutdown(std::net::Shutdown::Both);
         let (ok, bad) = up.join().unwrap_or((0, 0));
         served.commands = ok;
         served.bad_commands = bad;

@@ -1,15 +1,16 @@
-//! The hub on QEMU's `mps2-an386`: UART0 carries the stride protocol, UART1 the tunnel to the
-//! simulated sensor bus (stride-sim runs the 17 nodes and owns time). Runs until the simulator
-//! sends `End`, then exits QEMU through semihosting.
+//! The hub on QEMU's `mps2-an386`: UART0 carries the stride protocol, the Ethernet controller
+//! the tunnel to the simulated sensor bus (stride-sim runs the 17 nodes and owns time). Runs
+//! until the simulator sends `End`, then exits QEMU through semihosting.
 //!
 //! ```text
 //! qemu-system-arm -machine mps2-an386 -cpu cortex-m4 -nographic -monitor none \
 //!     -semihosting-config enable=on,target=native \
-//!     -serial tcp:127.0.0.1:P0 -serial tcp:127.0.0.1:P1 -kernel qemu
+//!     -serial tcp:127.0.0.1:P0,nodelay=on -nic socket,model=lan9118,connect=127.0.0.1:P1 \
+//!     -kernel qemu
 //! ```
 //!
-//! QEMU connects to both ports as a client at start-up, so the host and the simulator listen
-//! first. `-monitor none` keeps QEMU's monitor off stdio (with `-nographic` and explicit
+//! QEMU connects to both ports as a client at start-up (the socket netdev carries each frame as
+//! a 4-byte length and the frame), so the host and the simulator listen first. `-monitor none` keeps QEMU's monitor off stdio (with `-nographic` and explicit
 //! `-serial`s it would otherwise print a prompt there and read stdin). The exit status is 0 after
 //! `End`, 1 after a panic or fault.
 //!
@@ -28,20 +29,24 @@ use cortex_m_semihosting::{debug, heprintln, hprintln};
 use embedded_io::Write;
 use stride_core::protocol::bus::{BusRequest, BusResponse};
 use stride_core::time::Instant;
-use stride_firmware::boards::qemu::{self, Tunnel, TunnelDelay, TunnelDevice, Uarts};
+use stride_firmware::boards::qemu::{
+    self, EthLink, Lan9118, Tunnel, TunnelDelay, TunnelDevice, Uart,
+};
 use stride_firmware::sampler::Sampler;
 use stride_firmware::sensor_app::SensorApp;
 use stride_firmware::watchdog::CountingWatchdog;
 
 #[entry]
 fn main() -> ! {
-    let Some(Uarts {
-        uart0: mut host,
-        uart1: link,
-    }) = Uarts::take()
-    else {
-        panic!("UARTs already taken");
+    let Some(mut host) = Uart::take_uart0() else {
+        panic!("UART0 already taken");
     };
+    let eth = match Lan9118::take(stride_core::protocol::bus::HUB_MAC) {
+        Some(Ok(eth)) => eth,
+        Some(Err(e)) => panic!("Ethernet controller: {:?}", e),
+        None => panic!("Ethernet controller already taken"),
+    };
+    let link = EthLink::new(eth);
     let tunnel = RefCell::new(Tunnel::new(link));
     let devices = core::array::from_fn(|i| {
         (
@@ -90,11 +95,13 @@ fn main() -> ! {
     let t = tunnel.borrow();
     hprintln!(
         "stride-firmware: bus ended: {} sample sets, {} frames, {} transactions, {} link errors, \
-         {} unexpected replies, {} commands ({} rejected frames), {} encode failures, {} ticks",
+         {} dropped Ethernet frames, {} unexpected replies, {} commands ({} rejected frames), \
+         {} encode failures, {} ticks",
         counters.sample_sets,
         counters.frames,
         t.transactions,
         t.link_errors,
+        t.port().dropped,
         unexpected,
         command_stats.ok,
         command_stats.corrupt + command_stats.schema_mismatch + command_stats.malformed,

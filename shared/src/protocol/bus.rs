@@ -9,6 +9,14 @@
 use super::{Channel, EncodeError};
 use serde::{Deserialize, Serialize};
 
+/// EtherType of the tunnel's frames when it runs over the board's Ethernet controller (IEEE
+/// 802 local experimental EtherType 1).
+pub const ETHERTYPE: u16 = 0x88B5;
+/// The hub's MAC address on the tunnel (locally administered).
+pub const HUB_MAC: [u8; 6] = [0x02, 0x53, 0x54, 0x52, 0x00, 0x01];
+/// The simulator's MAC address on the tunnel (locally administered).
+pub const SIM_MAC: [u8; 6] = [0x02, 0x53, 0x54, 0x52, 0x00, 0x02];
+
 /// Bytes one write-carrying operation holds (longer writes are split into several).
 pub const OP_BYTES: usize = 32;
 /// Operations per transaction.

@@ -1,14 +1,19 @@
 //! QEMU's `mps2-an386` machine (Cortex-M4F on the ARM MPS2 FPGA board, AN386 image).
 //!
-//! The sensor bus is tunnelled over UART1 to a stride-sim process that runs the 17 simulated
-//! nodes ([`tunnel`]); UART0 carries the stride protocol to and from the host. Memory map and
-//! UART addresses follow QEMU's `hw/arm/mps2.c`.
+//! The sensor bus is tunnelled to a stride-sim process that runs the 17 simulated nodes
+//! ([`tunnel`]), in raw Ethernet frames through the board's LAN9118-compatible controller
+//! ([`lan9118`], [`eth_link`]); UART0 carries the stride protocol to and from the host. Memory
+//! map, UART and Ethernet addresses follow QEMU's `hw/arm/mps2.c`.
 
+pub mod eth_link;
+pub mod lan9118;
 pub mod tunnel;
 mod uart;
 
+pub use eth_link::EthLink;
+pub use lan9118::Lan9118;
 pub use tunnel::{Tunnel, TunnelDelay, TunnelDevice, TunnelError};
-pub use uart::{Uart, Uarts};
+pub use uart::Uart;
 
 use stride_core::hub::HubIdentity;
 

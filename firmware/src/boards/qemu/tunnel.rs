@@ -1,4 +1,4 @@
-//! The QEMU board's sensor bus: every SPI transaction goes over UART1 to the stride-sim process
+//! The QEMU board's sensor bus: every SPI transaction goes over the link to the stride-sim process
 //! that runs the simulated parts ([`stride_core::protocol::bus`]), one request and one response
 //! each; the simulator also owns time (`Now`, `Tick`).
 //!
@@ -51,13 +51,18 @@ impl<P: Read + ReadReady + Write> Tunnel<P> {
         }
     }
 
+    /// The port the tunnel runs over.
+    pub fn port(&self) -> &P {
+        &self.port
+    }
+
     /// Sends a request (a port error counts as a link error: the answer will not come).
     pub fn send(&mut self, req: &BusRequest) {
         let mut wire = [0u8; MAX_WIRE];
         match encode(req, self.seq, &mut wire) {
             Ok(n) => {
                 self.seq = self.seq.wrapping_add(1);
-                if self.port.write_all(&wire[..n]).is_err() {
+                if self.port.write_all(&wire[..n]).is_err() || self.port.flush().is_err() {
                     self.link_errors = self.link_errors.wrapping_add(1);
                 }
             }

@@ -1,9 +1,10 @@
 //! Driver for the CMSDK APB UART (ARM DDI0479C, chapter 4) as QEMU models it
 //! (`hw/char/cmsdk-apb-uart.c`): one byte of buffer each way, polled, no interrupts.
 //!
-//! The two UARTs the firmware uses are handed out once by [`Uarts::take`]; each [`Uart`] owns its
-//! register block, which is what makes the volatile accesses below sound. This file is the only
-//! place in the crate with `unsafe`.
+//! UART0, the stride protocol's port, is handed out once by [`Uart::take_uart0`]; the [`Uart`]
+//! owns its register block, which is what makes the volatile accesses below sound. (The bus
+//! tunnel left UART1 for the Ethernet controller, [`super::lan9118`]: a byte through QEMU's
+//! UART model costs a round of its main loop, about 30 µs on a small host.)
 //!
 //! QEMU behaviour worth knowing:
 //! - Writing `DATA` while `STATE.TXFULL` is set *replaces* the pending byte (QEMU flags an
@@ -22,8 +23,6 @@ use core::sync::atomic::{AtomicBool, Ordering};
 
 /// Base address of UART0 (the stride protocol to the host).
 pub const UART0_BASE: usize = 0x4000_4000;
-/// Base address of UART1 (the simulator's sensor link).
-pub const UART1_BASE: usize = 0x4000_5000;
 
 /// Baud rate the UARTs are set to. QEMU does not pace bytes by it, but a real CMSDK UART would.
 pub const BAUD: u32 = 115_200;
@@ -49,37 +48,23 @@ pub struct Uart {
     base: usize,
 }
 
-/// The board's UARTs, handed out once.
-pub struct Uarts {
-    /// UART0 at 0x4000_4000: the stride protocol (hub → host frames, host → hub commands).
-    pub uart0: Uart,
-    /// UART1 at 0x4000_5000: the simulator's sensor link.
-    pub uart1: Uart,
-}
-
 static TAKEN: AtomicBool = AtomicBool::new(false);
 
-impl Uarts {
-    /// Initialises both UARTs and returns them; `None` on every call after the first, so each
-    /// register block has exactly one owner.
-    pub fn take() -> Option<Uarts> {
+impl Uart {
+    /// Initialises UART0 at 0x4000_4000 (the stride protocol: hub → host frames, host → hub
+    /// commands) and returns it; `None` on every call after the first, so the register block
+    /// has exactly one owner.
+    pub fn take_uart0() -> Option<Uart> {
         if TAKEN.swap(true, Ordering::AcqRel) {
             return None;
         }
-        let bauddiv = (super::PCLK_HZ / BAUD).max(BAUDDIV_MIN);
-        let mut uarts = Uarts {
-            uart0: Uart { base: UART0_BASE },
-            uart1: Uart { base: UART1_BASE },
-        };
-        uarts.uart0.init(bauddiv);
-        uarts.uart1.init(bauddiv);
-        Some(uarts)
+        let mut uart = Uart { base: UART0_BASE };
+        uart.init((super::PCLK_HZ / BAUD).max(BAUDDIV_MIN));
+        Some(uart)
     }
-}
 
-impl Uart {
     fn read_reg(&self, offset: usize) -> u32 {
-        // SAFETY: `base` is one of the board's UART register blocks (set only in `Uarts::take`),
+        // SAFETY: `base` is one of the board's UART register blocks (set only in `take_uart0`),
         // `offset` is one of the register offsets above, so the address is a valid, aligned,
         // always-mapped MMIO register. Register reads have no side effect beyond the device's
         // own (a `DATA` read pops the received byte), and this `Uart` is the block's only owner.

@@ -1,7 +1,10 @@
 //! The QEMU bridge: runs the hub firmware on `qemu-system-arm -machine mps2-an386`, sends the
-//! host's commands on UART0, serves the firmware's sensor bus on UART1 (the tunnel of
-//! [`stride_core::protocol::bus`]: the 17 simulated nodes of [`crate::bus`], faults scripted in
-//! time, the simulation's clock), and collects everything the firmware sends on UART0.
+//! host's commands on UART0, serves the firmware's sensor bus over the board's Ethernet
+//! controller (the tunnel of [`stride_core::protocol::bus`] in raw Ethernet frames, [`netdev`]:
+//! the 17 simulated nodes of [`crate::bus`], faults scripted in time, the simulation's clock),
+//! and collects everything the firmware sends on UART0.
+
+pub mod netdev;
 
 use crate::bus::{Bus, FaultCounters, FaultScript};
 use crate::session::Scenario;
@@ -99,8 +102,9 @@ impl Drop for KillOnDrop {
     }
 }
 
-/// The `qemu-system-arm` arguments for a firmware image with UART0/UART1 on two TCP ports.
-pub fn qemu_args(elf: &Path, uart0: u16, uart1: u16) -> Vec<String> {
+/// The `qemu-system-arm` arguments for a firmware image with UART0 on TCP port `uart0` and the
+/// Ethernet controller (the bus tunnel) on TCP port `tunnel`; QEMU connects to both as a client.
+pub fn qemu_args(elf: &Path, uart0: u16, tunnel: u16) -> Vec<String> {
     [
         "-machine",
         "mps2-an386",
@@ -117,8 +121,9 @@ pub fn qemu_args(elf: &Path, uart0: u16, uart1: u16) -> Vec<String> {
     .chain([
         "-serial".into(),
         format!("tcp:127.0.0.1:{uart0},nodelay=on"),
-        "-serial".into(),
-        format!("tcp:127.0.0.1:{uart1},nodelay=on"),
+        // The socket netdev: each frame as a 4-byte length and the frame, over TCP.
+        "-nic".into(),
+        format!("socket,model=lan9118,connect=127.0.0.1:{tunnel}"),
         "-kernel".into(),
         elf.display().to_string(),
     ])
@@ -141,7 +146,7 @@ pub fn run_with_faults(
         return Err(QemuError::NoFirmware(elf.to_path_buf()));
     }
     let l0 = TcpListener::bind("127.0.0.1:0").map_err(io("binding UART0's port"))?;
-    let l1 = TcpListener::bind("127.0.0.1:0").map_err(io("binding UART1's port"))?;
+    let l1 = TcpListener::bind("127.0.0.1:0").map_err(io("binding the tunnel's port"))?;
     let p0 = l0.local_addr().map_err(io("reading a port"))?.port();
     let p1 = l1.local_addr().map_err(io("reading a port"))?.port();
     let start = Instant::now();
@@ -154,7 +159,7 @@ pub fn run_with_faults(
         .map_err(QemuError::NotFound)?;
     let mut child = KillOnDrop(child);
     let mut uart0 = accept(&l0, "UART0")?;
-    let mut uart1 = accept(&l1, "UART1")?;
+    let mut tunnel = accept(&l1, "Ethernet tunnel")?;
 
     // The collector keeps every byte and counts the hub's Status replies as they come.
     let mut reader = uart0.try_clone().map_err(io("cloning UART0"))?;
@@ -201,9 +206,10 @@ pub fn run_with_faults(
     let end_us = (scenario.seconds * 1e6) as u64;
     let n_commands = scenario.commands.len();
     let link_errors = serve_bus_tunnel(
-        &mut uart1,
+        &mut tunnel,
         &mut bus,
         end_us,
+        Pace::Unpaced,
         &mut || {
             let deadline = Instant::now() + Duration::from_secs(30);
             while statuses.load(Ordering::SeqCst) < n_commands {
@@ -243,7 +249,7 @@ pub fn run_with_faults(
         }
         thread::sleep(Duration::from_millis(10));
     };
-    drop(uart1);
+    drop(tunnel);
     let stream = collector.join().unwrap_or_default();
     let mut console = String::new();
     if let Some(mut o) = child.0.stdout.take() {
@@ -268,32 +274,47 @@ pub fn run_with_faults(
     })
 }
 
-/// Serves the firmware's sensor-bus tunnel on `uart1` from `bus` until the firmware asks for a
-/// tick past `end_us` (answered with `End`) or closes the port. `before_first_tick` runs once,
-/// at the firmware's first `Ready` (e.g. to wait for its replies to the setup commands);
-/// `poll` runs after every batch and whenever the port is quiet for 200 ms, and returns whether
-/// to stop (or an error, e.g. a timeout). Returns how many tunnel messages were corrupt.
+/// How fast the simulated clock may run against the wall clock.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Pace {
+    /// Each tick as soon as the firmware is ready for it (tests: as fast as possible).
+    Unpaced,
+    /// No tick before its time on the wall clock, counted from the first tick, so the hub
+    /// runs (and streams) in real time; a late tick is handed out at once, to catch up.
+    RealTime,
+}
+
+/// Serves the firmware's sensor-bus tunnel on `link` (QEMU's socket netdev, [`netdev`]) from
+/// `bus` until the firmware asks for a tick past `end_us` (answered with `End`) or closes the
+/// link. `before_first_tick` runs once, at the firmware's first `Ready` (e.g. to wait for its
+/// replies to the setup commands); `poll` runs after every batch and whenever the link is
+/// quiet for 200 ms, and returns whether to stop (or an error, e.g. a timeout). All requests of
+/// one frame are answered in one reply. Returns how many tunnel messages were corrupt.
 pub fn serve_bus_tunnel(
-    uart1: &mut TcpStream,
+    link: &mut TcpStream,
     bus: &mut Bus,
     end_us: u64,
+    pace: Pace,
     before_first_tick: &mut dyn FnMut() -> Result<(), QemuError>,
     poll: &mut dyn FnMut() -> Result<bool, QemuError>,
 ) -> Result<u32, QemuError> {
     let mut wire = [0u8; MAX_WIRE];
     let mut next_tick: Option<u64> = None;
+    // (wall clock, simulated µs) of the first tick, for `Pace::RealTime`.
+    let mut origin: Option<(Instant, u64)> = None;
     let mut requests = Decoder::<BusRequest>::new();
+    let mut frames = netdev::FrameReader::default();
     let mut link_errors = 0u32;
     let mut seq = 0u32;
+    let mut replies = Vec::with_capacity(4096);
     let mut out = Vec::with_capacity(4096);
-    let mut buf = [0u8; 4096];
-    uart1
-        .set_read_timeout(Some(Duration::from_millis(200)))
-        .map_err(io("configuring UART1"))?;
+    let mut buf = [0u8; 16384];
+    link.set_read_timeout(Some(Duration::from_millis(200)))
+        .map_err(io("configuring the tunnel"))?;
     let mut ended = false;
     while !ended {
-        let n = match uart1.read(&mut buf) {
-            Ok(0) => break, // QEMU closed the port
+        let n = match link.read(&mut buf) {
+            Ok(0) => break, // QEMU closed the link
             Ok(n) => n,
             Err(e)
                 if matches!(
@@ -315,50 +336,64 @@ pub fn serve_bus_tunnel(
                 })
             }
         };
-        for &b in &buf[..n] {
-            let req = match requests.feed(b) {
-                None => continue,
-                Some(Ok(r)) => r.msg,
-                Some(Err(_)) => {
-                    link_errors += 1;
-                    continue;
-                }
-            };
-            let reply = match req {
-                BusRequest::Transaction { device, ops } => Some(bus.tunnelled(device, &ops)),
-                BusRequest::Delay(ns) => {
-                    bus.advance_ns(u64::from(ns));
-                    None
-                }
-                BusRequest::Now => Some(BusResponse::Time(bus.now_ns() / 1000)),
-                BusRequest::Ready => {
-                    let t = match next_tick {
-                        Some(t) => t,
-                        None => {
-                            before_first_tick()?;
-                            (bus.now_ns() / 1_000_000 + 1) * 1000
-                        }
-                    };
-                    if t > end_us {
-                        ended = true;
-                        Some(BusResponse::End)
-                    } else {
-                        bus.advance_to(t * 1000);
-                        next_tick = Some(t + 1000);
-                        Some(BusResponse::Tick(t))
+        frames.extend(&buf[..n]);
+        while let Some(payload) = frames.next_payload() {
+            for &b in payload {
+                let req = match requests.feed(b) {
+                    None => continue,
+                    Some(Ok(r)) => r.msg,
+                    Some(Err(_)) => {
+                        link_errors += 1;
+                        continue;
                     }
+                };
+                let reply = match req {
+                    BusRequest::Transaction { device, ops } => {
+                        Some(bus.tunnelled(device, &ops))
+                    }
+                    BusRequest::Delay(ns) => {
+                        bus.advance_ns(u64::from(ns));
+                        None
+                    }
+                    BusRequest::Now => Some(BusResponse::Time(bus.now_ns() / 1000)),
+                    BusRequest::Ready => {
+                        let t = match next_tick {
+                            Some(t) => t,
+                            None => {
+                                before_first_tick()?;
+                                (bus.now_ns() / 1_000_000 + 1) * 1000
+                            }
+                        };
+                        if t > end_us {
+                            ended = true;
+                            Some(BusResponse::End)
+                        } else {
+                            if pace == Pace::RealTime {
+                                let (wall, t0) = *origin.get_or_insert((Instant::now(), t));
+                                let due = wall + Duration::from_micros(t - t0);
+                                let now = Instant::now();
+                                if due > now {
+                                    thread::sleep(due - now);
+                                }
+                            }
+                            bus.advance_to(t * 1000);
+                            next_tick = Some(t + 1000);
+                            Some(BusResponse::Tick(t))
+                        }
+                    }
+                };
+                if let Some(r) = reply {
+                    let n = encode(&r, seq, &mut wire).map_err(QemuError::Encode)?;
+                    seq = seq.wrapping_add(1);
+                    replies.extend_from_slice(&wire[..n]);
                 }
-            };
-            if let Some(r) = reply {
-                let n = encode(&r, seq, &mut wire).map_err(QemuError::Encode)?;
-                seq = seq.wrapping_add(1);
-                out.extend_from_slice(&wire[..n]);
             }
         }
-        if !out.is_empty() {
-            uart1
-                .write_all(&out)
+        if !replies.is_empty() {
+            netdev::frames_to_hub(&replies, &mut out);
+            link.write_all(&out)
                 .map_err(io("answering the bus tunnel"))?;
+            replies.clear();
             out.clear();
         }
         if !ended && poll()? {
