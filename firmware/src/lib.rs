@@ -6,7 +6,8 @@
 //!   sensor link, what is written back. Board-agnostic, generic over `embedded-io` byte ports, so
 //!   host tests drive it with buffers.
 //! - [`sensor_app`]: the loop on a board with sensors: [`sampler`] reads the 17 nodes through
-//!   the [`drivers`] at 1 kHz, watches their health and re-initialises failed ones; the
+//!   the [`drivers`] at 1 kHz, all nodes side by side ([`transfers`]), watches their health and
+//!   re-initialises failed ones; the
 //!   [`watchdog`] is fed each tick; [`panic_record`] is what a panic leaves for the next boot.
 //! - [`boards`]: one module per board with its drivers and its [`HubIdentity`]; the only place
 //!   with `unsafe` (register access).
@@ -29,6 +30,7 @@ pub mod drivers;
 pub mod panic_record;
 pub mod sampler;
 pub mod sensor_app;
+pub mod transfers;
 pub mod watchdog;
 
 /// The firmware version every board reports in `DeviceInfo` (the crate version).

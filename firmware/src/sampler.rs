@@ -6,6 +6,11 @@
 //! [`Sampler::boot`] waits (through `DelayNs`), once for all nodes; a re-initialisation at run
 //! time is a state machine over ticks, so it never stalls the other nodes' reads.
 //!
+//! The nodes of a tick run side by side ([`crate::transfers`]): each node's transfers come in
+//! the same order as ever, while the board may carry every node's next transfer at once (the
+//! QEMU tunnel sends them in one message). Nodes share nothing, so with transfers that finish at
+//! once (one node after the other) the result is the same.
+//!
 //! Time alignment. Each part samples on its own oscillator and stamps every FIFO packet with
 //! its own 16-bit µs clock. A read returns the packets since the last one; their timestamps
 //! say how far apart they were taken. The newest is the node's sample for this tick; an older
@@ -26,8 +31,9 @@
 use crate::drivers::icm42688::{self, FifoRead, Icm42688, Packet, MAX_PACKETS, SCRATCH_BYTES};
 use crate::drivers::mmc5983::{self, Mmc5983};
 use crate::drivers::{ErrorKind, SensorError};
+use crate::transfers::{self, Progress};
 use embedded_hal::delay::DelayNs;
-use embedded_hal::spi::SpiDevice;
+use embedded_hal_async::spi::SpiDevice;
 use stride_core::body::SEGMENT_COUNT;
 use stride_core::hub::SensorHealth;
 use stride_core::imu::{RawImuSample, SampleSet};
@@ -201,13 +207,14 @@ struct Node<S> {
     /// Ticks since the last magnetometer reading (it measures every 10 ms: polling starts
     /// one tick before the next is due, not on every tick).
     mag_age: u8,
-}
-
-/// The 17 nodes and the scheduler's scratch space.
-pub struct Sampler<S> {
-    nodes: [Node<S>; SEGMENT_COUNT],
+    /// The FIFO read's buffers (per node: the nodes' reads are under way at once).
     scratch: [u8; SCRATCH_BYTES],
     packets: [Packet; MAX_PACKETS],
+}
+
+/// The 17 nodes.
+pub struct Sampler<S> {
+    nodes: [Node<S>; SEGMENT_COUNT],
 }
 
 impl<S: SpiDevice> Sampler<S> {
@@ -227,25 +234,31 @@ impl<S: SpiDevice> Sampler<S> {
                 recovering: false,
                 pending_mag: None,
                 mag_age: MAG_POLL_AFTER,
+                scratch: [0; SCRATCH_BYTES],
+                packets: [Packet::default(); MAX_PACKETS],
             }),
-            scratch: [0; SCRATCH_BYTES],
-            packets: [Packet::default(); MAX_PACKETS],
         }
     }
 
     /// Finds and configures every node: probe and reset all, one wait for the resets, then
-    /// configure all. Nodes that fail are lost and retried by [`Sampler::tick`]. `now_us` is
-    /// the hub time after the wait (the caller's clock has moved by then).
-    pub fn boot<D: DelayNs>(&mut self, delay: &mut D, mut now_us: impl FnMut() -> u64) {
+    /// configure all, one node after the other. Nodes that fail are lost and retried by
+    /// [`Sampler::tick`]. `now_us` is the hub time after the wait (the caller's clock has moved
+    /// by then); `board` moves transfers on (see [`transfers`]).
+    pub fn boot<D: DelayNs>(
+        &mut self,
+        delay: &mut D,
+        mut now_us: impl FnMut() -> u64,
+        board: &mut impl Progress,
+    ) {
         let mut reset = [false; SEGMENT_COUNT];
         for (i, n) in self.nodes.iter_mut().enumerate() {
-            reset[i] = n.probe_and_reset();
+            reset[i] = transfers::run(n.probe_and_reset(), board).unwrap_or(false);
         }
         delay.delay_ns(mmc5983::RESET_NS.max(icm42688::RESET_NS));
         let now = now_us();
         for (i, n) in self.nodes.iter_mut().enumerate() {
             if reset[i] {
-                n.configure(now);
+                transfers::run(n.configure(now), board);
             } else {
                 n.health.phase = Phase::Lost {
                     retry_at: now + RETRY_US,
@@ -255,15 +268,21 @@ impl<S: SpiDevice> Sampler<S> {
         }
     }
 
-    /// One 1 kHz tick at hub time `now`: the sample set of this tick.
-    pub fn tick(&mut self, now: Instant) -> SampleSet {
+    /// One 1 kHz tick at hub time `now`: the sample set of this tick. The nodes run side by
+    /// side; `board` moves their transfers on (see [`transfers`]).
+    pub fn tick(&mut self, now: Instant, board: &mut impl Progress) -> SampleSet {
         let mut set = SampleSet {
             t_us: now.micros,
             present: 0,
             raw: [RawImuSample::default(); SEGMENT_COUNT],
         };
-        for (i, n) in self.nodes.iter_mut().enumerate() {
-            if let Some(raw) = n.tick(now.micros, &mut self.scratch, &mut self.packets) {
+        let nodes = self.nodes.each_mut().map(|n| n.tick(now.micros));
+        // `None`: the board left transfers hanging; no node delivers this tick.
+        let Some(samples) = transfers::run(embassy_futures::join::join_array(nodes), board) else {
+            return set;
+        };
+        for (i, raw) in samples.into_iter().enumerate() {
+            if let Some(raw) = raw {
                 set.present |= 1 << i;
                 set.raw[i] = raw;
             }
@@ -335,8 +354,11 @@ impl<S: SpiDevice> Node<S> {
     }
 
     /// Probes both parts and resets them; false if the IMU does not answer as itself.
-    fn probe_and_reset(&mut self) -> bool {
-        let imu = self.imu.probe().and_then(|()| self.imu.soft_reset());
+    async fn probe_and_reset(&mut self) -> bool {
+        let imu = match self.imu.probe().await {
+            Ok(()) => self.imu.soft_reset().await,
+            Err(e) => Err(e),
+        };
         if let Err(e) = imu {
             let kind = self.count(&e);
             if kind == ErrorKind::NoDevice {
@@ -345,7 +367,11 @@ impl<S: SpiDevice> Node<S> {
             return false;
         }
         self.wrong_counted = false;
-        self.health.mag_ok = match self.mag.probe().and_then(|()| self.mag.soft_reset()) {
+        let mag = match self.mag.probe().await {
+            Ok(()) => self.mag.soft_reset().await,
+            Err(e) => Err(e),
+        };
+        self.health.mag_ok = match mag {
             Ok(()) => true,
             Err(e) => {
                 self.count(&e);
@@ -355,14 +381,14 @@ impl<S: SpiDevice> Node<S> {
         true
     }
 
-    fn configure(&mut self, now: u64) {
-        if let Err(e) = self.imu.configure() {
+    async fn configure(&mut self, now: u64) {
+        if let Err(e) = self.imu.configure().await {
             self.count(&e);
             self.retry(now);
             return;
         }
         if self.health.mag_ok {
-            if let Err(e) = self.mag.configure() {
+            if let Err(e) = self.mag.configure().await {
                 self.count(&e);
                 self.health.mag_ok = false;
             }
@@ -371,17 +397,12 @@ impl<S: SpiDevice> Node<S> {
         self.health.phase = Phase::Starting { since: now };
     }
 
-    fn tick(
-        &mut self,
-        now: u64,
-        scratch: &mut [u8; SCRATCH_BYTES],
-        packets: &mut [Packet; MAX_PACKETS],
-    ) -> Option<RawImuSample> {
+    async fn tick(&mut self, now: u64) -> Option<RawImuSample> {
         match self.health.phase {
             Phase::Lost { retry_at } => {
                 if now >= retry_at {
                     let was_lost = self.health.lost;
-                    if self.probe_and_reset() {
+                    if self.probe_and_reset().await {
                         self.health.phase = Phase::Resetting {
                             ready_at: now + RESET_WAIT_US,
                         };
@@ -397,12 +418,12 @@ impl<S: SpiDevice> Node<S> {
             }
             Phase::Resetting { ready_at } => {
                 if now >= ready_at {
-                    self.configure(now);
+                    self.configure(now).await;
                 }
                 None
             }
             Phase::Starting { since } => {
-                let sample = self.read(now, scratch, packets);
+                let sample = self.read(now).await;
                 if sample.is_some() {
                     self.health.phase = Phase::Running;
                     if self.recovering {
@@ -417,18 +438,17 @@ impl<S: SpiDevice> Node<S> {
                 }
                 sample
             }
-            Phase::Running => self.read(now, scratch, packets),
+            Phase::Running => self.read(now).await,
         }
     }
 
     /// Reads the FIFO (and the magnetometer); the tick's sample if there is one.
-    fn read(
-        &mut self,
-        now: u64,
-        scratch: &mut [u8; SCRATCH_BYTES],
-        packets: &mut [Packet; MAX_PACKETS],
-    ) -> Option<RawImuSample> {
-        let got = match self.imu.read_fifo(scratch, packets) {
+    async fn read(&mut self, now: u64) -> Option<RawImuSample> {
+        let got = match self
+            .imu
+            .read_fifo(&mut self.scratch, &mut self.packets)
+            .await
+        {
             Ok(r) => r,
             Err(e) => {
                 self.count(&e);
@@ -440,7 +460,7 @@ impl<S: SpiDevice> Node<S> {
             }
         };
         self.errors = 0;
-        self.poll_mag();
+        self.poll_mag().await;
         let FifoRead {
             packets: n,
             corrupt,
@@ -450,7 +470,7 @@ impl<S: SpiDevice> Node<S> {
         if overflow {
             self.health.overflows = self.health.overflows.saturating_add(1);
             self.clock.restart();
-            if let Err(e) = self.imu.flush_fifo() {
+            if let Err(e) = self.imu.flush_fifo().await {
                 self.count(&e);
             }
             return None;
@@ -459,7 +479,7 @@ impl<S: SpiDevice> Node<S> {
         // Timestamps: drop packets whose step is not whole periods.
         let mut newest = None;
         let mut valid = 0u32;
-        for p in &packets[..n] {
+        for p in &self.packets[..n] {
             if self.clock.accept(p.timestamp) {
                 valid += 1;
                 newest = Some(*p);
@@ -472,7 +492,7 @@ impl<S: SpiDevice> Node<S> {
             if self.silent >= SILENT_TICKS && self.health.phase == Phase::Running {
                 self.silent = 0;
                 // Quiet: is anyone there?
-                match self.imu.probe() {
+                match self.imu.probe().await {
                     Ok(()) => {
                         // The part answers but stopped sampling (it was reset or powered
                         // down behind our back): start it again.
@@ -514,7 +534,7 @@ impl<S: SpiDevice> Node<S> {
         })
     }
 
-    fn poll_mag(&mut self) {
+    async fn poll_mag(&mut self) {
         if !self.health.mag_ok {
             return;
         }
@@ -522,7 +542,7 @@ impl<S: SpiDevice> Node<S> {
         if self.mag_age < MAG_POLL_AFTER {
             return;
         }
-        match self.mag.poll() {
+        match self.mag.poll().await {
             Ok(Some(m)) => {
                 self.pending_mag = Some(m);
                 self.mag_age = 0;

@@ -8,9 +8,10 @@
 
 use crate::app::Emitter;
 use crate::sampler::Sampler;
+use crate::transfers::Progress;
 use crate::watchdog::Watchdog;
 use embedded_hal::delay::DelayNs;
-use embedded_hal::spi::SpiDevice;
+use embedded_hal_async::spi::SpiDevice;
 use embedded_io::{Read, ReadReady, Write};
 use stride_core::hub::{Hub, HubIdentity};
 use stride_core::pipeline::PipelineConfig;
@@ -52,13 +53,15 @@ impl<S: SpiDevice> SensorApp<S> {
     }
 
     /// Finds and configures the sensors, then announces the hub with the nodes that answered.
+    /// `board` moves the sensors' transfers on ([`crate::transfers`]).
     pub fn boot<H: Write, D: DelayNs>(
         &mut self,
         host: &mut H,
         delay: &mut D,
         now_us: impl FnMut() -> u64,
+        board: &mut impl Progress,
     ) -> Result<(), H::Error> {
-        self.sampler.boot(delay, now_us);
+        self.sampler.boot(delay, now_us, board);
         let answered = self.sampler.health().failed ^ ((1 << stride_core::body::SEGMENT_COUNT) - 1);
         self.hub.set_sensors_present(answered);
         self.hub.set_sensor_health(&self.sampler.health());
@@ -89,15 +92,16 @@ impl<S: SpiDevice> SensorApp<S> {
         Ok(busy)
     }
 
-    /// One 1 kHz tick at hub time `now`: reads every node, runs the pipeline, writes what the
-    /// hub emits, feeds the watchdog.
+    /// One 1 kHz tick at hub time `now`: reads every node (`board` moves the transfers on),
+    /// runs the pipeline, writes what the hub emits, feeds the watchdog.
     pub fn tick<H: Write, W: Watchdog>(
         &mut self,
         now: Instant,
         host: &mut H,
         watchdog: &mut W,
+        board: &mut impl Progress,
     ) -> Result<(), H::Error> {
-        let set = self.sampler.tick(now);
+        let set = self.sampler.tick(now, board);
         self.now = now;
         self.hub.set_sensor_health(&self.sampler.health());
         let mut out = Emitter::new(host);

@@ -282,6 +282,9 @@ pub fn serve_qemu(
                         break;
                     }
                     served.bytes_sent += n as u64;
+                    if n < buf.len() {
+                        std::thread::sleep(stride_sim::qemu::UART0_READ_PAUSE);
+                    }
                 }
                 Err(e)
                     if matches!(

@@ -5,11 +5,15 @@
 use std::cell::RefCell;
 use stride_core::body::SEGMENT_COUNT;
 use stride_core::protocol::{SegmentFrame, SensorStatus, Status};
+use stride_firmware::drivers::Blocking;
 use stride_firmware::sampler::{Phase, Sampler, SILENT_TICKS};
+use stride_firmware::transfers::Immediate;
 use stride_host::stream::decode_all;
 use stride_sim::bus::{DeviceId, Fault, FaultScript, SimChipSelect, SimDelay, SimSpiBus};
 use stride_sim::Scenario;
-use stride_tests::sensor_run::{bus_for, run, run_with, sim_devices, SensorRun};
+use stride_tests::sensor_run::{
+    blocking, bus_for, run, run_async, run_with, sim_devices, InRounds, Rounds, SensorRun,
+};
 
 const FRAME_US: u64 = 1_000_000 / 240;
 
@@ -48,7 +52,7 @@ fn others_unaffected(clean: &Decoded, faulty_run: &Decoded, faulty: &[usize]) {
     }
 }
 
-fn clean(seconds: f64) -> (SensorRun<stride_sim::bus::SimDevice>, Decoded) {
+fn clean(seconds: f64) -> (SensorRun<Blocking<stride_sim::bus::SimDevice>>, Decoded) {
     let r = run(&scenario(seconds), FaultScript::new());
     let d = decode(&r.stream);
     (r, d)
@@ -120,15 +124,19 @@ fn samples_are_the_virtual_imus_counts_of_the_tick() {
     // millisecond in which the part took it (t − 1 ms, t].
     let s = scenario(0.3);
     let bus = bus_for(&s, FaultScript::new());
-    let mut sampler = Sampler::new(sim_devices(&bus));
-    sampler.boot(&mut SimDelay::new(&bus), || bus.borrow().now_ns() / 1000);
+    let mut sampler = Sampler::new(blocking(sim_devices(&bus)));
+    sampler.boot(
+        &mut SimDelay::new(&bus),
+        || bus.borrow().now_ns() / 1000,
+        &mut Immediate,
+    );
     let mut imus = s.imus();
     let truth: Vec<_> = (0..=300).map(|k| imus.sample(k).0).collect();
     let mut checked = 0;
     let mut mags = 0;
     for ms in 12..=300u64 {
         bus.borrow_mut().advance_to(ms * 1_000_000);
-        let set = sampler.tick(stride_core::time::Instant::from_millis(ms));
+        let set = sampler.tick(stride_core::time::Instant::from_millis(ms), &mut Immediate);
         for i in 0..SEGMENT_COUNT {
             let Some(raw) = set.get(i) else { continue };
             let ok = [ms, ms - 1].iter().any(|&k| {
@@ -391,4 +399,50 @@ fn overflow_stuck_bit_flips_wrong_part_and_dropout_are_each_counted_once() {
         );
         assert_eq!(last.bus_errors[i], 0);
     }
+}
+
+#[test]
+fn nodes_read_in_rounds_give_the_bytes_of_one_node_after_the_other() {
+    // As on the QEMU board: every node's next transfer waits for the round, and a round carries
+    // them all. Each node's transfers keep their order, so the hub's bytes, the faults the bus
+    // applied and the transfers it saw are those of the nodes read one after the other — with
+    // faults of every kind in flight.
+    let s = scenario(3.0);
+    let script = FaultScript::new()
+        .at(0, 7, Fault::Absent)
+        .at(0, 8, Fault::WrongWhoAmI(0x6F))
+        .at(0, 11, Fault::ClockError { ppm: 5000 })
+        .at(1_200_000, 5, Fault::BusErrors(2))
+        .at(1_500_000, 5, Fault::BusErrors(6))
+        .at(1_500_000, 6, Fault::BitFlip { byte: 0, bit: 7 })
+        .at(1_600_000, 3, Fault::Unplug)
+        .at(2_000_000, 2, Fault::FifoOverflow)
+        .at(
+            2_000_000,
+            9,
+            Fault::Dropout {
+                duration_us: 50_000,
+            },
+        )
+        .at(2_400_000, 3, Fault::Replug);
+    let sequential = run(&s, script.clone());
+    let bus = bus_for(&s, script);
+    let rounds = Rounds::default();
+    let devices = sim_devices(&bus)
+        .map(|(imu, mag)| (InRounds::new(&rounds, imu), InRounds::new(&rounds, mag)));
+    let in_rounds = run_async(&s, bus.clone(), devices, &mut &rounds);
+    assert_eq!(in_rounds.stream.len(), sequential.stream.len());
+    assert!(
+        in_rounds.stream == sequential.stream,
+        "the hub's bytes differ"
+    );
+    assert_eq!(bus.borrow().injected(), sequential.bus.borrow().injected());
+    let transactions = bus.borrow().transactions();
+    assert_eq!(transactions, sequential.bus.borrow().transactions());
+    // A round carries many nodes' transfers (boot probes one node at a time).
+    let rounds = rounds.count.get();
+    assert!(
+        rounds * 5 < transactions,
+        "{rounds} rounds for {transactions} transfers"
+    );
 }

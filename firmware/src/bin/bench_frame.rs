@@ -59,8 +59,10 @@ use stride_core::pipeline::{Pipeline, PipelineConfig};
 use stride_core::protocol::{encode, HostMessage, HubMessage, MAX_WIRE};
 use stride_core::time::Instant;
 use stride_firmware::boards::qemu;
+use stride_firmware::drivers::Blocking;
 use stride_firmware::sampler::Sampler;
 use stride_firmware::sensor_app::SensorApp;
+use stride_firmware::transfers::Immediate;
 use stride_firmware::watchdog::CountingWatchdog;
 
 /// Instructions per tick of the 25 MHz timer at `-icount shift=0`.
@@ -515,8 +517,8 @@ fn main() -> ! {
     let now = &bus.now;
     let devices = core::array::from_fn(|i| {
         (
-            FakePart::new(&bus, Kind::Imu, i as u8),
-            FakePart::new(&bus, Kind::Mag, i as u8),
+            Blocking(FakePart::new(&bus, Kind::Imu, i as u8)),
+            Blocking(FakePart::new(&bus, Kind::Mag, i as u8)),
         )
     });
     let mut app = SensorApp::new(qemu::IDENTITY, Sampler::new(devices));
@@ -527,7 +529,7 @@ fn main() -> ! {
         rx_pos: 0,
         written: 0,
     };
-    let Ok(()) = app.boot(&mut host, &mut FakeDelay(now), || now.get());
+    let Ok(()) = app.boot(&mut host, &mut FakeDelay(now), || now.get(), &mut Immediate);
     let t0 = now.get();
     let commands = [
         HostMessage::Calibrate {
@@ -558,7 +560,7 @@ fn main() -> ! {
         now.set(now.get() + TICK_US);
         let t = Instant::from_micros(now.get());
         let Ok(_) = app.poll_commands(&mut host);
-        let Ok(()) = app.tick(t, &mut host, &mut watchdog);
+        let Ok(()) = app.tick(t, &mut host, &mut watchdog, &mut Immediate);
         let frames = app.hub().pipeline().counters().frames;
         if frames == frames_seen {
             continue;
@@ -672,12 +674,12 @@ fn breakdown(fake_per_tick: u32) {
     let now = &bus.now;
     let devices = core::array::from_fn(|i| {
         (
-            FakePart::new(&bus, Kind::Imu, i as u8),
-            FakePart::new(&bus, Kind::Mag, i as u8),
+            Blocking(FakePart::new(&bus, Kind::Imu, i as u8)),
+            Blocking(FakePart::new(&bus, Kind::Mag, i as u8)),
         )
     });
     let mut sampler = Sampler::new(devices);
-    sampler.boot(&mut FakeDelay(now), || now.get());
+    sampler.boot(&mut FakeDelay(now), || now.get(), &mut Immediate);
     let t0 = now.get();
     let mut calibrated = Pipeline::new(PipelineConfig::default());
     let mut plain = Pipeline::new(PipelineConfig::default());
@@ -698,7 +700,7 @@ fn breakdown(fake_per_tick: u32) {
         now.set(now.get() + TICK_US);
         let t = Instant::from_micros(now.get());
         let i0 = stamp();
-        let set = sampler.tick(t);
+        let set = sampler.tick(t, &mut Immediate);
         let i1 = stamp();
         let frame = calibrated.push(&set);
         let i2 = stamp();

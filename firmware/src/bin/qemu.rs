@@ -30,7 +30,7 @@ use embedded_io::Write;
 use stride_core::protocol::bus::{BusRequest, BusResponse};
 use stride_core::time::Instant;
 use stride_firmware::boards::qemu::{
-    self, EthLink, Lan9118, Tunnel, TunnelDelay, TunnelDevice, Uart,
+    self, wake, EthLink, Lan9118, Tunnel, TunnelDelay, TunnelDevice, TunnelProgress, Uart,
 };
 use stride_firmware::sampler::Sampler;
 use stride_firmware::sensor_app::SensorApp;
@@ -38,6 +38,7 @@ use stride_firmware::watchdog::CountingWatchdog;
 
 #[entry]
 fn main() -> ! {
+    wake::mask_interrupts();
     let Some(mut host) = Uart::take_uart0() else {
         panic!("UART0 already taken");
     };
@@ -58,24 +59,49 @@ fn main() -> ! {
     // QEMU's mps2 watchdog is not modelled as a reset source; the feeds are counted instead.
     let mut watchdog = CountingWatchdog::default();
 
-    // The UARTs cannot fail, so neither can these.
-    let Ok(()) = app.boot(&mut host, &mut TunnelDelay(&tunnel), || {
-        tunnel.borrow_mut().now_us()
-    });
+    // The nodes' transactions wait in the tunnel until all nodes wait; then one round trip.
+    let mut board = TunnelProgress(&tunnel);
+    // The UART cannot fail, so neither can these.
+    let Ok(()) = app.boot(
+        &mut host,
+        &mut TunnelDelay(&tunnel),
+        || tunnel.borrow_mut().now_us(),
+        &mut board,
+    );
     let mut unexpected = 0u32;
+    let mut sleeps = 0u32;
     loop {
         let Ok(_) = app.poll_commands(&mut host);
         tunnel.borrow_mut().send(&BusRequest::Ready);
-        // Commands keep being served while the simulator decides the next tick.
+        // Commands keep being served while the simulator decides the next tick; in between
+        // the hub sleeps until a byte or a frame arrives.
+        let mut polls = 0u32;
         let next = loop {
             let Ok(_) = app.poll_commands(&mut host);
             if let Some(r) = tunnel.borrow_mut().try_receive() {
                 break r;
             }
+            polls += 1;
+            if polls < wake::SPIN_POLLS {
+                continue;
+            }
+            host.clear_rx_event();
+            tunnel.borrow_mut().port_mut().clear_rx_event();
+            let Ok(_) = app.poll_commands(&mut host);
+            if let Some(r) = tunnel.borrow_mut().try_receive() {
+                break r;
+            }
+            sleeps += 1;
+            wake::sleep(wake::bit(wake::UART0_RX) | wake::bit(wake::ETHERNET));
         };
         match next {
             BusResponse::Tick(t) => {
-                let Ok(()) = app.tick(Instant::from_micros(t), &mut host, &mut watchdog);
+                let Ok(()) = app.tick(
+                    Instant::from_micros(t),
+                    &mut host,
+                    &mut watchdog,
+                    &mut board,
+                );
             }
             BusResponse::End => break,
             _ => unexpected += 1,
@@ -94,14 +120,17 @@ fn main() -> ! {
     let command_stats = app.command_stats();
     let t = tunnel.borrow();
     hprintln!(
-        "stride-firmware: bus ended: {} sample sets, {} frames, {} transactions, {} link errors, \
-         {} dropped Ethernet frames, {} unexpected replies, {} commands ({} rejected frames), \
-         {} encode failures, {} ticks",
+        "stride-firmware: bus ended: {} sample sets, {} frames, {} transactions in {} round trips, \
+         {} link errors, {} dropped Ethernet frames, {} sleeps for answers and {} between ticks, {} unexpected replies, {} commands \
+         ({} rejected frames), {} encode failures, {} ticks",
         counters.sample_sets,
         counters.frames,
         t.transactions,
+        t.rounds,
         t.link_errors,
         t.port().dropped,
+        t.port().sleeps,
+        sleeps,
         unexpected,
         command_stats.ok,
         command_stats.corrupt + command_stats.schema_mismatch + command_stats.malformed,

@@ -25,9 +25,11 @@ use stride_core::time::Instant;
 use stride_firmware::boards::stm32f405::{
     self as board, Clock, Delay, DmaSpi, HostPort, SharedSpi, Watchdog,
 };
+use stride_firmware::drivers::Blocking;
 use stride_firmware::panic_record::PanicRecord;
 use stride_firmware::sampler::Sampler;
 use stride_firmware::sensor_app::SensorApp;
+use stride_firmware::transfers::Immediate;
 
 bind_interrupts!(struct Irqs {
     USART1 => usart::BufferedInterruptHandler<peripherals::USART1>;
@@ -43,7 +45,9 @@ bind_interrupts!(struct Irqs {
 static mut PANIC_RECORD: MaybeUninit<PanicRecord> = MaybeUninit::uninit();
 
 /// One part on its bus, behind its chip select.
-type Device = RefCellDevice<'static, DmaSpi<'static>, Output<'static>, Delay>;
+/// A part behind its chip select on a shared bus; its transfers complete when issued (the
+/// bus waits for each DMA transfer), so the sampler's nodes run one after the other.
+type Device = Blocking<RefCellDevice<'static, DmaSpi<'static>, Output<'static>, Delay>>;
 
 /// Ticks later than this are skipped rather than caught up, µs.
 const MAX_LAG_US: u64 = 10_000;
@@ -132,7 +136,7 @@ fn main() -> ! {
         let bus = if i < 9 { spi1 } else { spi2 };
         i += 1;
         let dev = |pin| match RefCellDevice::new(bus, pin, Delay) {
-            Ok(d) => d,
+            Ok(d) => Blocking(d),
             Err(_) => panic!("chip select"),
         };
         (dev(imu_cs), dev(mag_cs))
@@ -143,7 +147,7 @@ fn main() -> ! {
     else {
         panic!("application set up twice");
     };
-    let Ok(()) = app.boot(&mut host, &mut Delay, || clock.now_us());
+    let Ok(()) = app.boot(&mut host, &mut Delay, || clock.now_us(), &mut Immediate);
     let mut next = clock.now_us().div_ceil(1000) * 1000;
     loop {
         let Ok(_) = app.poll_commands(&mut host);
@@ -155,7 +159,12 @@ fn main() -> ! {
             // Fell far behind (a long command burst): resume on the current millisecond.
             next = now / 1000 * 1000;
         }
-        let Ok(()) = app.tick(Instant::from_micros(next), &mut host, &mut watchdog);
+        let Ok(()) = app.tick(
+            Instant::from_micros(next),
+            &mut host,
+            &mut watchdog,
+            &mut Immediate,
+        );
         next += 1000;
     }
 }

@@ -1,5 +1,5 @@
 //! TDK InvenSense ICM-42688-P over SPI: identity, soft reset, FIFO configuration with
-//! timestamped 16-byte packets, and FIFO reads batched into as few transactions as possible.
+//! timestamped 16-byte packets, and FIFO reads in as few transactions as possible.
 //!
 //! Register facts from the datasheet (DS-000347 rev. 1.8, §§ 6, 13–14): SPI read bit 0x80,
 //! bursts auto-increment except on FIFO_DATA; WHO_AM_I 0x75 = 0x47; DEVICE_CONFIG 0x11 bit 0
@@ -12,7 +12,7 @@
 //! `ImuScale::ICM42688_MMC5983` assumes.
 
 use super::{identity_kind, ErrorKind, SensorError};
-use embedded_hal::spi::{Operation, SpiDevice};
+use embedded_hal_async::spi::{Operation, SpiDevice};
 
 const READ: u8 = 0x80;
 const DEVICE_CONFIG: u8 = 0x11;
@@ -112,20 +112,21 @@ impl<S: SpiDevice> Icm42688<S> {
         Icm42688 { spi }
     }
 
-    fn write(&mut self, reg: u8, value: u8) -> Result<(), Error<S::Error>> {
-        self.spi.write(&[reg, value]).map_err(Error::Spi)
+    async fn write(&mut self, reg: u8, value: u8) -> Result<(), Error<S::Error>> {
+        self.spi.write(&[reg, value]).await.map_err(Error::Spi)
     }
 
-    fn read(&mut self, reg: u8, out: &mut [u8]) -> Result<(), Error<S::Error>> {
+    async fn read(&mut self, reg: u8, out: &mut [u8]) -> Result<(), Error<S::Error>> {
         self.spi
             .transaction(&mut [Operation::Write(&[READ | reg]), Operation::Read(out)])
+            .await
             .map_err(Error::Spi)
     }
 
     /// Checks the identity.
-    pub fn probe(&mut self) -> Result<(), Error<S::Error>> {
+    pub async fn probe(&mut self) -> Result<(), Error<S::Error>> {
         let mut id = [0u8];
-        self.read(WHO_AM_I, &mut id)?;
+        self.read(WHO_AM_I, &mut id).await?;
         if id[0] != WHO_AM_I_VALUE {
             return Err(Error::Identity(id[0]));
         }
@@ -133,26 +134,27 @@ impl<S: SpiDevice> Icm42688<S> {
     }
 
     /// Starts a soft reset; the part answers again after [`RESET_NS`].
-    pub fn soft_reset(&mut self) -> Result<(), Error<S::Error>> {
-        self.write(DEVICE_CONFIG, 0x01)
+    pub async fn soft_reset(&mut self) -> Result<(), Error<S::Error>> {
+        self.write(DEVICE_CONFIG, 0x01).await
     }
 
     /// After a reset: checks the identity, sets the FIFO to timestamped packets in stream mode,
     /// ±16 g / ±2000 °/s at 1 kHz, and switches both sensors on; reads the settings back.
-    pub fn configure(&mut self) -> Result<(), Error<S::Error>> {
-        self.probe()?;
-        self.write(INTF_CONFIG0, INTF_BIG_ENDIAN)?;
-        self.write(TMST_CONFIG, TMST_1US)?;
-        self.write(FIFO_CONFIG1, FIFO_PACKET3)?;
-        self.write(FIFO_CONFIG, FIFO_MODE_STREAM)?;
+    pub async fn configure(&mut self) -> Result<(), Error<S::Error>> {
+        self.probe().await?;
+        self.write(INTF_CONFIG0, INTF_BIG_ENDIAN).await?;
+        self.write(TMST_CONFIG, TMST_1US).await?;
+        self.write(FIFO_CONFIG1, FIFO_PACKET3).await?;
+        self.write(FIFO_CONFIG, FIFO_MODE_STREAM).await?;
         // GYRO_CONFIG0 and ACCEL_CONFIG0 follow PWR_MGMT0: one burst sets all three, the
         // sensors last within it (0x4E is written first but the part samples from the next
         // ODR tick, with the ranges set by then).
         self.spi
             .write(&[PWR_MGMT0, SENSORS_LOW_NOISE, FS_WIDEST_1KHZ, FS_WIDEST_1KHZ])
+            .await
             .map_err(Error::Spi)?;
         let mut back = [0u8; 3];
-        self.read(PWR_MGMT0, &mut back)?;
+        self.read(PWR_MGMT0, &mut back).await?;
         for (i, (&got, want)) in back
             .iter()
             .zip([SENSORS_LOW_NOISE, FS_WIDEST_1KHZ, FS_WIDEST_1KHZ])
@@ -163,7 +165,7 @@ impl<S: SpiDevice> Icm42688<S> {
             }
         }
         let mut fifo = [0u8];
-        self.read(FIFO_CONFIG1, &mut fifo)?;
+        self.read(FIFO_CONFIG1, &mut fifo).await?;
         if fifo[0] != FIFO_PACKET3 {
             return Err(Error::Config(FIFO_CONFIG1, fifo[0]));
         }
@@ -171,19 +173,19 @@ impl<S: SpiDevice> Icm42688<S> {
     }
 
     /// Empties the FIFO (after an overflow).
-    pub fn flush_fifo(&mut self) -> Result<(), Error<S::Error>> {
-        self.write(SIGNAL_PATH_RESET, 1 << 1)
+    pub async fn flush_fifo(&mut self) -> Result<(), Error<S::Error>> {
+        self.write(SIGNAL_PATH_RESET, 1 << 1).await
     }
 
     /// Reads status, count and up to `out.len()` packets: one transaction when at most one
     /// packet is waiting (it is read speculatively with the count), two otherwise.
-    pub fn read_fifo(
+    pub async fn read_fifo(
         &mut self,
         scratch: &mut [u8; SCRATCH_BYTES],
         out: &mut [Packet],
     ) -> Result<FifoRead, Error<S::Error>> {
         let first = &mut scratch[..3 + PACKET_BYTES];
-        self.read(INT_STATUS, first)?;
+        self.read(INT_STATUS, first).await?;
         let status = first[0];
         let count = u16::from_be_bytes([first[1], first[2]]);
         let mut read = FifoRead {
@@ -202,7 +204,7 @@ impl<S: SpiDevice> Icm42688<S> {
         }
         if waiting > 1 {
             let rest = &mut scratch[3 + PACKET_BYTES..3 + PACKET_BYTES * waiting];
-            self.read(FIFO_DATA, rest)?;
+            self.read(FIFO_DATA, rest).await?;
         }
         for p in scratch[3..3 + PACKET_BYTES * waiting].chunks_exact(PACKET_BYTES) {
             match parse(p) {

@@ -9,7 +9,7 @@
 //! Cm_freq (101: 100 Hz), bit 3 Cmm_en; Product ID 0x2F = 0x30.
 
 use super::{identity_kind, ErrorKind, SensorError};
-use embedded_hal::spi::{Operation, SpiDevice};
+use embedded_hal_async::spi::{Operation, SpiDevice};
 
 const READ: u8 = 0x80;
 const XOUT0: u8 = 0x00;
@@ -63,20 +63,21 @@ impl<S: SpiDevice> Mmc5983<S> {
         Mmc5983 { spi }
     }
 
-    fn write(&mut self, reg: u8, value: u8) -> Result<(), Error<S::Error>> {
-        self.spi.write(&[reg, value]).map_err(Error::Spi)
+    async fn write(&mut self, reg: u8, value: u8) -> Result<(), Error<S::Error>> {
+        self.spi.write(&[reg, value]).await.map_err(Error::Spi)
     }
 
-    fn read(&mut self, reg: u8, out: &mut [u8]) -> Result<(), Error<S::Error>> {
+    async fn read(&mut self, reg: u8, out: &mut [u8]) -> Result<(), Error<S::Error>> {
         self.spi
             .transaction(&mut [Operation::Write(&[READ | reg]), Operation::Read(out)])
+            .await
             .map_err(Error::Spi)
     }
 
     /// Checks the identity.
-    pub fn probe(&mut self) -> Result<(), Error<S::Error>> {
+    pub async fn probe(&mut self) -> Result<(), Error<S::Error>> {
         let mut id = [0u8];
-        self.read(PRODUCT_ID, &mut id)?;
+        self.read(PRODUCT_ID, &mut id).await?;
         if id[0] != PRODUCT_ID_VALUE {
             return Err(Error::Identity(id[0]));
         }
@@ -84,18 +85,18 @@ impl<S: SpiDevice> Mmc5983<S> {
     }
 
     /// Starts a software reset; the part answers again after [`RESET_NS`].
-    pub fn soft_reset(&mut self) -> Result<(), Error<S::Error>> {
-        self.write(CONTROL1, SW_RST)
+    pub async fn soft_reset(&mut self) -> Result<(), Error<S::Error>> {
+        self.write(CONTROL1, SW_RST).await
     }
 
     /// After a reset: 100 Hz bandwidth, automatic set/reset, continuous mode at 100 Hz.
-    pub fn configure(&mut self) -> Result<(), Error<S::Error>> {
-        self.probe()?;
-        self.write(CONTROL0, AUTO_SR)?;
-        self.write(CONTROL1, BW_100HZ)?;
-        self.write(CONTROL2, CONTINUOUS_100HZ)?;
+    pub async fn configure(&mut self) -> Result<(), Error<S::Error>> {
+        self.probe().await?;
+        self.write(CONTROL0, AUTO_SR).await?;
+        self.write(CONTROL1, BW_100HZ).await?;
+        self.write(CONTROL2, CONTINUOUS_100HZ).await?;
         let mut back = [0u8; 2];
-        self.read(CONTROL1, &mut back)?;
+        self.read(CONTROL1, &mut back).await?;
         if back != [BW_100HZ, CONTINUOUS_100HZ] {
             let (reg, got) = if back[0] != BW_100HZ {
                 (CONTROL1, back[0])
@@ -109,15 +110,15 @@ impl<S: SpiDevice> Mmc5983<S> {
 
     /// A new measurement if one is done, as 16-bit counts (the top 16 of the 18 bits, the
     /// scale of stride-core's `ImuScale::ICM42688_MMC5983`).
-    pub fn poll(&mut self) -> Result<Option<[u16; 3]>, Error<S::Error>> {
+    pub async fn poll(&mut self) -> Result<Option<[u16; 3]>, Error<S::Error>> {
         let mut status = [0u8];
-        self.read(STATUS, &mut status)?;
+        self.read(STATUS, &mut status).await?;
         if status[0] & MEAS_M_DONE == 0 {
             return Ok(None);
         }
         let mut out = [0u8; 7];
-        self.read(XOUT0, &mut out)?;
-        self.write(STATUS, MEAS_M_DONE)?;
+        self.read(XOUT0, &mut out).await?;
+        self.write(STATUS, MEAS_M_DONE).await?;
         let code = |i: usize, shift: u32| {
             (u32::from(out[2 * i]) << 10)
                 | (u32::from(out[2 * i + 1]) << 2)

@@ -1,4 +1,10 @@
-//! Sensor drivers over embedded-hal 1.0 `SpiDevice`, written for this hub.
+//! Sensor drivers over embedded-hal-async 1.0 `SpiDevice`, written for this hub.
+//!
+//! Async so that the sampler can have all 17 nodes' transfers under way at once and a board
+//! can run them as it is able: several buses side by side with DMA, or the QEMU board's tunnel,
+//! which carries every transfer the nodes are waiting on in one message. A board whose
+//! transfers complete at once (a blocking bus, the simulator in process) wraps its blocking
+//! `SpiDevice`s in [`Blocking`].
 //!
 //! Each driver has its own error type; [`SensorError::kind`] maps it to the shared
 //! [`ErrorKind`], as embedded-hal does for its bus errors, so the health monitor treats every
@@ -6,6 +12,24 @@
 
 pub mod icm42688;
 pub mod mmc5983;
+
+use embedded_hal::spi::{ErrorType, Operation};
+
+/// A blocking embedded-hal `SpiDevice` as an async one whose transfers are done when first
+/// polled: the async drivers on a blocking bus, in the same order as blocking drivers would
+/// issue them.
+#[derive(Debug)]
+pub struct Blocking<S>(pub S);
+
+impl<S: ErrorType> ErrorType for Blocking<S> {
+    type Error = S::Error;
+}
+
+impl<S: embedded_hal::spi::SpiDevice> embedded_hal_async::spi::SpiDevice for Blocking<S> {
+    async fn transaction(&mut self, operations: &mut [Operation<'_, u8>]) -> Result<(), S::Error> {
+        self.0.transaction(operations)
+    }
+}
 
 /// What kind of failure a driver error is.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

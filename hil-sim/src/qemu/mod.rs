@@ -102,8 +102,18 @@ impl Drop for KillOnDrop {
     }
 }
 
-/// The `qemu-system-arm` arguments for a firmware image with UART0 on TCP port `uart0` and the
-/// Ethernet controller (the bus tunnel) on TCP port `tunnel`; QEMU connects to both as a client.
+/// How long a reader of UART0 pauses after a read that did not fill its buffer.
+///
+/// QEMU's UART model hands every byte the firmware writes to the socket on its own (a syscall
+/// each, about 90 000 a second for the 240 Hz frames). Without `nodelay` on that socket and
+/// with a reader that takes the bytes in bulk, they travel in a few segments and wake the
+/// reader once per pause instead of once per byte: with `nodelay` and a reader waiting on
+/// every byte, the transmissions and wake-ups took about a third of QEMU's time.
+pub const UART0_READ_PAUSE: Duration = Duration::from_millis(1);
+
+/// The `qemu-system-arm` arguments for a firmware image with UART0 on TCP port `uart0` (read it
+/// with [`UART0_READ_PAUSE`]) and the Ethernet controller (the bus tunnel) on TCP port
+/// `tunnel`; QEMU connects to both as a client.
 pub fn qemu_args(elf: &Path, uart0: u16, tunnel: u16) -> Vec<String> {
     [
         "-machine",
@@ -120,7 +130,7 @@ pub fn qemu_args(elf: &Path, uart0: u16, tunnel: u16) -> Vec<String> {
     .map(|s| s.to_string())
     .chain([
         "-serial".into(),
-        format!("tcp:127.0.0.1:{uart0},nodelay=on"),
+        format!("tcp:127.0.0.1:{uart0}"),
         // The socket netdev: each frame as a 4-byte length and the frame, over TCP.
         "-nic".into(),
         format!("socket,model=lan9118,connect=127.0.0.1:{tunnel}"),
@@ -168,7 +178,7 @@ pub fn run_with_faults(
     let collector = thread::spawn(move || {
         let mut all = Vec::new();
         let mut decoder = Decoder::<HubMessage>::new();
-        let mut buf = [0u8; 4096];
+        let mut buf = [0u8; 65536];
         loop {
             match reader.read(&mut buf) {
                 Ok(0) => break,
@@ -183,6 +193,9 @@ pub fn run_with_faults(
                         }
                     }
                     all.extend_from_slice(&buf[..n]);
+                    if n < buf.len() {
+                        thread::sleep(UART0_READ_PAUSE);
+                    }
                 }
                 Err(e) if e.kind() == std::io::ErrorKind::Interrupted => continue,
                 Err(_) => break,
@@ -284,12 +297,115 @@ pub enum Pace {
     RealTime,
 }
 
+/// The simulator's side of the bus tunnel's protocol, whatever carries the bytes: answers the
+/// firmware's requests from a [`Bus`] — transactions run on the simulated parts as issued, time
+/// told, ticks handed out (paced or not) until `end_us`.
+pub struct TunnelServer<'a> {
+    bus: &'a mut Bus,
+    end_us: u64,
+    pace: Pace,
+    next_tick: Option<u64>,
+    /// (wall clock, simulated µs) of the first tick, for `Pace::RealTime`.
+    origin: Option<(Instant, u64)>,
+    requests: Decoder<BusRequest>,
+    seq: u32,
+    /// Requests that did not decode.
+    pub link_errors: u32,
+    /// The firmware was told `End`.
+    pub ended: bool,
+}
+
+impl<'a> TunnelServer<'a> {
+    pub fn new(bus: &'a mut Bus, end_us: u64, pace: Pace) -> Self {
+        TunnelServer {
+            bus,
+            end_us,
+            pace,
+            next_tick: None,
+            origin: None,
+            requests: Decoder::new(),
+            seq: 0,
+            link_errors: 0,
+            ended: false,
+        }
+    }
+
+    /// The simulated bus.
+    pub fn bus(&self) -> &Bus {
+        self.bus
+    }
+
+    /// Takes the request bytes `bytes`, appends the answers to `replies`. `before_first_tick`
+    /// runs once, at the firmware's first `Ready`.
+    pub fn feed(
+        &mut self,
+        bytes: &[u8],
+        replies: &mut Vec<u8>,
+        before_first_tick: &mut dyn FnMut() -> Result<(), QemuError>,
+    ) -> Result<(), QemuError> {
+        let mut wire = [0u8; MAX_WIRE];
+        for &b in bytes {
+            let req = match self.requests.feed(b) {
+                None => continue,
+                Some(Ok(r)) => r.msg,
+                Some(Err(_)) => {
+                    self.link_errors += 1;
+                    continue;
+                }
+            };
+            let reply = match req {
+                BusRequest::Transaction { device, ops } => Some(self.bus.tunnelled(device, &ops)),
+                BusRequest::Delay(ns) => {
+                    self.bus.advance_ns(u64::from(ns));
+                    None
+                }
+                BusRequest::Now => Some(BusResponse::Time(self.bus.now_ns() / 1000)),
+                BusRequest::Ready => Some(self.next_tick(before_first_tick)?),
+            };
+            if let Some(r) = reply {
+                let n = encode(&r, self.seq, &mut wire).map_err(QemuError::Encode)?;
+                self.seq = self.seq.wrapping_add(1);
+                replies.extend_from_slice(&wire[..n]);
+            }
+        }
+        Ok(())
+    }
+
+    fn next_tick(
+        &mut self,
+        before_first_tick: &mut dyn FnMut() -> Result<(), QemuError>,
+    ) -> Result<BusResponse, QemuError> {
+        let t = match self.next_tick {
+            Some(t) => t,
+            None => {
+                before_first_tick()?;
+                (self.bus.now_ns() / 1_000_000 + 1) * 1000
+            }
+        };
+        if t > self.end_us {
+            self.ended = true;
+            return Ok(BusResponse::End);
+        }
+        if self.pace == Pace::RealTime {
+            let (wall, t0) = *self.origin.get_or_insert((Instant::now(), t));
+            let due = wall + Duration::from_micros(t - t0);
+            let now = Instant::now();
+            if due > now {
+                thread::sleep(due - now);
+            }
+        }
+        self.bus.advance_to(t * 1000);
+        self.next_tick = Some(t + 1000);
+        Ok(BusResponse::Tick(t))
+    }
+}
+
 /// Serves the firmware's sensor-bus tunnel on `link` (QEMU's socket netdev, [`netdev`]) from
 /// `bus` until the firmware asks for a tick past `end_us` (answered with `End`) or closes the
 /// link. `before_first_tick` runs once, at the firmware's first `Ready` (e.g. to wait for its
 /// replies to the setup commands); `poll` runs after every batch and whenever the link is
 /// quiet for 200 ms, and returns whether to stop (or an error, e.g. a timeout). All requests of
-/// one frame are answered in one reply. Returns how many tunnel messages were corrupt.
+/// one read are answered in one reply. Returns how many tunnel messages were corrupt.
 pub fn serve_bus_tunnel(
     link: &mut TcpStream,
     bus: &mut Bus,
@@ -298,21 +414,14 @@ pub fn serve_bus_tunnel(
     before_first_tick: &mut dyn FnMut() -> Result<(), QemuError>,
     poll: &mut dyn FnMut() -> Result<bool, QemuError>,
 ) -> Result<u32, QemuError> {
-    let mut wire = [0u8; MAX_WIRE];
-    let mut next_tick: Option<u64> = None;
-    // (wall clock, simulated µs) of the first tick, for `Pace::RealTime`.
-    let mut origin: Option<(Instant, u64)> = None;
-    let mut requests = Decoder::<BusRequest>::new();
+    let mut server = TunnelServer::new(bus, end_us, pace);
     let mut frames = netdev::FrameReader::default();
-    let mut link_errors = 0u32;
-    let mut seq = 0u32;
     let mut replies = Vec::with_capacity(4096);
     let mut out = Vec::with_capacity(4096);
     let mut buf = [0u8; 16384];
     link.set_read_timeout(Some(Duration::from_millis(200)))
         .map_err(io("configuring the tunnel"))?;
-    let mut ended = false;
-    while !ended {
+    while !server.ended {
         let n = match link.read(&mut buf) {
             Ok(0) => break, // QEMU closed the link
             Ok(n) => n,
@@ -338,56 +447,7 @@ pub fn serve_bus_tunnel(
         };
         frames.extend(&buf[..n]);
         while let Some(payload) = frames.next_payload() {
-            for &b in payload {
-                let req = match requests.feed(b) {
-                    None => continue,
-                    Some(Ok(r)) => r.msg,
-                    Some(Err(_)) => {
-                        link_errors += 1;
-                        continue;
-                    }
-                };
-                let reply = match req {
-                    BusRequest::Transaction { device, ops } => {
-                        Some(bus.tunnelled(device, &ops))
-                    }
-                    BusRequest::Delay(ns) => {
-                        bus.advance_ns(u64::from(ns));
-                        None
-                    }
-                    BusRequest::Now => Some(BusResponse::Time(bus.now_ns() / 1000)),
-                    BusRequest::Ready => {
-                        let t = match next_tick {
-                            Some(t) => t,
-                            None => {
-                                before_first_tick()?;
-                                (bus.now_ns() / 1_000_000 + 1) * 1000
-                            }
-                        };
-                        if t > end_us {
-                            ended = true;
-                            Some(BusResponse::End)
-                        } else {
-                            if pace == Pace::RealTime {
-                                let (wall, t0) = *origin.get_or_insert((Instant::now(), t));
-                                let due = wall + Duration::from_micros(t - t0);
-                                let now = Instant::now();
-                                if due > now {
-                                    thread::sleep(due - now);
-                                }
-                            }
-                            bus.advance_to(t * 1000);
-                            next_tick = Some(t + 1000);
-                            Some(BusResponse::Tick(t))
-                        }
-                    }
-                };
-                if let Some(r) = reply {
-                    let n = encode(&r, seq, &mut wire).map_err(QemuError::Encode)?;
-                    seq = seq.wrapping_add(1);
-                    replies.extend_from_slice(&wire[..n]);
-                }
-            }
+            server.feed(payload, &mut replies, before_first_tick)?;
         }
         if !replies.is_empty() {
             netdev::frames_to_hub(&replies, &mut out);
@@ -396,9 +456,9 @@ pub fn serve_bus_tunnel(
             replies.clear();
             out.clear();
         }
-        if !ended && poll()? {
+        if !server.ended && poll()? {
             break;
         }
     }
-    Ok(link_errors)
+    Ok(server.link_errors)
 }

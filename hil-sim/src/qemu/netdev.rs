@@ -113,7 +113,11 @@ mod tests {
                     got.push(p.to_vec());
                 }
             }
-            assert_eq!(got, vec![b"one".to_vec(), vec![7u8; 200]], "reads of {split}");
+            assert_eq!(
+                got,
+                vec![b"one".to_vec(), vec![7u8; 200]],
+                "reads of {split}"
+            );
             assert_eq!(r.ignored.foreign, 2);
         }
     }

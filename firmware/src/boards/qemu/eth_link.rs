@@ -24,9 +24,16 @@ pub struct EthLink {
     rx_end: usize,
     /// Frames dropped: damaged, too long, not for this link.
     pub dropped: u32,
+    /// Waits for a frame that polling did not end and that slept.
+    pub sleeps: u32,
 }
 
 impl EthLink {
+    /// Clears the receive event, before looking for input and sleeping ([`super::wake`]).
+    pub fn clear_rx_event(&mut self) {
+        self.eth.clear_rx_event();
+    }
+
     /// The link over `eth`, from [`bus::HUB_MAC`] to [`bus::SIM_MAC`].
     pub fn new(eth: Lan9118) -> Self {
         let mut tx = [0u8; MAX_FRAME];
@@ -41,6 +48,7 @@ impl EthLink {
             rx_pos: 0,
             rx_end: 0,
             dropped: 0,
+            sleeps: 0,
         }
     }
 
@@ -96,8 +104,20 @@ impl Read for EthLink {
         if buf.is_empty() {
             return Ok(0);
         }
+        // An answer usually comes within the polling; a longer wait sleeps ([`super::wake`]).
+        let mut polls = 0u32;
         while !self.fill() {
-            core::hint::spin_loop();
+            polls += 1;
+            if polls < super::wake::SPIN_POLLS {
+                core::hint::spin_loop();
+                continue;
+            }
+            self.eth.clear_rx_event();
+            if self.fill() {
+                break;
+            }
+            self.sleeps = self.sleeps.wrapping_add(1);
+            super::wake::sleep(super::wake::bit(super::wake::ETHERNET));
         }
         let n = buf.len().min(self.rx_end - self.rx_pos);
         buf[..n].copy_from_slice(&self.rx[self.rx_pos..self.rx_pos + n]);

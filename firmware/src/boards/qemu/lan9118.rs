@@ -13,7 +13,9 @@
 //! first segment, bit 12 last segment, bits 10:0 bytes) and command B (bits 31:16 tag, bits
 //! 10:0 frame length), then the bytes little-endian in 32-bit words. An RX status word has the
 //! frame length including its 4-byte FCS in bits 29:16 and the error summary in bit 15; the
-//! frame's words follow in the RX data FIFO, FCS included.
+//! frame's words follow in the RX data FIFO, FCS included. IRQ_CFG 0x54 (bit 8 enable, bit 4
+//! active high, bit 0 push-pull), INT_STS 0x58 (write one to clear), INT_EN 0x5C, FIFO_INT
+//! 0x68 (bits 7:0 the RX status level): bit 3 RSFL flags more RX statuses than that level.
 //!
 //! Each [`Lan9118`] owns its register block; the accesses below are sound because of that.
 
@@ -41,6 +43,10 @@ const TX_FIFO_INF: usize = 0x80;
 const PMT_CTRL: usize = 0x84;
 const MAC_CSR_CMD: usize = 0xA4;
 const MAC_CSR_DATA: usize = 0xA8;
+const IRQ_CFG: usize = 0x54;
+const INT_STS: usize = 0x58;
+const INT_EN: usize = 0x5C;
+const FIFO_INT: usize = 0x68;
 
 const BYTE_TEST_VALUE: u32 = 0x8765_4321;
 const HW_CFG_SRST: u32 = 1 << 0;
@@ -58,6 +64,10 @@ const MAC_CR_FDPX: u32 = 1 << 20;
 const TX_FIRST: u32 = 1 << 13;
 const TX_LAST: u32 = 1 << 12;
 const RX_ERROR: u32 = 1 << 15;
+/// IRQ_CFG: the line enabled, active high, push-pull.
+const IRQ_EN_HIGH_PUSH_PULL: u32 = (1 << 8) | (1 << 4) | (1 << 0);
+/// INT_STS / INT_EN: RX status FIFO level (more statuses than FIFO_INT's low byte).
+const RSFL: u32 = 1 << 3;
 /// Polls of a self-clearing bit before the controller counts as not answering.
 const SPIN_LIMIT: u32 = 100_000;
 
@@ -163,6 +173,10 @@ impl Lan9118 {
         self.mac_write(MAC_CR, MAC_CR_TXEN | MAC_CR_RXEN | MAC_CR_FDPX)?;
         let _ = self.mac_read(MAC_CR)?;
         self.write_reg(TX_CFG, TX_ON | TXSAO);
+        // A frame's status arriving raises the line (for `wake`; the interrupt stays masked).
+        self.write_reg(FIFO_INT, 0);
+        self.write_reg(INT_EN, RSFL);
+        self.write_reg(IRQ_CFG, IRQ_EN_HIGH_PUSH_PULL);
         Ok(())
     }
 
@@ -185,6 +199,12 @@ impl Lan9118 {
             }
             self.write_reg(TX_DATA, u32::from_le_bytes(word));
         }
+    }
+
+    /// Clears the receive event ([`super::wake`]): the flag and the line's pending bit.
+    pub fn clear_rx_event(&mut self) {
+        self.write_reg(INT_STS, RSFL);
+        super::wake::clear(super::wake::ETHERNET);
     }
 
     /// True when a received frame is waiting.

@@ -9,10 +9,11 @@ pub mod eth_link;
 pub mod lan9118;
 pub mod tunnel;
 mod uart;
+pub mod wake;
 
 pub use eth_link::EthLink;
 pub use lan9118::Lan9118;
-pub use tunnel::{Tunnel, TunnelDelay, TunnelDevice, TunnelError};
+pub use tunnel::{Tunnel, TunnelDelay, TunnelDevice, TunnelError, TunnelProgress};
 pub use uart::Uart;
 
 use stride_core::hub::HubIdentity;

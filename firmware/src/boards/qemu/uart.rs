@@ -1,5 +1,6 @@
 //! Driver for the CMSDK APB UART (ARM DDI0479C, chapter 4) as QEMU models it
-//! (`hw/char/cmsdk-apb-uart.c`): one byte of buffer each way, polled, no interrupts.
+//! (`hw/char/cmsdk-apb-uart.c`): one byte of buffer each way, polled; the receive flag wakes
+//! a sleeping wait ([`super::wake`]).
 //!
 //! UART0, the stride protocol's port, is handed out once by [`Uart::take_uart0`]; the [`Uart`]
 //! owns its register block, which is what makes the volatile accesses below sound. (The bus
@@ -40,6 +41,8 @@ const STATE_TX_OVERRUN: u32 = 1 << 2;
 const STATE_RX_OVERRUN: u32 = 1 << 3;
 const CTRL_TX_EN: u32 = 1 << 0;
 const CTRL_RX_EN: u32 = 1 << 1;
+const CTRL_RX_INTEN: u32 = 1 << 3;
+const INT_RX: u32 = 1 << 1;
 /// The smallest divider the UART accepts.
 const BAUDDIV_MIN: u32 = 16;
 
@@ -77,18 +80,25 @@ impl Uart {
         unsafe { write_volatile((self.base + offset) as *mut u32, value) }
     }
 
-    /// Sets the divider with the UART disabled, clears stale flags, then enables TX and RX.
+    /// Sets the divider with the UART disabled, clears stale flags, then enables TX and RX
+    /// and the receive interrupt flag (for [`super::wake`]; the interrupt itself stays masked).
     fn init(&mut self, bauddiv: u32) {
         self.write_reg(CTRL, 0);
         self.write_reg(BAUDDIV, bauddiv);
         // Overrun flags and interrupt status are write-one-to-clear.
         self.write_reg(STATE, STATE_TX_OVERRUN | STATE_RX_OVERRUN);
         self.write_reg(INTSTATUS, 0xF);
-        self.write_reg(CTRL, CTRL_TX_EN | CTRL_RX_EN);
+        self.write_reg(CTRL, CTRL_TX_EN | CTRL_RX_EN | CTRL_RX_INTEN);
     }
 
     fn state(&self) -> u32 {
         self.read_reg(STATE)
+    }
+
+    /// Clears the receive event ([`super::wake`]): the flag and the line's pending bit.
+    pub fn clear_rx_event(&mut self) {
+        self.write_reg(INTSTATUS, INT_RX);
+        super::wake::clear(super::wake::UART0_RX);
     }
 
     /// A received byte, if one is waiting; never blocks.
