@@ -149,11 +149,13 @@ pub fn serve_in_process(
 /// Serves one client on `listener` with the firmware image `elf` under QEMU: the client's bytes
 /// go to the firmware's UART0 and back, the scenario's setup commands first; the firmware's
 /// sensor bus (tunnelled over the board's Ethernet) is served from stride-sim's simulated
-/// parts once the hub streams, paced to the wall clock (the hub streams in real time).
+/// parts once the hub streams. `realtime`: ticks paced to the wall clock, so the hub streams
+/// in real time (else as fast as the firmware runs under QEMU).
 pub fn serve_qemu(
     listener: &TcpListener,
     elf: &Path,
     scenario: &Scenario,
+    realtime: bool,
     stop: &AtomicBool,
 ) -> Result<Served, String> {
     use stride_core::protocol::{encode, MAX_WIRE};
@@ -188,7 +190,10 @@ pub fn serve_qemu(
                     }
                     Err(e) if e.kind() == std::io::ErrorKind::WouldBlock => {
                         if Instant::now() > deadline {
-                            return Err("QEMU did not connect UART0 and its Ethernet tunnel within 10 s".into());
+                            return Err(
+                                "QEMU did not connect UART0 and its Ethernet tunnel within 10 s"
+                                    .into(),
+                            );
                         }
                         std::thread::sleep(Duration::from_millis(5));
                     }
@@ -209,6 +214,10 @@ pub fn serve_qemu(
         // Client → UART0 in a thread; the bus tunnel in another; UART0 → client here.
         let mut c_in = client.try_clone().map_err(|e| e.to_string())?;
         let mut u0_out = uart0.try_clone().map_err(|e| e.to_string())?;
+        // The client closing its end is seen here (a hub that stopped streaming at the
+        // client's Stop would otherwise leave nothing to write and find out).
+        let closed = Arc::new(AtomicBool::new(false));
+        let closed_up = Arc::clone(&closed);
         let up = std::thread::spawn(move || -> (u64, u64) {
             let mut buf = [0u8; 4096];
             let mut d = Decoder::<HostMessage>::new();
@@ -218,6 +227,7 @@ pub fn serve_qemu(
                 }
                 d.feed_slice(&buf[..n], |_| {});
             }
+            closed_up.store(true, Ordering::SeqCst);
             let st = d.stats();
             (st.ok, st.corrupt + st.schema_mismatch + st.malformed)
         });
@@ -236,7 +246,11 @@ pub fn serve_qemu(
                 &mut tunnel,
                 &mut bus,
                 end_us,
-                stride_sim::qemu::Pace::RealTime,
+                if realtime {
+                    stride_sim::qemu::Pace::RealTime
+                } else {
+                    stride_sim::qemu::Pace::Unpaced
+                },
                 &mut || {
                     while !st.load(Ordering::SeqCst) && !q.load(Ordering::SeqCst) {
                         std::thread::sleep(Duration::from_millis(5));
@@ -245,10 +259,9 @@ pub fn serve_qemu(
                 },
                 &mut || Ok(q.load(Ordering::SeqCst)),
             );
-            match r {
-                Ok(_) => bus.now_ns() / 1_000_000,
-                Err(_) => 0,
-            }
+            // Ended, or cut off when the client left: either way, the milliseconds simulated.
+            let _ = r;
+            bus.now_ns() / 1_000_000
         });
         uart0
             .set_read_timeout(Some(Duration::from_millis(50)))
@@ -257,6 +270,10 @@ pub fn serve_qemu(
         let mut hub = Decoder::<stride_core::protocol::HubMessage>::new();
         loop {
             if stop.load(Ordering::SeqCst) {
+                break;
+            }
+            if closed.load(Ordering::SeqCst) {
+                served.client_left = true;
                 break;
             }
             match uart0.read(&mut buf) {

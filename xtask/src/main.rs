@@ -8,8 +8,10 @@
 //! - `cargo xtask bench [--json <file>]`: the orientation filters' cost on the Cortex-M4F
 //!   (instructions per update under QEMU `-icount shift=0`, state bytes), the whole hub loop's
 //!   instructions per 240 Hz output frame (17 nodes read through the real drivers from
-//!   in-firmware fake parts, fusion, body, GRF, encode; `firmware/src/bin/bench_frame.rs`), and
-//!   the flash and static RAM of the STM32F405 board's release image (llvm-size).
+//!   in-firmware fake parts, fusion, body, GRF, encode; `firmware/src/bin/bench_frame.rs`), the
+//!   flash and static RAM of the STM32F405 board's release image (llvm-size), and the wall
+//!   clock per simulated second of the firmware under QEMU against the simulated bus
+//!   (`stride bench qemu`).
 
 use std::io::{BufRead, BufReader};
 use std::path::{Path, PathBuf};
@@ -476,13 +478,9 @@ fn demo(args: &[String]) -> ExitCode {
         }
         None
     };
-    // Under QEMU every SPI transaction of the 17 nodes is a round trip over the emulated UART
-    // to the simulated parts (≈ 50 s of wall clock per simulated second): a shorter walk by
-    // default there (2 s N-pose, 3 s start, 3 s walking).
-    let seconds = seconds.unwrap_or_else(|| if firmware.is_some() { "8" } else { "20" }.into());
-    if firmware.is_some() {
-        println!("xtask demo: the firmware under QEMU takes about 50 s of wall clock per simulated second ({seconds} s; --in-process is real time)");
-    }
+    // 2 s N-pose, 3 s start, 15 s walking. Under QEMU the firmware runs faster than real time
+    // (`stride bench qemu`), so the recording takes about as long as the walk.
+    let seconds = seconds.unwrap_or_else(|| "20".into());
     if live_check {
         return live_check_run(&stride, firmware.as_deref(), &seconds);
     }
@@ -566,10 +564,10 @@ fn serve(
         Some(elf) => {
             cmd.arg("--firmware").arg(elf);
         }
-        None if fast => {
-            cmd.arg("--fast");
-        }
         None => {}
+    }
+    if fast {
+        cmd.arg("--fast");
     }
     let mut child = match cmd.stdout(Stdio::piped()).spawn() {
         Ok(c) => c,
@@ -778,6 +776,8 @@ fn bench(args: &[String]) -> ExitCode {
             "bench",
             "--bin",
             "bench_frame",
+            "--bin",
+            "qemu",
         ]),
     );
     if !ok {
@@ -911,6 +911,64 @@ fn bench(args: &[String]) -> ExitCode {
         ram as f64 / 1024.0,
         64
     );
+    // The firmware under QEMU against the simulated bus, unpaced: wall clock per simulated
+    // second (below 1 is faster than real time; `stride simulate --firmware` paces it to 1).
+    let (ok, _) = run(
+        "stride release build",
+        cargo().current_dir(&root).args([
+            "build",
+            "--release",
+            "-p",
+            "stride-host",
+            "--bin",
+            "stride",
+        ]),
+    );
+    let qemu_figures = Command::new(root.join("target/release/stride"))
+        .current_dir(&root)
+        .args([
+            "bench",
+            "qemu",
+            "--seconds",
+            "10",
+            "--repeat",
+            "3",
+            "--json",
+        ])
+        .arg("--firmware")
+        .arg(firmware_elf())
+        .output();
+    let qemu_json = match qemu_figures {
+        Ok(o) if ok && o.status.success() => String::from_utf8_lossy(&o.stdout).trim().to_string(),
+        Ok(o) => {
+            eprintln!(
+                "xtask bench: stride bench qemu failed: {}",
+                String::from_utf8_lossy(&o.stderr)
+            );
+            return ExitCode::FAILURE;
+        }
+        Err(e) => {
+            eprintln!("xtask bench: cannot run stride bench qemu: {e}");
+            return ExitCode::FAILURE;
+        }
+    };
+    let field = |k: &str| -> f64 {
+        qemu_json
+            .split(&format!("\"{k}\":"))
+            .nth(1)
+            .and_then(|r| r.split([',', '}']).next())
+            .and_then(|v| v.trim().parse().ok())
+            .unwrap_or(f64::NAN)
+    };
+    let per_s = field("wall_s_per_simulated_s");
+    println!(
+        "\nfirmware under QEMU, unpaced (10 s walk, best of 3)   wall s per simulated s   goal"
+    );
+    println!(
+        "17 nodes through the bus tunnel, 1 kHz ticks, 240 Hz frames   {per_s:>10.3}   ≤ 1 ({:.2}× real time; {:.2} round trips per tick)",
+        1.0 / per_s,
+        field("frames_from_firmware") / field("ticks")
+    );
     if let Some(path) = json {
         let obj = |field: fn(&(String, u64, u64, String)) -> u64| {
             let items: Vec<String> = BENCH_FILTERS
@@ -922,7 +980,7 @@ fn bench(args: &[String]) -> ExitCode {
         let text = format!(
             "{{\"fusion\": {{\"instructions_per_update\": {}, \"state_bytes\": {}}}, \
              \"firmware\": {{\"flash_bytes\": {flash}, \"ram_bytes\": {ram}, \
-             \"instructions_per_frame\": {}}}}}\n",
+             \"instructions_per_frame\": {}}}, \"qemu\": {qemu_json}}}\n",
             obj(|r| r.1),
             obj(|r| r.2),
             frame.per_frame

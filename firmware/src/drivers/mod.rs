@@ -29,6 +29,15 @@ impl<S: embedded_hal::spi::SpiDevice> embedded_hal_async::spi::SpiDevice for Blo
     async fn transaction(&mut self, operations: &mut [Operation<'_, u8>]) -> Result<(), S::Error> {
         self.0.transaction(operations)
     }
+
+    // The blocking device's own, one level of future less than the provided ones.
+    async fn read(&mut self, words: &mut [u8]) -> Result<(), S::Error> {
+        self.0.read(words)
+    }
+
+    async fn write(&mut self, words: &[u8]) -> Result<(), S::Error> {
+        self.0.write(words)
+    }
 }
 
 /// What kind of failure a driver error is.

@@ -60,6 +60,28 @@ pub struct QemuRun {
     pub transactions: u64,
     /// Tunnel frames from the firmware that did not decode.
     pub link_errors: u32,
+    /// How the tunnel went: ticks handed out and the wall time they took.
+    pub tunnel: TunnelStats,
+}
+
+/// What a served tunnel did.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct TunnelStats {
+    /// Requests that did not decode.
+    pub link_errors: u32,
+    /// Ticks handed out.
+    pub ticks: u64,
+    /// Wall time from the first tick handed out to the firmware's last request.
+    pub ticking: Duration,
+    /// Frames from the firmware (each one round trip: the answers go back together).
+    pub frames: u64,
+}
+
+impl TunnelStats {
+    /// Wall-clock seconds per simulated second while ticking (below 1: faster than real time).
+    pub fn wall_per_simulated_s(&self) -> Option<f64> {
+        (self.ticks > 0).then(|| self.ticking.as_secs_f64() / (self.ticks as f64 / 1000.0))
+    }
 }
 
 fn io(what: &'static str) -> impl FnOnce(std::io::Error) -> QemuError {
@@ -218,7 +240,7 @@ pub fn run_with_faults(
     let mut bus = Bus::new(scenario.imus(), faults);
     let end_us = (scenario.seconds * 1e6) as u64;
     let n_commands = scenario.commands.len();
-    let link_errors = serve_bus_tunnel(
+    let tunnel_stats = serve_bus_tunnel(
         &mut tunnel,
         &mut bus,
         end_us,
@@ -283,7 +305,8 @@ pub fn run_with_faults(
         wall: start.elapsed(),
         injected: *bus.injected(),
         transactions: bus.transactions(),
-        link_errors,
+        link_errors: tunnel_stats.link_errors,
+        tunnel: tunnel_stats,
     })
 }
 
@@ -313,6 +336,9 @@ pub struct TunnelServer<'a> {
     pub link_errors: u32,
     /// The firmware was told `End`.
     pub ended: bool,
+    /// Ticks handed out, and when the first was.
+    pub ticks: u64,
+    first_tick_at: Option<Instant>,
 }
 
 impl<'a> TunnelServer<'a> {
@@ -327,7 +353,14 @@ impl<'a> TunnelServer<'a> {
             seq: 0,
             link_errors: 0,
             ended: false,
+            ticks: 0,
+            first_tick_at: None,
         }
+    }
+
+    /// Wall time since the first tick was handed out.
+    pub fn ticking(&self) -> Duration {
+        self.first_tick_at.map(|t| t.elapsed()).unwrap_or_default()
     }
 
     /// The simulated bus.
@@ -396,6 +429,8 @@ impl<'a> TunnelServer<'a> {
         }
         self.bus.advance_to(t * 1000);
         self.next_tick = Some(t + 1000);
+        self.ticks += 1;
+        self.first_tick_at.get_or_insert_with(Instant::now);
         Ok(BusResponse::Tick(t))
     }
 }
@@ -405,7 +440,7 @@ impl<'a> TunnelServer<'a> {
 /// link. `before_first_tick` runs once, at the firmware's first `Ready` (e.g. to wait for its
 /// replies to the setup commands); `poll` runs after every batch and whenever the link is
 /// quiet for 200 ms, and returns whether to stop (or an error, e.g. a timeout). All requests of
-/// one read are answered in one reply. Returns how many tunnel messages were corrupt.
+/// one read are answered in one reply.
 pub fn serve_bus_tunnel(
     link: &mut TcpStream,
     bus: &mut Bus,
@@ -413,8 +448,9 @@ pub fn serve_bus_tunnel(
     pace: Pace,
     before_first_tick: &mut dyn FnMut() -> Result<(), QemuError>,
     poll: &mut dyn FnMut() -> Result<bool, QemuError>,
-) -> Result<u32, QemuError> {
+) -> Result<TunnelStats, QemuError> {
     let mut server = TunnelServer::new(bus, end_us, pace);
+    let mut stats = TunnelStats::default();
     let mut frames = netdev::FrameReader::default();
     let mut replies = Vec::with_capacity(4096);
     let mut out = Vec::with_capacity(4096);
@@ -447,8 +483,10 @@ pub fn serve_bus_tunnel(
         };
         frames.extend(&buf[..n]);
         while let Some(payload) = frames.next_payload() {
+            stats.frames += 1;
             server.feed(payload, &mut replies, before_first_tick)?;
         }
+        stats.ticking = server.ticking();
         if !replies.is_empty() {
             netdev::frames_to_hub(&replies, &mut out);
             link.write_all(&out)
@@ -460,5 +498,7 @@ pub fn serve_bus_tunnel(
             break;
         }
     }
-    Ok(server.link_errors)
+    stats.link_errors = server.link_errors;
+    stats.ticks = server.ticks;
+    Ok(stats)
 }

@@ -1,4 +1,6 @@
-//! `stride bench analyze …`: timing figures for the musculoskeletal analysis (not a test).
+//! `stride bench analyze …`: timing figures for the musculoskeletal analysis; `stride bench
+//! qemu`: how fast the hub firmware runs under QEMU against the simulated sensor bus (not
+//! tests).
 
 use super::analyze::{run_analysis, Args as AnalyzeArgs};
 use super::CliError;
@@ -16,6 +18,105 @@ pub enum What {
     /// Time `stride analyze` (its options; --out is not written): per-frame stage times on one
     /// thread, and the whole run on --threads, against OpenSim's timings if given.
     Analyze(BenchAnalyze),
+    /// Run the hub firmware under QEMU on a simulated walk as fast as it goes (no pacing, as the
+    /// QEMU tests run it): wall-clock time per simulated second while it ticks, and the bus
+    /// tunnel's round trips.
+    ///
+    /// Example: stride bench qemu --firmware firmware/target/thumbv7em-none-eabihf/release/qemu
+    Qemu(BenchQemu),
+}
+
+#[derive(clap::Args, Debug)]
+pub struct BenchQemu {
+    /// The firmware image (`cargo build --release` in firmware/).
+    #[arg(
+        long,
+        default_value = "firmware/target/thumbv7em-none-eabihf/release/qemu"
+    )]
+    pub firmware: PathBuf,
+    /// Seconds of simulated walking (1 s standing first).
+    #[arg(long, default_value_t = 10.0)]
+    pub seconds: f64,
+    /// Repetitions (the best is reported).
+    #[arg(long, default_value_t = 3)]
+    pub repeat: usize,
+    /// Print the figures as JSON.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// `stride bench qemu`.
+fn bench_qemu(b: &BenchQemu) -> Result<(), CliError> {
+    if !(b.seconds >= 2.0 && b.seconds <= 600.0) {
+        return Err(CliError::Failed(format!(
+            "--seconds {} out of range (2 to 600)",
+            b.seconds
+        )));
+    }
+    let scenario = stride_sim::Scenario::walk_after(1.0, b.seconds, 5);
+    // Generous: a broken tunnel fails on its own idle timeout long before.
+    let timeout = std::time::Duration::from_secs_f64(120.0 + 60.0 * b.seconds);
+    let mut best: Option<stride_sim::qemu::QemuRun> = None;
+    for _ in 0..b.repeat.max(1) {
+        let run = stride_sim::qemu::run(&b.firmware, &scenario, timeout)
+            .map_err(|e| CliError::Failed(e.to_string()))?;
+        if run.link_errors != 0 {
+            return Err(CliError::Failed(format!(
+                "{} corrupt tunnel messages; console: {}",
+                run.link_errors,
+                run.console.trim()
+            )));
+        }
+        let better = |r: &stride_sim::qemu::QemuRun, than: &stride_sim::qemu::QemuRun| {
+            r.tunnel.ticking < than.tunnel.ticking
+        };
+        if best.as_ref().is_none_or(|x| better(&run, x)) {
+            best = Some(run);
+        }
+    }
+    let Some(run) = best else { return Ok(()) };
+    let t = run.tunnel;
+    let per_s = t.wall_per_simulated_s().unwrap_or(f64::NAN);
+    let ticks = t.ticks.max(1) as f64;
+    if b.json {
+        println!(
+            "{}",
+            serde_json::json!({
+                "seconds": b.seconds,
+                "repeat": b.repeat.max(1),
+                "ticks": t.ticks,
+                "ticking_wall_s": t.ticking.as_secs_f64(),
+                "wall_s_per_simulated_s": per_s,
+                "run_wall_s": run.wall.as_secs_f64(),
+                "transactions": run.transactions,
+                "frames_from_firmware": t.frames,
+            })
+        );
+    } else {
+        println!(
+            "stride bench qemu: {} s walk, best of {}",
+            b.seconds,
+            b.repeat.max(1)
+        );
+        println!(
+            "  ticking: {} ticks in {:.2} s of wall clock = {per_s:.3} s per simulated second ({:.2}× real time)",
+            t.ticks,
+            t.ticking.as_secs_f64(),
+            1.0 / per_s
+        );
+        println!(
+            "  bus tunnel: {} transactions ({:.1} per tick) in {} frames from the firmware ({:.2} round trips per tick, the tick's own included)",
+            run.transactions,
+            run.transactions as f64 / ticks,
+            t.frames,
+            t.frames as f64 / ticks
+        );
+        println!(
+            "  whole run with QEMU's start and the firmware's boot: {:.2} s",
+            run.wall.as_secs_f64()
+        );
+    }
+    Ok(())
 }
 
 #[derive(clap::Args, Debug)]
@@ -45,7 +146,10 @@ fn json_number(text: &str, object: &str, key: &str) -> Option<f64> {
 }
 
 pub fn run(a: Args) -> Result<(), CliError> {
-    let What::Analyze(b) = a.what;
+    let b = match a.what {
+        What::Analyze(b) => b,
+        What::Qemu(q) => return bench_qemu(&q),
+    };
     let reps = b.repeat.max(1);
     let mut best1 = None::<(f64, f64, f64, f64, usize)>;
     let mut best_n = f64::INFINITY;

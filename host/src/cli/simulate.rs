@@ -11,9 +11,10 @@ use stride_sim::Scenario;
 /// Serve simulated walking as a hub on a TCP port.
 ///
 /// For one client: 17 virtual IMUs at 1 kHz
-/// through stride-core's hub (in process) or the hub firmware under QEMU (--firmware). The
-/// subject stands in N-pose for 2 s (the hub calibrates on it), then walks; samples flow while
-/// the client has the hub streaming. Prints `serving on <addr>` once listening.
+/// through stride-core's hub (in process) or the hub firmware under QEMU (--firmware), in real
+/// time unless --fast. The subject stands in N-pose for 2 s (the hub calibrates on it), then
+/// walks; samples flow while the client has the hub streaming. Prints `serving on <addr>` once
+/// listening.
 ///
 /// Examples:
 ///   stride simulate --serve 127.0.0.1:4000 --seconds 60 &
@@ -33,7 +34,8 @@ pub struct Args {
     /// Seed of the sensors' noise and bias.
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
-    /// Send samples as fast as the client reads instead of in real time (in process only).
+    /// Not in real time: samples as fast as the client reads (in process), ticks as fast as the
+    /// firmware runs under QEMU (--firmware).
     #[arg(long)]
     pub fast: bool,
     /// Run this hub firmware image under QEMU instead of the hub in process.
@@ -61,7 +63,9 @@ pub fn run(a: Args) -> Result<(), CliError> {
     let scenario = Scenario::walk(a.seconds, a.seed);
     let stop = AtomicBool::new(false);
     let served = match &a.firmware {
-        Some(elf) => simhub::serve_qemu(&l, elf, &scenario, &stop).map_err(CliError::Failed)?,
+        Some(elf) => {
+            simhub::serve_qemu(&l, elf, &scenario, !a.fast, &stop).map_err(CliError::Failed)?
+        }
         None => simhub::serve_in_process(&l, &scenario, !a.fast, &stop)
             .map_err(|e| CliError::Failed(format!("{addr}: {e}")))?,
     };

@@ -1,10 +1,17 @@
-//! The sensor-bus tunnel of the QEMU board: the hub's SPI transactions go over its second UART
-//! to a stride-sim process that runs the simulated parts, one request and one response per
-//! transaction; the simulator also owns time (it answers `Now` and hands out ticks).
+//! The sensor-bus tunnel of the QEMU board: the hub's SPI transactions go to a stride-sim
+//! process that runs the simulated parts, one request and one response per transaction; the
+//! simulator also owns time (it answers `Now` and hands out ticks).
+//!
+//! The messages travel in raw Ethernet frames through the board's Ethernet controller (v1 used
+//! its second UART, at a QEMU main-loop round per byte): [`ETHERTYPE`], between [`HUB_MAC`] and
+//! [`SIM_MAC`], a 2-byte big-endian length, then the messages' wire frames. The hub sends the
+//! transactions its 17 nodes are waiting on together, in one frame, and the simulator answers
+//! every request of a frame, in order, in one reply.
 //!
 //! A transaction travels as its operations, not as a byte per clock: a FIFO read is a one-byte
 //! write and a read length out, only the bytes read back. The simulator replays the same
-//! operations on its bus, so the parts see the byte stream a wired bus would carry.
+//! operations on its bus, in the order they were sent, so the parts see the byte stream a wired
+//! bus would carry.
 
 use super::{Channel, EncodeError};
 use serde::{Deserialize, Serialize};
@@ -75,7 +82,7 @@ pub enum BusResponse {
 
 impl Channel for BusRequest {
     const KEY: u16 = super::schema_key(
-        "stride bus tunnel v1 hub->sim: Transaction{device u8,ops<=8x{Write bytes<=32|Read u16|\
+        "stride bus tunnel v2 hub->sim: Transaction{device u8,ops<=8x{Write bytes<=32|Read u16|\
          Transfer bytes<=32 u16|InPlace bytes<=32|Delay u32}} | Delay u32 | Now | Ready",
     );
     fn encode_body(&self, buf: &mut [u8]) -> Result<usize, EncodeError> {
@@ -90,7 +97,7 @@ impl Channel for BusRequest {
 
 impl Channel for BusResponse {
     const KEY: u16 = super::schema_key(
-        "stride bus tunnel v1 sim->hub: Miso bytes<=192 | Failed | Time u64 | Tick u64 | End",
+        "stride bus tunnel v2 sim->hub: Miso bytes<=192 | Failed | Time u64 | Tick u64 | End",
     );
     fn encode_body(&self, buf: &mut [u8]) -> Result<usize, EncodeError> {
         postcard::to_slice(self, buf)

@@ -21,9 +21,10 @@ const NVIC_ICER0: usize = 0xE000_E180;
 /// NVIC interrupt clear-pending register 0.
 const NVIC_ICPR0: usize = 0xE000_E280;
 
-/// Polls of an input before a wait sleeps. Under QEMU a sleep and its wake-up cost more than
-/// a round trip to the simulator, so a wait polls for about that long first.
-pub const SPIN_POLLS: u32 = 1000;
+/// Polls of an input before a wait sleeps: an answer is often already on its way, and under
+/// QEMU a sleep and its wake-up cost more than a short poll (measured: polling longer, up to
+/// always, was no faster and kept a host core busy while the hub waits for its next tick).
+pub const SPIN_POLLS: u32 = 30;
 
 /// UART0's receive interrupt on `mps2-an386` (QEMU `hw/arm/mps2.c`: UART n RX is line 2n).
 pub const UART0_RX: u32 = 0;
