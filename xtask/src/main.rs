@@ -560,11 +560,8 @@ fn serve(
 ) -> Option<(std::process::Child, String)> {
     let mut cmd = Command::new(stride);
     cmd.args(["simulate", "--serve", "127.0.0.1:0", "--seconds", seconds]);
-    match firmware {
-        Some(elf) => {
-            cmd.arg("--firmware").arg(elf);
-        }
-        None => {}
+    if let Some(elf) = firmware {
+        cmd.arg("--firmware").arg(elf);
     }
     if fast {
         cmd.arg("--fast");

@@ -17,7 +17,7 @@ pub struct Args {
 pub enum What {
     /// Time `stride analyze` (its options; --out is not written): per-frame stage times on one
     /// thread, and the whole run on --threads, against OpenSim's timings if given.
-    Analyze(BenchAnalyze),
+    Analyze(Box<BenchAnalyze>),
     /// Run the hub firmware under QEMU on a simulated walk as fast as it goes (no pacing, as the
     /// QEMU tests run it): wall-clock time per simulated second while it ticks, and the bus
     /// tunnel's round trips.
@@ -147,7 +147,7 @@ fn json_number(text: &str, object: &str, key: &str) -> Option<f64> {
 
 pub fn run(a: Args) -> Result<(), CliError> {
     let b = match a.what {
-        What::Analyze(b) => b,
+        What::Analyze(b) => *b,
         What::Qemu(q) => return bench_qemu(&q),
     };
     let reps = b.repeat.max(1);
