@@ -59,8 +59,10 @@ use stride_core::protocol::{encode, HostMessage, HubMessage, MAX_WIRE};
 use stride_core::time::Instant;
 use stride_firmware::boards::qemu;
 use stride_firmware::boards::qemu::timer;
+use stride_firmware::drivers::Blocking;
 use stride_firmware::sampler::Sampler;
 use stride_firmware::sensor_app::SensorApp;
+use stride_firmware::transfers::Immediate;
 use stride_firmware::watchdog::CountingWatchdog;
 
 /// The hub's sample period, µs.
@@ -481,8 +483,8 @@ fn main() -> ! {
     let now = &bus.now;
     let devices = core::array::from_fn(|i| {
         (
-            FakePart::new(&bus, Kind::Imu, i as u8),
-            FakePart::new(&bus, Kind::Mag, i as u8),
+            Blocking(FakePart::new(&bus, Kind::Imu, i as u8)),
+            Blocking(FakePart::new(&bus, Kind::Mag, i as u8)),
         )
     });
     let mut app = SensorApp::new(qemu::IDENTITY, Sampler::new(devices));
@@ -493,7 +495,7 @@ fn main() -> ! {
         rx_pos: 0,
         written: 0,
     };
-    let Ok(()) = app.boot(&mut host, &mut FakeDelay(now), || now.get());
+    let Ok(()) = app.boot(&mut host, &mut FakeDelay(now), || now.get(), &mut Immediate);
     let t0 = now.get();
     let commands = [
         HostMessage::Calibrate {
@@ -524,7 +526,7 @@ fn main() -> ! {
         now.set(now.get() + TICK_US);
         let t = Instant::from_micros(now.get());
         let Ok(_) = app.poll_commands(&mut host);
-        let Ok(()) = app.tick(t, &mut host, &mut watchdog);
+        let Ok(()) = app.tick(t, &mut host, &mut watchdog, &mut Immediate);
         let frames = app.hub().pipeline().counters().frames;
         if frames == frames_seen {
             continue;
@@ -638,12 +640,12 @@ fn breakdown(fake_per_tick: u32) {
     let now = &bus.now;
     let devices = core::array::from_fn(|i| {
         (
-            FakePart::new(&bus, Kind::Imu, i as u8),
-            FakePart::new(&bus, Kind::Mag, i as u8),
+            Blocking(FakePart::new(&bus, Kind::Imu, i as u8)),
+            Blocking(FakePart::new(&bus, Kind::Mag, i as u8)),
         )
     });
     let mut sampler = Sampler::new(devices);
-    sampler.boot(&mut FakeDelay(now), || now.get());
+    sampler.boot(&mut FakeDelay(now), || now.get(), &mut Immediate);
     let t0 = now.get();
     let mut calibrated = Pipeline::new(PipelineConfig::default());
     let mut plain = Pipeline::new(PipelineConfig::default());
@@ -664,7 +666,7 @@ fn breakdown(fake_per_tick: u32) {
         now.set(now.get() + TICK_US);
         let t = Instant::from_micros(now.get());
         let i0 = timer::instructions();
-        let set = sampler.tick(t);
+        let set = sampler.tick(t, &mut Immediate);
         let i1 = timer::instructions();
         let frame = calibrated.push(&set);
         let i2 = timer::instructions();
