@@ -145,6 +145,22 @@ impl Tally {
 }
 
 /// Runs a command, echoing its output; returns (success, captured stdout+stderr lines).
+/// Builds the `stride` binary (release) in `root`'s target folder.
+fn build_stride(root: &Path) -> bool {
+    let (ok, _) = run(
+        "stride release build",
+        cargo().current_dir(root).args([
+            "build",
+            "--release",
+            "-p",
+            "stride-host",
+            "--bin",
+            "stride",
+        ]),
+    );
+    ok
+}
+
 fn run(name: &str, cmd: &mut Command) -> (bool, Vec<String>) {
     println!("\nxtask: == {name}: {:?}", cmd);
     let start = Instant::now();
@@ -430,17 +446,7 @@ fn demo(args: &[String]) -> ExitCode {
             }
         }
     }
-    let (ok, _) = run(
-        "stride release build",
-        cargo().current_dir(&root).args([
-            "build",
-            "--release",
-            "-p",
-            "stride-host",
-            "--bin",
-            "stride",
-        ]),
-    );
+    let ok = build_stride(&root);
     if !ok {
         return ExitCode::FAILURE;
     }
@@ -910,17 +916,7 @@ fn bench(args: &[String]) -> ExitCode {
     );
     // The firmware under QEMU against the simulated bus, unpaced: wall clock per simulated
     // second (below 1 is faster than real time; `stride simulate --firmware` paces it to 1).
-    let (ok, _) = run(
-        "stride release build",
-        cargo().current_dir(&root).args([
-            "build",
-            "--release",
-            "-p",
-            "stride-host",
-            "--bin",
-            "stride",
-        ]),
-    );
+    let ok = build_stride(&root);
     let qemu_figures = Command::new(root.join("target/release/stride"))
         .current_dir(&root)
         .args([
