@@ -132,6 +132,34 @@ fn frame_yz(y: V3, z: V3) -> Q {
     ])))
 }
 
+/// stride's pelvis segment from the right and left ASIS and the sacrum (all world): X from the
+/// sacrum to the mid-ASIS in the plane normal to Z, Z from left to right ASIS; and the right and
+/// left hip joint centres, regressed from the ASIS width.
+/// The segment's origin is the hips' midpoint.
+pub fn pelvis_frame(r_asis: V3, l_asis: V3, sacrum: V3) -> (Q, [V3; 2]) {
+    let z = unit(r_asis - l_asis);
+    let mid = (r_asis + l_asis) * 0.5;
+    let r = frame_xz(mid - sacrum - z * (mid - sacrum).dot(&z), z);
+    let w = (r_asis - l_asis).norm();
+    let hip = |side: f64| mid + r * V3::new(-0.19 * w, -0.30 * w, side * 0.36 * w);
+    (r, [hip(1.0), hip(-1.0)])
+}
+
+/// The lumbosacral point (the trunk segment's origin): the pelvis height above the hips' midpoint
+/// along the pelvis' Y axis.
+pub fn lumbar_point(pelvis: Q, pelvis_origin: V3, dims: &Dimensions) -> V3 {
+    pelvis_origin + pelvis * V3::new(0.0, dims.pelvis_height as f64, 0.0)
+}
+
+/// stride's trunk segment: Y from the lumbosacral point to the mid-acromion, Z towards the right
+/// acromion.
+pub fn trunk_frame(lumbar: V3, r_acromion: V3, l_acromion: V3) -> Q {
+    frame_yz(
+        (r_acromion + l_acromion) * 0.5 - lumbar,
+        r_acromion - l_acromion,
+    )
+}
+
 /// A right-handed rotation from a primary axis `x` (kept exactly) and an approximate `z`.
 fn frame_xz(x: V3, z: V3) -> Q {
     let x = unit(x);
@@ -294,14 +322,8 @@ impl MarkerMotion {
         let mut hip = vec![[V3::zeros(); 2]; n];
         for k in 0..n {
             let p = at(&pelvis, k);
-            let (r_asis, l_asis, sacrum) = (p[0], p[1], p[2]);
-            let z = unit(r_asis - l_asis);
-            let mid = (r_asis + l_asis) * 0.5;
-            let r = frame_xz(mid - sacrum - z * (mid - sacrum).dot(&z), z);
-            let w = (r_asis - l_asis).norm();
-            for (s, side) in [(0usize, 1.0), (1, -1.0)] {
-                hip[k][s] = mid + r * V3::new(-0.19 * w, -0.30 * w, side * 0.36 * w);
-            }
+            let (r, hips) = pelvis_frame(p[0], p[1], p[2]);
+            hip[k] = hips;
             q[k][Segment::Pelvis.index()] = r;
             o[k][Segment::Pelvis.index()] = (hip[k][0] + hip[k][1]) * 0.5;
         }
@@ -411,12 +433,14 @@ impl MarkerMotion {
             (group("left_upper_arm")?, group("left_forearm")?, -1.0),
         ];
         for k in 0..n {
-            let pr = q[k][Segment::Pelvis.index()];
-            let lumbar =
-                o[k][Segment::Pelvis.index()] + pr * V3::new(0.0, dims.pelvis_height as f64, 0.0);
+            let lumbar = lumbar_point(
+                q[k][Segment::Pelvis.index()],
+                o[k][Segment::Pelvis.index()],
+                &dims,
+            );
             let t = at(&trunk, k); // [sternum, right acromion, left acromion]
             let mid_acr = (t[1] + t[2]) * 0.5;
-            let rt = frame_yz(mid_acr - lumbar, t[1] - t[2]);
+            let rt = trunk_frame(lumbar, t[1], t[2]);
             q[k][Segment::Sternum.index()] = rt;
             o[k][Segment::Sternum.index()] = lumbar;
             let neck = lumbar + rt * V3::new(0.0, (mid_acr - lumbar).norm(), 0.0);

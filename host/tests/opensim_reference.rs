@@ -258,3 +258,35 @@ fn static_optimization_p3_constant_strength_matches_opensim() {
         worst.0 * 100.0, worst.1, res.solver_iterations, motion.times.len());
     assert!(fails.is_empty(), "SO beyond 1 % of F0: {fails:?}");
 }
+
+#[test]
+fn markers_are_read_and_locate_strides_trunk_in_front_of_the_torso_frame() {
+    use stride_host::kinetics::mapping::{Landmarks, Mapping};
+    let Some(d) = data_dir() else { return };
+    let model = Model::from_file(d.join("subject01_simbody.osim")).expect("model");
+    let text = std::fs::read_to_string(d.join("subject01_simbody.osim")).expect("read");
+    assert_eq!(model.markers.len(), text.matches("<Marker name=").count());
+    let torso = model.body_index("torso").expect("torso");
+    let acromion = model.marker("R.Acromium").expect("R.Acromium");
+    assert_eq!(acromion.body, torso);
+    let mut mapping = Mapping::default_for(&model).expect("maps");
+    let landmarks = Landmarks {
+        pelvis: Some(["R.ASIS".into(), "L.ASIS".into(), "V.Sacral".into()]),
+        shoulders: Some(["R.Acromium".into(), "L.Acromium".into()]),
+    };
+    mapping.register_to_landmarks(&model, &landmarks, 1.8);
+    let c = mapping
+        .targets
+        .iter()
+        .find(|t| t.body == torso)
+        .and_then(|t| t.segment_in_body)
+        .expect("torso registered");
+    // gait2392's back joint (the torso origin) lies behind stride's lumbosacral point while the
+    // acromia sit above the torso origin: stride's trunk axis leans back in the torso frame,
+    // i.e. its Y axis has a negative X component, by several degrees.
+    let lean = c[(0, 1)].atan2(c[(1, 1)]).to_degrees();
+    assert!(
+        (-20.0..-3.0).contains(&lean),
+        "trunk axis in the torso frame leans {lean}°"
+    );
+}

@@ -266,6 +266,7 @@ pub fn lower_limb(subject: &Subject) -> Model {
             coordinates: Vec::new(),
             muscles: Vec::new(),
             actuators: Vec::new(),
+            markers: Vec::new(),
             warnings: Vec::new(),
         },
     };

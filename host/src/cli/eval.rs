@@ -59,6 +59,11 @@ pub struct KineticsArgs {
     /// Drive the model's whole-body linear momentum by the hub's Newton–Euler total force.
     #[arg(long)]
     pub hub_total_force: bool,
+    /// Register the model's pelvis and torso to stride's segment definitions on the model's
+    /// markers (those the trial's [segments] pelvis and trunk name) rather than taking the
+    /// model's default pose for the N-pose.
+    #[arg(long)]
+    pub landmark_registration: bool,
 }
 
 /// Ground reaction forces and moments predicted on the hub from virtual IMUs of a marker trial,
@@ -161,6 +166,7 @@ fn kinetics(a: KineticsArgs) -> Result<(), CliError> {
         opts.contact.ramp_start = Some(r);
     }
     opts.hub_total_force = a.hub_total_force;
+    opts.landmark_registration = a.landmark_registration;
     opts.sensor_accelerations = !a.differentiated_accelerations;
     let report = kinetics::evaluate(&a.trial, a.model.as_deref(), a.seed, &opts)
         .map_err(|e| CliError::InvalidData(e.to_string()))?;

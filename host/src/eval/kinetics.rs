@@ -17,7 +17,7 @@
 use super::grf::{
     push_stance_curves, read_forces, seed_figures, stances, Component, GrfEvalError, GrfReport,
 };
-use crate::kinetics::mapping::Mapping;
+use crate::kinetics::mapping::{Landmarks, Mapping};
 use crate::kinetics::{kinematics_from_frames, measured, predict, Kinetics, KineticsOptions};
 use crate::metrics::{agreement, resample};
 use crate::osim::analyze::coordinates_motion;
@@ -219,7 +219,21 @@ pub fn evaluate(
     let bwbh = bw * height;
     let offset = motion.trial_t0 - motion.sim_time(0.0);
     let to_trial = |f: &stride_core::protocol::SegmentFrame| f.t.micros as f64 * 1e-6 + offset;
-    let mapping = Mapping::default_for(&model).map_err(GrfEvalError::Input)?;
+    let mut mapping = Mapping::default_for(&model).map_err(GrfEvalError::Input)?;
+    // The trial names the markers that define stride's pelvis and trunk; where the model has
+    // them too, its bodies are registered to those definitions.
+    let pelvis = spec.segment("pelvis");
+    let trunk = spec.segment("trunk"); // [sternum, right acromion, left acromion]
+    let landmarks = Landmarks {
+        pelvis: (pelvis.len() >= 3)
+            .then(|| [pelvis[0].clone(), pelvis[1].clone(), pelvis[2].clone()]),
+        shoulders: (trunk.len() >= 3).then(|| [trunk[1].clone(), trunk[2].clone()]),
+    };
+    if opts.landmark_registration {
+        for note in mapping.register_to_landmarks(&model, &landmarks, height) {
+            warnings.push(note);
+        }
+    }
     let mut opts = opts.clone();
     opts.height_m = opts.height_m.or(Some(height));
     let opts = &opts;

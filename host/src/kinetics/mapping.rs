@@ -12,7 +12,9 @@
 //! `right_foot`, … as in [`stride_core::body::Segment::name`]). Without a file, [`Mapping::default_for`]
 //! uses the body names that gait2392 and stride's built-in model share.
 
+use crate::osim::kinematics::body_poses;
 use crate::osim::model::Model;
+use nalgebra::{Matrix3, Vector3};
 use std::path::Path;
 use stride_core::body::Segment;
 
@@ -22,6 +24,19 @@ pub struct Target {
     pub segment: Segment,
     pub body: usize,
     pub weight: f64,
+    /// The stride segment's frame in the body's frame, where the model's own landmarks define it
+    /// ([`Mapping::register_to_landmarks`]); `None`: the model's default pose is taken as the
+    /// N-pose for this body.
+    pub segment_in_body: Option<Matrix3<f64>>,
+}
+
+/// The model markers that locate stride's anatomical segment definitions (as the trial's
+/// `[segments]` name them): pelvis `[right ASIS, left ASIS, sacrum]`, trunk
+/// `[right acromion, left acromion]`.
+#[derive(Clone, Debug, Default)]
+pub struct Landmarks {
+    pub pelvis: Option<[String; 3]>,
+    pub shoulders: Option<[String; 2]>,
 }
 
 /// The segment-to-body mapping of an orientation fit.
@@ -69,6 +84,7 @@ impl Mapping {
                     segment,
                     body: b,
                     weight: 1.0,
+                    segment_in_body: None,
                 })
             })
             .collect();
@@ -79,6 +95,83 @@ impl Mapping {
             ));
         }
         Ok(Mapping { targets })
+    }
+
+    /// Registers the pelvis and trunk bodies to stride's segment definitions (DESIGN.md; the
+    /// same functions that define them from a trial's markers) evaluated on the model's own
+    /// markers in its default pose. A model's body frames need not coincide with stride's
+    /// segments: gait2392's torso frame sits at its back joint, behind stride's lumbosacral
+    /// point, so taking the torso frame for the trunk in the N-pose would register the model's
+    /// trunk some 10° too far back. `height_m` sets stride's pelvis height (lumbosacral point).
+    /// Returns what was registered, or why not (markers missing).
+    pub fn register_to_landmarks(
+        &mut self,
+        model: &Model,
+        landmarks: &Landmarks,
+        height_m: f64,
+    ) -> Vec<String> {
+        use stride_sim::mocap::{lumbar_point, pelvis_frame, trunk_frame};
+        let mut notes = Vec::new();
+        let mut poses = Vec::new();
+        body_poses(model, &model.default_q(), &mut poses);
+        let at = |name: &str| -> Option<Vector3<f64>> {
+            let m = model.marker(name)?;
+            let p = &poses[m.body];
+            Some(p.rot * m.location + p.trans)
+        };
+        let missing = |names: &[String]| -> String {
+            names
+                .iter()
+                .filter(|n| model.marker(n).is_none())
+                .cloned()
+                .collect::<Vec<_>>()
+                .join(", ")
+        };
+        let Some(names) = &landmarks.pelvis else {
+            return notes;
+        };
+        let (Some(ra), Some(la), Some(sa)) = (at(&names[0]), at(&names[1]), at(&names[2])) else {
+            notes.push(format!(
+                "model {} lacks marker(s) {}: its body frames are taken as stride's segments",
+                model.name,
+                missing(names)
+            ));
+            return notes;
+        };
+        let (pelvis, hips) = pelvis_frame(ra, la, sa);
+        let origin = (hips[0] + hips[1]) * 0.5;
+        let dims = stride_core::body::Dimensions::from_height(height_m as f32);
+        let lumbar = lumbar_point(pelvis, origin, &dims);
+        let mut frames: Vec<(Segment, Matrix3<f64>)> =
+            vec![(Segment::Pelvis, *pelvis.to_rotation_matrix().matrix())];
+        if let Some(sh) = &landmarks.shoulders {
+            match (at(&sh[0]), at(&sh[1])) {
+                (Some(r), Some(l)) => frames.push((
+                    Segment::Sternum,
+                    *trunk_frame(lumbar, r, l).to_rotation_matrix().matrix(),
+                )),
+                _ => notes.push(format!(
+                    "model {} lacks marker(s) {}: its trunk body frame is taken as stride's trunk",
+                    model.name,
+                    missing(sh)
+                )),
+            }
+        }
+        for (segment, world) in frames {
+            if let Some(t) = self.targets.iter_mut().find(|t| t.segment == segment) {
+                let c = poses[t.body].rot.transpose() * world;
+                let angle = super::orientation_ik::rotation_vector(&c)
+                    .norm()
+                    .to_degrees();
+                notes.push(format!(
+                    "{} registered to stride's {} from the model's markers ({angle:.1}° from the body frame)",
+                    model.bodies[t.body].name,
+                    segment.name()
+                ));
+                t.segment_in_body = Some(c);
+            }
+        }
+        notes
     }
 
     pub fn from_file(path: &Path, model: &Model) -> Result<Self, MappingError> {
@@ -127,6 +220,7 @@ impl Mapping {
                 segment,
                 body,
                 weight,
+                segment_in_body: None,
             });
         }
         if targets.is_empty() {

@@ -72,6 +72,13 @@ pub struct KineticsOptions {
     /// Body height, m, for the sensors' nominal places on the segments; None: from the model's
     /// leg length.
     pub height_m: Option<f64>,
+    /// Register the pelvis and torso bodies to stride's anatomical segment definitions on the
+    /// model's own markers ([`mapping::Mapping::register_to_landmarks`]) instead of taking the
+    /// model's default pose for the N-pose. Off by default: on gait2392's walk it moves the
+    /// model's mass centre forward as the plates say (mean sagittal ground moment error −2.7 →
+    /// −1.3 %BW·BH), improving AP, ML, sagittal moment and hip JRF, but the double-support split
+    /// then loads the leading foot too early and the vertical ρ falls to 0.984.
+    pub landmark_registration: bool,
 }
 
 impl Default for KineticsOptions {
@@ -92,6 +99,7 @@ impl Default for KineticsOptions {
             hub_total_force: false,
             sensor_accelerations: true,
             height_m: None,
+            landmark_registration: false,
         }
     }
 }

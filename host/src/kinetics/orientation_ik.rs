@@ -80,6 +80,19 @@ pub fn rotation_vector(r: &Matrix3<f64>) -> nalgebra::Vector3<f64> {
     v * (s.atan2(c) / s)
 }
 
+/// The rotation about `up` alone that keeps `r`'s heading (its X axis projected on the floor),
+/// or the identity when X is vertical.
+fn upright(r: &Matrix3<f64>, up: &nalgebra::Vector3<f64>) -> Matrix3<f64> {
+    let x = r.column(0).into_owned();
+    let xh = x - up * up.dot(&x);
+    if xh.norm() < 1e-9 {
+        return Matrix3::identity();
+    }
+    let xh = xh.normalize();
+    let z = xh.cross(up);
+    Matrix3::from_columns(&[xh, *up, z])
+}
+
 impl OrientationIk {
     /// `calibration`: the measured segment-to-world orientations (indexed by segment) during the
     /// calibration pose, in which the model stands in its default pose.
@@ -92,10 +105,20 @@ impl OrientationIk {
         let q0 = model.default_q();
         let mut poses = Vec::new();
         body_poses(model, &q0, &mut poses);
+        let up = -model.gravity.normalize();
         let offsets = mapping
             .targets
             .iter()
-            .map(|t| calibration[t.segment.index()].transpose() * poses[t.body].rot)
+            .map(|t| {
+                // The body's orientation in the N-pose: where the model's landmarks define the
+                // segment, the segment stands upright with the default pose's heading;
+                // otherwise the default pose is the N-pose.
+                let npose = match &t.segment_in_body {
+                    Some(c) => upright(&(poses[t.body].rot * c), &up) * c.transpose(),
+                    None => poses[t.body].rot,
+                };
+                calibration[t.segment.index()].transpose() * npose
+            })
             .collect();
         // Coordinates on the chains from ground to the mapped bodies.
         let mut on_chain = vec![false; model.coordinates.len()];
@@ -280,5 +303,91 @@ mod tests {
             );
             assert!((v.normalize() - *axis).norm() < 1e-5, "{angle}");
         }
+    }
+
+    #[test]
+    fn landmark_registration_stands_the_segments_upright_in_the_n_pose() {
+        use crate::kinetics::mapping::Landmarks;
+        use crate::osim::model::Marker;
+        use stride_sim::mocap::{lumbar_point, pelvis_frame};
+        let height = 1.75;
+        let mut model = lower_limb(&Subject::new(height, 70.0));
+        let q0 = model.default_q();
+        let mut poses = Vec::new();
+        body_poses(&model, &q0, &mut poses);
+        let pelvis = model.body_index("pelvis").expect("pelvis");
+        let torso = model.body_index("torso").expect("torso");
+        let rz = |deg: f64| {
+            *Rotation3::from_axis_angle(&nalgebra::Vector3::z_axis(), deg.to_radians()).matrix()
+        };
+        // Markers placed so that stride's pelvis frame is the pelvis body pitched by 4° and its
+        // trunk frame the torso pitched by −9° (the torso's frame behind the trunk line).
+        let (a, b) = (4.0, -9.0);
+        let pose = |body: usize| poses[body];
+        let d = pose(pelvis).rot * rz(a);
+        let o = pose(pelvis).trans;
+        let world = [
+            o + d * nalgebra::Vector3::new(0.0, 0.0, 0.12),
+            o + d * nalgebra::Vector3::new(0.0, 0.0, -0.12),
+            o + d * nalgebra::Vector3::new(-0.15, 0.0, 0.0),
+        ];
+        let (pr, hips) = pelvis_frame(world[0], world[1], world[2]);
+        let dims = stride_core::body::Dimensions::from_height(height as f32);
+        let lumbar = lumbar_point(pr, (hips[0] + hips[1]) * 0.5, &dims);
+        let e = pose(torso).rot * rz(b);
+        let acromia = [
+            lumbar + e * nalgebra::Vector3::new(0.0, 0.45, 0.17),
+            lumbar + e * nalgebra::Vector3::new(0.0, 0.45, -0.17),
+        ];
+        let mut add = |name: &str, body: usize, p: nalgebra::Vector3<f64>| {
+            let x = pose(body);
+            model.markers.push(Marker {
+                name: name.into(),
+                body,
+                location: x.rot.transpose() * (p - x.trans),
+            });
+        };
+        add("RASI", pelvis, world[0]);
+        add("LASI", pelvis, world[1]);
+        add("SACR", pelvis, world[2]);
+        add("RSHO", torso, acromia[0]);
+        add("LSHO", torso, acromia[1]);
+        let mut mapping = Mapping::default_for(&model).expect("maps");
+        let landmarks = Landmarks {
+            pelvis: Some(["RASI".into(), "LASI".into(), "SACR".into()]),
+            shoulders: Some(["RSHO".into(), "LSHO".into()]),
+        };
+        let notes = mapping.register_to_landmarks(&model, &landmarks, height);
+        assert_eq!(notes.len(), 2, "{notes:?}");
+        for (seg, body, angle) in [
+            (stride_core::body::Segment::Pelvis, pelvis, a),
+            (stride_core::body::Segment::Sternum, torso, b),
+        ] {
+            let t = mapping
+                .targets
+                .iter()
+                .find(|t| t.segment == seg)
+                .expect("target");
+            assert_eq!(t.body, body);
+            let c = t.segment_in_body.expect("registered");
+            assert!((c - rz(angle)).norm() < 1e-9, "{seg:?}: {c}");
+        }
+        // N-pose: every segment upright (the calibration), and measured so. The fit then
+        // stands the pelvis and trunk frames upright, so the bodies lean by the offsets.
+        let cal = vec![Matrix3::identity(); stride_core::body::SEGMENT_COUNT];
+        let mut ik = OrientationIk::new(&model, mapping, &cal, IkSettings::default());
+        let mut q = q0.clone();
+        ik.solve(&model, &cal, &mut q);
+        body_poses(&model, &q, &mut poses);
+        for (body, angle) in [(pelvis, a), (torso, b)] {
+            let err = rotation_vector(&(poses[body].rot * rz(angle))).norm();
+            assert!(err < 1e-3, "{}: {err} rad off", model.bodies[body].name);
+        }
+        // Without markers nothing is registered and the default pose stays the N-pose.
+        let bare = lower_limb(&Subject::new(height, 70.0));
+        let mut plain = Mapping::default_for(&bare).expect("maps");
+        let notes = plain.register_to_landmarks(&bare, &landmarks, height);
+        assert!(notes[0].contains("lacks marker"), "{notes:?}");
+        assert!(plain.targets.iter().all(|t| t.segment_in_body.is_none()));
     }
 }

@@ -178,10 +178,25 @@ pub struct Model {
     pub coordinates: Vec<Coordinate>,
     pub muscles: Vec<Muscle>,
     pub actuators: Vec<CoordinateActuator>,
+    /// The model's MarkerSet (empty when it has none): anatomical landmarks for registering the
+    /// model to measured segments.
+    pub markers: Vec<Marker>,
     pub warnings: Vec<String>,
 }
 
+/// A marker fixed to a body.
+#[derive(Clone, Debug)]
+pub struct Marker {
+    pub name: String,
+    pub body: usize,
+    /// In the body's frame, m.
+    pub location: Vector3<f64>,
+}
+
 impl Model {
+    pub fn marker(&self, name: &str) -> Option<&Marker> {
+        self.markers.iter().find(|m| m.name == name)
+    }
     pub fn coordinate_index(&self, name: &str) -> Option<usize> {
         self.coordinates.iter().position(|c| c.name == name)
     }
@@ -610,6 +625,38 @@ impl<'a, 'i> Parser<'a, 'i> {
                 }
             }
         }
+        // Markers: optional; one that cannot be placed is left out with a warning.
+        let mut markers = Vec::new();
+        for c in elements(m) {
+            if tag(&c) != "MarkerSet" {
+                continue;
+            }
+            for mk in self.objects(c) {
+                let mname = self.name_of(mk);
+                let placed = child(mk, "socket_parent_frame")
+                    .ok_or_else(|| "no <socket_parent_frame>".to_string())
+                    .and_then(|f| frames_ctx.resolve(text_of(f)))
+                    .and_then(|(body, frame)| {
+                        let loc = match child(mk, "location") {
+                            Some(_) => self.vec3(mk, "location").map_err(|e| e.message)?,
+                            None => Vector3::zeros(),
+                        };
+                        Ok((body, frame.rot * loc + frame.trans))
+                    });
+                match placed {
+                    Ok((body, location)) => markers.push(Marker {
+                        name: mname,
+                        body,
+                        location,
+                    }),
+                    Err(e) => self.warnings.push(format!(
+                        "{}:{}: marker {mname} left out: {e}",
+                        self.file.display(),
+                        self.line(mk)
+                    )),
+                }
+            }
+        }
         let name = root
             .descendants()
             .find(|n| n.has_tag_name("Model"))
@@ -626,6 +673,7 @@ impl<'a, 'i> Parser<'a, 'i> {
             coordinates,
             muscles,
             actuators,
+            markers,
             warnings: std::mem::take(&mut self.warnings),
         };
         for i in 0..model.muscles.len() {
