@@ -86,9 +86,7 @@ impl Channel for BusRequest {
          Transfer bytes<=32 u16|InPlace bytes<=32|Delay u32}} | Delay u32 | Now | Ready",
     );
     fn encode_body(&self, buf: &mut [u8]) -> Result<usize, EncodeError> {
-        postcard::to_slice(self, buf)
-            .map(|s| s.len())
-            .map_err(|_| EncodeError::BufferTooSmall)
+        super::postcard_body(self, buf)
     }
     fn decode_body(buf: &[u8]) -> Result<Self, postcard::Error> {
         postcard::from_bytes(buf)
@@ -100,9 +98,7 @@ impl Channel for BusResponse {
         "stride bus tunnel v2 sim->hub: Miso bytes<=192 | Failed | Time u64 | Tick u64 | End",
     );
     fn encode_body(&self, buf: &mut [u8]) -> Result<usize, EncodeError> {
-        postcard::to_slice(self, buf)
-            .map(|s| s.len())
-            .map_err(|_| EncodeError::BufferTooSmall)
+        super::postcard_body(self, buf)
     }
     fn decode_body(buf: &[u8]) -> Result<Self, postcard::Error> {
         postcard::from_bytes(buf)

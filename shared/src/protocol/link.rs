@@ -20,9 +20,7 @@ impl Channel for LinkMessage {
         "stride sim link v1: Samples{t u64,present u32,17x{acc 3xi16,gyr 3xi16,mag option 3xu16}} | End",
     );
     fn encode_body(&self, buf: &mut [u8]) -> Result<usize, EncodeError> {
-        postcard::to_slice(self, buf)
-            .map(|s| s.len())
-            .map_err(|_| EncodeError::BufferTooSmall)
+        super::postcard_body(self, buf)
     }
     fn decode_body(buf: &[u8]) -> Result<Self, postcard::Error> {
         postcard::from_bytes(buf)

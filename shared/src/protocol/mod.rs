@@ -92,13 +92,21 @@ impl Channel for HostMessage {
          SetBodyDimensions{h f32,m f32} | Ping{token u32}",
     );
     fn encode_body(&self, buf: &mut [u8]) -> Result<usize, EncodeError> {
-        postcard::to_slice(self, buf)
-            .map(|s| s.len())
-            .map_err(|_| EncodeError::BufferTooSmall)
+        postcard_body(self, buf)
     }
     fn decode_body(buf: &[u8]) -> Result<Self, postcard::Error> {
         postcard::from_bytes(buf)
     }
+}
+
+/// A channel message's body as postcard bytes in `buf`; its length.
+pub(crate) fn postcard_body<T: serde::Serialize>(
+    msg: &T,
+    buf: &mut [u8],
+) -> Result<usize, EncodeError> {
+    postcard::to_slice(msg, buf)
+        .map(|s| s.len())
+        .map_err(|_| EncodeError::BufferTooSmall)
 }
 
 /// Why a message could not be encoded.
