@@ -43,6 +43,28 @@ pub struct Component {
     pub seed: Option<(f64, f64)>,
 }
 
+impl Component {
+    /// A ground reaction component (`grf_*` in %BW, the moments in %BW·BH) from its stance
+    /// curves, with the seed's figures for it.
+    pub(crate) fn ground_reaction(
+        name: &'static str,
+        curves: Vec<(Vec<f64>, Vec<f64>)>,
+        seed: Option<(f64, f64)>,
+    ) -> Component {
+        Component {
+            name,
+            unit: if name.starts_with("grf") {
+                "%BW"
+            } else {
+                "%BW·BH"
+            },
+            agreement: agreement(&curves),
+            curves,
+            seed,
+        }
+    }
+}
+
 /// The whole evaluation.
 pub struct GrfReport {
     pub trial: String,
@@ -308,17 +330,7 @@ pub fn evaluate(spec_path: &Path, seed: u64) -> Result<GrfReport, GrfEvalError> 
     let mut components: Vec<Component> = names
         .iter()
         .zip(curves)
-        .map(|(&name, c)| Component {
-            name,
-            unit: if name.starts_with("grf") {
-                "%BW"
-            } else {
-                "%BW·BH"
-            },
-            agreement: agreement(&c),
-            curves: c,
-            seed: seed_figures(name),
-        })
+        .map(|(&name, c)| Component::ground_reaction(name, c, seed_figures(name)))
         .collect();
     // Reorder to the seed's table: AP, ML, vertical; frontal, sagittal, transverse.
     components.sort_by_key(|c| TABLE_ORDER.iter().position(|n| *n == c.name));

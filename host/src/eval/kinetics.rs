@@ -324,17 +324,7 @@ pub fn evaluate(
         push_stance_curves(&mut curves, (&tm, &meas), (&tp, &pred), (t0, t1));
     }
     for (name, c) in grf_names.iter().zip(curves) {
-        components.push(Component {
-            name,
-            unit: if name.starts_with("grf") {
-                "%BW"
-            } else {
-                "%BW·BH"
-            },
-            agreement: agreement(&c),
-            curves: c,
-            seed: seed(name),
-        });
+        components.push(Component::ground_reaction(name, c, seed(name)));
     }
     components.sort_by_key(|c| super::grf::TABLE_ORDER.iter().position(|n| *n == c.name));
 
