@@ -208,6 +208,9 @@ struct Node<S> {
     /// Ticks since the last magnetometer reading (it measures every 10 ms: polling starts
     /// one tick before the next is due, not on every tick).
     mag_age: u8,
+    /// This tick's sample when [`Node::tick`] says there is one: kept here rather than returned,
+    /// so that the joined nodes' results are not moved through the futures.
+    sample: RawImuSample,
     /// The FIFO read's buffers (per node: the nodes' reads are under way at once).
     scratch: [u8; SCRATCH_BYTES],
     packets: [Packet; MAX_PACKETS],
@@ -235,6 +238,7 @@ impl<S: SpiDevice> Sampler<S> {
                 recovering: false,
                 pending_mag: None,
                 mag_age: MAG_POLL_AFTER,
+                sample: RawImuSample::default(),
                 scratch: [0; SCRATCH_BYTES],
                 packets: [Packet::default(); MAX_PACKETS],
             }),
@@ -279,13 +283,14 @@ impl<S: SpiDevice> Sampler<S> {
         };
         let nodes = self.nodes.each_mut().map(|n| n.tick(now.micros));
         // `None`: the board left transfers hanging; no node delivers this tick.
-        let Some(samples) = transfers::run(embassy_futures::join::join_array(nodes), board) else {
+        let Some(delivered) = transfers::run(embassy_futures::join::join_array(nodes), board)
+        else {
             return set;
         };
-        for (i, raw) in samples.into_iter().enumerate() {
-            if let Some(raw) = raw {
+        for (i, (n, got)) in self.nodes.iter().zip(delivered).enumerate() {
+            if got {
                 set.present |= 1 << i;
-                set.raw[i] = raw;
+                set.raw[i] = n.sample;
             }
         }
         set
@@ -398,7 +403,8 @@ impl<S: SpiDevice> Node<S> {
         self.health.phase = Phase::Starting { since: now };
     }
 
-    async fn tick(&mut self, now: u64) -> Option<RawImuSample> {
+    /// One tick: true if it delivered a sample (in `self.sample`).
+    async fn tick(&mut self, now: u64) -> bool {
         match self.health.phase {
             Phase::Lost { retry_at } => {
                 if now >= retry_at {
@@ -415,17 +421,17 @@ impl<S: SpiDevice> Node<S> {
                         };
                     }
                 }
-                None
+                false
             }
             Phase::Resetting { ready_at } => {
                 if now >= ready_at {
                     self.configure(now).await;
                 }
-                None
+                false
             }
             Phase::Starting { since } => {
                 let sample = self.read(now).await;
-                if sample.is_some() {
+                if sample {
                     self.health.phase = Phase::Running;
                     if self.recovering {
                         self.recovering = false;
@@ -443,8 +449,8 @@ impl<S: SpiDevice> Node<S> {
         }
     }
 
-    /// Reads the FIFO (and the magnetometer); the tick's sample if there is one.
-    async fn read(&mut self, now: u64) -> Option<RawImuSample> {
+    /// Reads the FIFO (and the magnetometer); true if the tick has a sample (in `self.sample`).
+    async fn read(&mut self, now: u64) -> bool {
         let got = match self
             .imu
             .read_fifo(&mut self.scratch, &mut self.packets)
@@ -457,7 +463,7 @@ impl<S: SpiDevice> Node<S> {
                 if self.errors >= ERROR_STREAK {
                     self.lose(now);
                 }
-                return None;
+                return false;
             }
         };
         self.errors = 0;
@@ -474,7 +480,7 @@ impl<S: SpiDevice> Node<S> {
             if let Err(e) = self.imu.flush_fifo().await {
                 self.count(&e);
             }
-            return None;
+            return false;
         }
         self.health.corrupt = self.health.corrupt.saturating_add(u16::from(corrupt));
         // Timestamps: drop packets whose step is not whole periods.
@@ -508,7 +514,7 @@ impl<S: SpiDevice> Node<S> {
                     }
                 }
             }
-            return None;
+            return false;
         };
         self.silent = 0;
         self.health.dropped += valid - 1;
@@ -525,18 +531,19 @@ impl<S: SpiDevice> Node<S> {
                 // Reset the part: that restarts its signal chain.
                 self.retry(now);
                 self.health.phase = Phase::Lost { retry_at: now };
-                return None;
+                return false;
             }
         } else {
             self.last = Some((p.acc, p.gyr));
             self.repeats = 0;
         }
         self.health.samples = self.health.samples.wrapping_add(1);
-        Some(RawImuSample {
+        self.sample = RawImuSample {
             acc: p.acc,
             gyr: p.gyr,
             mag: self.pending_mag.take(),
-        })
+        };
+        true
     }
 
     async fn poll_mag(&mut self) {

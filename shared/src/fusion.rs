@@ -267,9 +267,30 @@ impl Strapdown {
 
     /// The increments since the last `take`, and a reset.
     pub fn take(&mut self) -> Increment {
-        let inc = self.peek();
-        self.acc = Increment::ZERO;
-        inc
+        self.take_with(|inc| *inc)
+    }
+
+    /// [`Strapdown::take`] without moving the increments: `use_it` gets them in place (the hub
+    /// takes 17 per frame, and each copy is a library `memcpy` there).
+    pub fn take_with<R>(&mut self, use_it: impl FnOnce(&Increment) -> R) -> R {
+        self.acc.dq = self.acc.dq.normalized();
+        let r = use_it(&self.acc);
+        self.reset();
+        r
+    }
+
+    // Field by field: assigning `Increment::ZERO` whole is a library `memcpy` from flash.
+    fn reset(&mut self) {
+        let a = &mut self.acc;
+        a.dq = Quat::IDENTITY;
+        a.dv = Vec3::ZERO;
+        a.dtheta = Vec3::ZERO;
+        a.dt = 0.0;
+        a.last_gyr = Vec3::ZERO;
+        a.last_dt = 0.0;
+        a.samples = 0;
+        a.gyr_saturated = false;
+        a.acc_saturated = false;
     }
 }
 

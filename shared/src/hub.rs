@@ -6,7 +6,7 @@
 use crate::body::{BodyDimensions, SEGMENT_COUNT};
 use crate::imu::SampleSet;
 use crate::pipeline::{Pipeline, PipelineConfig};
-use crate::protocol::{self, DeviceInfo, HostMessage, HubMessage, Status, MAX_WIRE};
+use crate::protocol::{self, DeviceInfo, Encoder, HostMessage, HubMessage, Status};
 use crate::time::Instant;
 
 /// What the hub says about itself in `DeviceInfo`.
@@ -47,6 +47,7 @@ pub struct Hub {
     last_t: Instant,
     encode_failures: u32,
     health: SensorHealth,
+    encoder: Encoder,
 }
 
 impl Hub {
@@ -54,6 +55,7 @@ impl Hub {
         Hub {
             identity,
             pipeline: Pipeline::new(cfg),
+            encoder: Encoder::new(),
             seq: 0,
             streaming: false,
             body: BodyDimensions::default(),
@@ -90,13 +92,24 @@ impl Hub {
     }
 
     fn send(&mut self, msg: &HubMessage, emit: &mut impl FnMut(&[u8])) {
-        let mut out = [0u8; MAX_WIRE];
-        match protocol::encode(msg, self.seq, &mut out) {
-            Ok(n) => {
-                self.seq = self.seq.wrapping_add(1);
-                emit(&out[..n]);
+        let sent = self.encoder.encode(msg, self.seq);
+        Self::sent(sent, &mut self.seq, &mut self.encode_failures, emit);
+    }
+
+    /// Emits an encoded message and counts it (a free function of the fields: a frame is sent
+    /// while the pipeline lends it).
+    fn sent(
+        sent: Result<&[u8], protocol::EncodeError>,
+        seq: &mut u32,
+        failures: &mut u32,
+        emit: &mut impl FnMut(&[u8]),
+    ) {
+        match sent {
+            Ok(bytes) => {
+                *seq = seq.wrapping_add(1);
+                emit(bytes);
             }
-            Err(_) => self.encode_failures = self.encode_failures.wrapping_add(1),
+            Err(_) => *failures = failures.wrapping_add(1),
         }
     }
 
@@ -193,7 +206,8 @@ impl Hub {
         if !self.streaming {
             return;
         }
-        self.send(&HubMessage::Frame(frame), emit);
+        let sent = self.encoder.encode_frame(frame, self.seq);
+        Self::sent(sent, &mut self.seq, &mut self.encode_failures, emit);
         self.frames_since_status += 1;
         if self.frames_since_status >= STATUS_EVERY_FRAMES {
             self.frames_since_status = 0;

@@ -13,7 +13,12 @@ use serde::{Deserialize, Serialize};
 pub const STANDARD_GRAVITY: f32 = 9.80665;
 
 /// One node's raw reading at one tick.
+///
+/// Word-aligned: the hub copies 17 of these every tick, and at the fields' own 2-byte alignment
+/// the compiler copies them with a byte-wise library `memcpy` (≈ 150 instructions each on the
+/// Cortex-M4) instead of five word moves.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[repr(align(4))]
 pub struct RawImuSample {
     /// Accelerometer counts, sensor axes.
     pub acc: [i16; 3],

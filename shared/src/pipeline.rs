@@ -74,6 +74,16 @@ struct Window {
     saturated: bool,
 }
 
+impl Window {
+    /// Starts the next frame's window (the increments were taken by the filter update).
+    fn clear(&mut self) {
+        debug_assert_eq!(self.sd.peek().samples, 0);
+        self.mag = None;
+        self.direct = None;
+        self.saturated = false;
+    }
+}
+
 // The pending state holds the sums in place: no allocator to box them, and only one exists.
 #[allow(clippy::large_enum_variant)]
 #[derive(Clone, Copy, Debug)]
@@ -115,6 +125,9 @@ pub struct Pipeline {
     alpha: [Vec3; SEGMENT_COUNT],
     /// Sensors the drivers report as failed (bit `i`): flagged in frames at once.
     failed: u32,
+    /// The last frame, built in place and lent out by [`Pipeline::push`] (a frame is 776 bytes;
+    /// each move of it is a library `memcpy` on the hub).
+    frame: SegmentFrame,
 }
 
 impl Pipeline {
@@ -143,6 +156,7 @@ impl Pipeline {
             prev_rate: [None; SEGMENT_COUNT],
             alpha: [Vec3::ZERO; SEGMENT_COUNT],
             failed: 0,
+            frame: SegmentFrame::default(),
         }
     }
 
@@ -200,7 +214,7 @@ impl Pipeline {
     }
 
     /// Ingests one tick's sample set; returns a frame when one is due.
-    pub fn push(&mut self, set: &SampleSet) -> Option<SegmentFrame> {
+    pub fn push(&mut self, set: &SampleSet) -> Option<&SegmentFrame> {
         let t = set.time();
         self.counters.sample_sets = self.counters.sample_sets.wrapping_add(1);
         let t0 = match self.t0 {
@@ -230,7 +244,8 @@ impl Pipeline {
         self.next_due = self.frame_time(t0, self.next_frame);
         self.counters.frames_skipped = self.counters.frames_skipped.wrapping_add(skipped);
         self.counters.frames = self.counters.frames.wrapping_add(1);
-        Some(self.build_frame(t, skipped > 0, &kinematics))
+        self.build_frame(t, skipped > 0, &kinematics);
+        Some(&self.frame)
     }
 
     // Not inlined: in the per-tick loop it is the whole cost, and inlined into `push` (with the
@@ -257,10 +272,12 @@ impl Pipeline {
         if !f.is_initialised() || dt > self.cfg.filter.max_dt {
             // Start-up, or a gap: the filter takes the sample itself (to initialise, or to
             // count the gap and restart its low-passes) after the increments so far.
-            let inc = w.sd.take();
-            if inc.samples > 0 {
-                f.update_increment(&inc, w.mag.take());
-            }
+            let mag = &mut w.mag;
+            w.sd.take_with(|inc| {
+                if inc.samples > 0 {
+                    f.update_increment(inc, mag.take());
+                }
+            });
             let rejected_before = f.counters.non_finite;
             f.update(&s, dt);
             if f.counters.non_finite != rejected_before {
@@ -293,22 +310,21 @@ impl Pipeline {
         let mut out = [None; SEGMENT_COUNT];
         for (i, o) in out.iter_mut().enumerate() {
             let (f, w) = (&mut self.filters[i], &mut self.window[i]);
-            let inc = w.sd.take();
-            if inc.samples == 0 {
-                if let Some((rate, free_acc)) = w.direct {
-                    *o = Some((rate, free_acc, rate));
+            let (mag, direct) = (&mut w.mag, w.direct);
+            *o = w.sd.take_with(|inc| {
+                if inc.samples == 0 {
+                    return direct.map(|(rate, free_acc)| (rate, free_acc, rate));
                 }
-                continue;
-            }
-            // The increments start from the state before this update.
-            let q0 = f.state_orientation();
-            f.update_increment(&inc, w.mag.take());
-            let bias = f.gyro_bias().v;
-            let inv = 1.0 / inc.dt;
-            let rate = inc.dtheta.scale(inv) - bias;
-            let free_acc = q0.rotate(Vector::from_vec3(inc.dv.scale(inv))).v
-                - Vec3::new(0.0, 0.0, STANDARD_GRAVITY);
-            *o = Some((rate, free_acc, inc.last_gyr - bias));
+                // The increments start from the state before this update.
+                let q0 = f.state_orientation();
+                f.update_increment(inc, mag.take());
+                let bias = f.gyro_bias().v;
+                let inv = 1.0 / inc.dt;
+                let rate = inc.dtheta.scale(inv) - bias;
+                let free_acc = q0.rotate(Vector::from_vec3(inc.dv.scale(inv))).v
+                    - Vec3::new(0.0, 0.0, STANDARD_GRAVITY);
+                Some((rate, free_acc, inc.last_gyr - bias))
+            });
         }
         out
     }
@@ -397,22 +413,21 @@ impl Pipeline {
         now: Instant,
         after_gap: bool,
         kinematics: &[Option<(Vec3, Vec3, Vec3)>; SEGMENT_COUNT],
-    ) -> SegmentFrame {
-        let mut frame = SegmentFrame {
-            t: now,
-            flags: FrameFlags(
-                if self.calibrated {
-                    FrameFlags::CALIBRATED
-                } else {
-                    0
-                } | if after_gap { FrameFlags::AFTER_GAP } else { 0 },
-            ),
-            pelvis_position: Vector::new(f32::NAN, f32::NAN, f32::NAN),
-            ..Default::default()
-        };
+    ) {
+        let frame = &mut self.frame;
+        frame.t = now;
+        frame.flags = FrameFlags(
+            if self.calibrated {
+                FrameFlags::CALIBRATED
+            } else {
+                0
+            } | if after_gap { FrameFlags::AFTER_GAP } else { 0 },
+        );
+        frame.pelvis_position = Vector::new(f32::NAN, f32::NAN, f32::NAN);
+        frame.feet = Default::default();
         for (i, kin) in kinematics.iter().enumerate() {
             let f = &self.filters[i];
-            let w = self.window[i];
+            let saturated = self.window[i].saturated;
             let seg_from_sensor = self.sensor_from_segment[i].inverse();
             let mut status = 0;
             if let (Some((rate, free_acc, last_gyr)), true) = (*kin, f.is_initialised()) {
@@ -437,7 +452,7 @@ impl Pipeline {
                     self.prev_rate[i] = Some((t1, last_gyr));
                 }
             }
-            if w.saturated {
+            if saturated {
                 status |= SensorStatus::SATURATED;
             }
             if f.mag_disturbed() {
@@ -454,16 +469,16 @@ impl Pipeline {
             }
             frame.segments[i] = self.last_state[i];
             frame.sensors[i] = SensorStatus(status);
-            self.window[i] = Window::default();
+            self.window[i].clear();
         }
         if self.calibrated {
-            self.body_kinetics(&mut frame);
+            self.body_kinetics();
         }
-        frame
     }
 
     /// Pelvis translation and GRF&M from the frame's segment kinematics.
-    fn body_kinetics(&mut self, frame: &mut SegmentFrame) {
+    fn body_kinetics(&mut self) {
+        let frame = &mut self.frame;
         let q = frame.segments.map(|s| s.orientation.q);
         let w = frame.segments.map(|s| s.angular_velocity.v);
         let a = frame.segments.map(|s| s.acceleration.v);

@@ -29,8 +29,15 @@ impl Instant {
 pub fn micros_f32(us: u64) -> f32 {
     match u32::try_from(us) {
         Ok(small) => small as f32,
-        Err(_) => us as f32,
+        Err(_) => wide_f32(us),
     }
+}
+
+// Out of line: the compiler sees that both branches above give `us as f32` and, inlined, would
+// fold them back into the library call.
+#[inline(never)]
+fn wide_f32(us: u64) -> f32 {
+    us as f32
 }
 
 /// A span of `us` microseconds in seconds.

@@ -55,7 +55,7 @@ use embedded_hal::delay::DelayNs;
 use embedded_hal::spi::{ErrorType, Operation, SpiDevice};
 use stride_core::body::SEGMENT_COUNT;
 use stride_core::pipeline::{Pipeline, PipelineConfig};
-use stride_core::protocol::{encode, HostMessage, HubMessage, MAX_WIRE};
+use stride_core::protocol::{encode, Encoder, HostMessage, MAX_WIRE};
 use stride_core::time::Instant;
 use stride_firmware::boards::qemu;
 use stride_firmware::boards::qemu::timer;
@@ -653,7 +653,7 @@ fn breakdown(fake_per_tick: u32) {
         Instant::from_micros(t0 + CALIBRATE_START_US),
         CALIBRATE_WINDOW_US,
     );
-    let mut out = [0u8; MAX_WIRE];
+    let mut encoder = Encoder::new();
     // Sums since the last frame, committed at each frame so the span ends at the last frame.
     let mut pending = [0u32; 4];
     let mut total = [0u32; 4]; // sampler, calibrated pipeline, plain pipeline, encode
@@ -674,9 +674,8 @@ fn breakdown(fake_per_tick: u32) {
         let i3 = timer::instructions();
         let mut i4 = i3;
         if let Some(f) = frame {
-            let n = encode(&HubMessage::Frame(f), seq, &mut out).ok();
+            black_box(encoder.encode_frame(f, seq).map(|b| b.len()).ok());
             seq = seq.wrapping_add(1);
-            black_box((n, &out));
             i4 = timer::instructions();
         }
         let costs = [

@@ -2,6 +2,7 @@
 //! quantised wire form.
 
 use super::quantize::{dq16, dq16x3, dq32, q16, q16x3, q32, Fx16, Fx32, Fxu64, PackedQuat};
+use super::EncodeError;
 use crate::body::{BodyDimensions, SEGMENT_COUNT};
 use crate::math::{Rotation, Segment, Vector, World};
 use crate::time::Instant;
@@ -240,12 +241,68 @@ pub(crate) enum HubWire {
 #[derive(Serialize)]
 pub(crate) enum HubWireRef<'a> {
     DeviceInfo(&'a DeviceInfo),
+    // Never built: `frame_body` writes its bytes; here for the variants' indices.
+    #[allow(dead_code)]
     Frame(&'a WireFrame),
     Status(&'a Status),
-    Pong { token: u32 },
+    Pong {
+        token: u32,
+    },
 }
 
 use resolution as res;
+
+/// Postcard's tag of [`HubWireRef::Frame`]: its variant index as a varint, one byte below 128.
+const FRAME_VARIANT: u8 = 1;
+/// The bytes of a frame's body (tag included): every field has a fixed size.
+pub(crate) const FRAME_BODY: usize =
+    1 + 8 + 1 + SEGMENT_COUNT * 18 + 3 * 4 + 2 * 13 + SEGMENT_COUNT.div_ceil(2);
+
+/// A segment frame's body in `buf`, the bytes postcard gives for `HubWireRef::Frame`, written
+/// field by field: the hub sends 240 a second, and serde's generic path costs it some 7 000
+/// instructions a frame against a few hundred.
+pub(crate) fn frame_body(f: &SegmentFrame, buf: &mut [u8]) -> Result<usize, EncodeError> {
+    let w = WireFrame::from_frame(f);
+    let out: &mut [u8; FRAME_BODY] = buf
+        .get_mut(..FRAME_BODY)
+        .and_then(|b| b.try_into().ok())
+        .ok_or(EncodeError::BufferTooSmall)?;
+    let mut at = 0;
+    let mut put = |bytes: &[u8]| {
+        if let Some(dst) = out.get_mut(at..at + bytes.len()) {
+            dst.copy_from_slice(bytes);
+        }
+        at += bytes.len();
+    };
+    put(&[FRAME_VARIANT]);
+    put(&w.t_us.0.to_le_bytes());
+    put(&[w.flags]);
+    for s in &w.segments {
+        put(&s.q.0);
+        for v in s.w {
+            put(&v.0.to_le_bytes());
+        }
+        for v in s.a {
+            put(&v.0.to_le_bytes());
+        }
+    }
+    for p in &w.pelvis {
+        put(&p.0.to_le_bytes());
+    }
+    for foot in &w.feet {
+        for v in foot.force {
+            put(&v.0.to_le_bytes());
+        }
+        for v in foot.cop {
+            put(&v.0.to_le_bytes());
+        }
+        put(&foot.free_moment.0.to_le_bytes());
+        put(&[foot.contact]);
+    }
+    put(&w.sensors);
+    debug_assert_eq!(at, FRAME_BODY);
+    Ok(FRAME_BODY)
+}
 
 impl WireFrame {
     pub(crate) fn from_frame(f: &SegmentFrame) -> WireFrame {
@@ -315,18 +372,16 @@ impl WireFrame {
 
 impl HubMessage {
     /// The message's wire body into `buf` (postcard); its length.
-    pub(crate) fn encode_wire(&self, buf: &mut [u8]) -> Result<usize, postcard::Error> {
-        let frame;
+    /// The message's body: postcard of its wire form (frames written by [`frame_body`], to the
+    /// same bytes).
+    pub(crate) fn encode_wire(&self, buf: &mut [u8]) -> Result<usize, EncodeError> {
         let wire = match self {
             HubMessage::DeviceInfo(d) => HubWireRef::DeviceInfo(d),
-            HubMessage::Frame(f) => {
-                frame = WireFrame::from_frame(f);
-                HubWireRef::Frame(&frame)
-            }
+            HubMessage::Frame(f) => return frame_body(f, buf),
             HubMessage::Status(s) => HubWireRef::Status(s),
             HubMessage::Pong { token } => HubWireRef::Pong { token: *token },
         };
-        postcard::to_slice(&wire, buf).map(|b| b.len())
+        super::postcard_body(&wire, buf)
     }
     #[cfg(test)]
     pub(crate) fn to_wire(&self) -> HubWire {

@@ -36,8 +36,7 @@ const CRC_LEN: usize = 4;
 const CRC32: Crc<u32> = Crc::<u32>::new(&CRC_32_ISO_HDLC);
 
 /// The wire size of a segment frame: every field is fixed-size, so this is exact before COBS.
-pub const SEGMENT_FRAME_PAYLOAD: usize = HEADER + 1 /* variant */ + 8 + 1
-    + 17 * 18 + 12 + 2 * 13 + 9;
+pub const SEGMENT_FRAME_PAYLOAD: usize = HEADER + messages::FRAME_BODY;
 /// The most bytes a segment frame takes on the wire, COBS overhead and delimiter included.
 pub const SEGMENT_FRAME_MAX_WIRE: usize =
     cobs::max_encoding_length(SEGMENT_FRAME_PAYLOAD + CRC_LEN) + 1;
@@ -79,7 +78,6 @@ impl Channel for HubMessage {
     );
     fn encode_body(&self, buf: &mut [u8]) -> Result<usize, EncodeError> {
         self.encode_wire(buf)
-            .map_err(|_| EncodeError::BufferTooSmall)
     }
     fn decode_body(buf: &[u8]) -> Result<Self, postcard::Error> {
         postcard::from_bytes(buf).map(HubMessage::from_wire)
@@ -128,9 +126,63 @@ impl core::fmt::Display for EncodeError {
 /// included). Returns the number of bytes written.
 pub fn encode<M: Channel>(msg: &M, seq: u32, out: &mut [u8]) -> Result<usize, EncodeError> {
     let mut payload = [0u8; MAX_PAYLOAD + CRC_LEN];
-    payload[0..2].copy_from_slice(&M::KEY.to_le_bytes());
+    frame_wire(M::KEY, seq, &mut payload, out, |body| msg.encode_body(body))
+}
+
+/// The sender's buffers, kept between messages: a hub sending 240 frames a second would
+/// otherwise clear two kilobytes of stack for each.
+pub struct Encoder {
+    payload: [u8; MAX_PAYLOAD + CRC_LEN],
+    wire: [u8; MAX_WIRE],
+}
+
+impl Default for Encoder {
+    fn default() -> Self {
+        Encoder::new()
+    }
+}
+
+impl Encoder {
+    pub const fn new() -> Self {
+        Encoder {
+            payload: [0; MAX_PAYLOAD + CRC_LEN],
+            wire: [0; MAX_WIRE],
+        }
+    }
+
+    /// [`encode`] into the encoder's buffer: the wire bytes.
+    pub fn encode<M: Channel>(&mut self, msg: &M, seq: u32) -> Result<&[u8], EncodeError> {
+        let n = frame_wire(M::KEY, seq, &mut self.payload, &mut self.wire, |body| {
+            msg.encode_body(body)
+        })?;
+        Ok(&self.wire[..n])
+    }
+
+    /// The bytes of `HubMessage::Frame(*frame)`, without moving the frame into a message.
+    pub fn encode_frame(&mut self, frame: &SegmentFrame, seq: u32) -> Result<&[u8], EncodeError> {
+        let n = frame_wire(
+            HubMessage::KEY,
+            seq,
+            &mut self.payload,
+            &mut self.wire,
+            |body| messages::frame_body(frame, body),
+        )?;
+        Ok(&self.wire[..n])
+    }
+}
+
+/// Header, the body `write_body` puts in, CRC, COBS and the delimiter: `payload` is scratch,
+/// the wire frame goes to `out`; its length.
+fn frame_wire(
+    key: u16,
+    seq: u32,
+    payload: &mut [u8; MAX_PAYLOAD + CRC_LEN],
+    out: &mut [u8],
+    write_body: impl FnOnce(&mut [u8]) -> Result<usize, EncodeError>,
+) -> Result<usize, EncodeError> {
+    payload[0..2].copy_from_slice(&key.to_le_bytes());
     payload[2..6].copy_from_slice(&seq.to_le_bytes());
-    let body = msg.encode_body(&mut payload[HEADER..MAX_PAYLOAD])?;
+    let body = write_body(&mut payload[HEADER..MAX_PAYLOAD])?;
     let n = HEADER + body;
     let crc = CRC32.checksum(&payload[..n]);
     payload[n..n + CRC_LEN].copy_from_slice(&crc.to_le_bytes());
@@ -138,9 +190,43 @@ pub fn encode<M: Channel>(msg: &M, seq: u32, out: &mut [u8]) -> Result<usize, En
     if out.len() < cobs::max_encoding_length(len) + 1 {
         return Err(EncodeError::BufferTooSmall);
     }
-    let written = cobs::encode(&payload[..len], out);
+    let written = cobs_encode(&payload[..len], out);
     out[written] = 0;
     Ok(written + 1)
+}
+
+/// COBS-encodes `src` into `out`, which holds at least `cobs::max_encoding_length(src.len())`
+/// bytes; the length written. The same bytes as `cobs::encode` (tested), whose byte-at-a-time
+/// state machine costs the hub some 15 instructions a byte, three times this loop.
+fn cobs_encode(src: &[u8], out: &mut [u8]) -> usize {
+    // Each block: a code byte (1 + the non-zero bytes after it), then those bytes; a zero in
+    // the input ends a block, and so does a run of 254 non-zero bytes.
+    let mut code_at = 0;
+    let mut code = 1u8;
+    let mut w = 1;
+    // The open block follows a full one: at the end of the input it is not written (no zero
+    // follows a full block).
+    let mut after_full = false;
+    for &b in src {
+        if b != 0 {
+            out[w] = b;
+            w += 1;
+            code += 1;
+            if code != 0xFF {
+                continue;
+            }
+        }
+        after_full = code == 0xFF;
+        out[code_at] = code;
+        code_at = w;
+        w += 1;
+        code = 1;
+    }
+    if code == 1 && after_full {
+        return w - 1;
+    }
+    out[code_at] = code;
+    w
 }
 
 /// Why a delimited frame was rejected.

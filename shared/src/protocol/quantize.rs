@@ -123,8 +123,10 @@ impl PackedQuat {
             }
         }
         let sign = if c[largest] < 0.0 { -1.0 } else { 1.0 };
-        let mut bits: u64 = largest as u64;
-        let mut shift = 2;
+        // Bits 0–1 the index, then the three components, 15 bits each: 47 bits, in a u32 and a
+        // u16 (64-bit shifts are several instructions each on the hub).
+        let mut u = [0u32; 3];
+        let mut k = 0;
         for (i, &ci) in c.iter().enumerate() {
             if i == largest {
                 continue;
@@ -132,18 +134,18 @@ impl PackedQuat {
             let y = (ci * sign + INV_SQRT2) / SQRT2 * QMAX;
             // Clamped to [0, QMAX] before rounding (round(y) ≤ 0 for y < 0.5, ≥ QMAX from
             // QMAX − 0.5), then through u32: f32 → u64 is a library call on the hub.
-            let u = if y < 0.5 {
+            u[k] = if y < 0.5 {
                 0
             } else if y >= QMAX - 0.5 {
                 QMAX as u32
             } else {
                 round_i32(y) as u32
             };
-            bits |= u64::from(u) << shift;
-            shift += 15;
+            k += 1;
         }
-        let b = bits.to_le_bytes();
-        PackedQuat([b[0], b[1], b[2], b[3], b[4], b[5]])
+        let lo = (largest as u32 | u[0] << 2 | u[1] << 17).to_le_bytes();
+        let hi = (u[2] as u16).to_le_bytes();
+        PackedQuat([lo[0], lo[1], lo[2], lo[3], hi[0], hi[1]])
     }
 
     pub fn unpack(self) -> Quat {

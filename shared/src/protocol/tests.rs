@@ -225,6 +225,21 @@ proptest! {
     })]
 
     #[test]
+    fn cobs_encoding_gives_the_cobs_crates_bytes(
+        data in proptest::collection::vec(prop_oneof![Just(0u8), 1u8..=255, 1u8..=255], 0..1100),
+        run in 250usize..260,
+    ) {
+        // Random bytes, and long zero-free runs around the 254-byte block limit.
+        for input in [data.clone(), std::vec![7u8; run], [std::vec![7u8; run], data].concat()] {
+            let mut ours = std::vec![0u8; cobs::max_encoding_length(input.len())];
+            let mut theirs = ours.clone();
+            let n = super::cobs_encode(&input, &mut ours);
+            let m = cobs::encode(&input, &mut theirs);
+            prop_assert_eq!(&ours[..n], &theirs[..m]);
+        }
+    }
+
+    #[test]
     fn the_borrowed_wire_form_encodes_as_the_owned_one(f in arb_frame(), token in any::<u32>()) {
         let status = crate::protocol::Status { t_us: 12_345, frames: token, ..Default::default() };
         let identity = crate::hub::HubIdentity { firmware_version: "0.1.0", board: "test" };
