@@ -59,6 +59,26 @@ fn imu_driven_kinetics_on_subject01_walk1_meet_the_goals_reached_so_far() {
         r.trial_frames
     );
     assert!(r.predicted.failures.len() >= r.residual_frames);
+    // The joint forces taken apart: the predicted ground reaction's own term follows the plates'
+    // closely at every joint and the motion's term is small, so what is left of the hip's error
+    // is in the recruited muscles (both stances, every phase reported).
+    let joints: Vec<&str> = r.pd_breakdown.iter().map(|b| b.joint).collect();
+    assert_eq!(joints, ["ankle", "knee", "hip"]);
+    for b in &r.pd_breakdown {
+        let [(_, inertia), (_, ground), (_, muscles)] = &b.sources;
+        assert_eq!((inertia.curves, ground.curves, muscles.curves), (2, 2, 2));
+        assert!(
+            ground.rho >= 0.98 && ground.rmsd <= 8.0,
+            "{}: ground {ground:?}",
+            b.joint
+        );
+        assert!(inertia.rmsd <= 2.0, "{}: inertia {inertia:?}", b.joint);
+        assert!(muscles.rmsd > ground.rmsd, "{}: {b:?}", b.joint);
+        assert!(
+            b.rmsd_double.is_finite() && b.rmsd_single.is_finite(),
+            "{b:?}"
+        );
+    }
 }
 
 #[test]

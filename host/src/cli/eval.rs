@@ -186,6 +186,21 @@ fn kinetics(a: KineticsArgs) -> Result<(), CliError> {
             .iter()
             .map(|(name, hs, to, n)| serde_json::json!({"source": name, "heel_strike_ms": hs, "toe_off_ms": to, "stances": n}))
             .collect::<Vec<_>>());
+        json["pd_breakdown"] = serde_json::json!(report
+            .pd_breakdown
+            .iter()
+            .map(|b| {
+                let mut o = serde_json::json!({
+                    "joint": b.joint,
+                    "rmsd_double_support": b.rmsd_double,
+                    "rmsd_single_support": b.rmsd_single,
+                });
+                for (name, a) in &b.sources {
+                    o[*name] = serde_json::json!({"rho": a.rho, "rmsd": a.rmsd});
+                }
+                o
+            })
+            .collect::<Vec<_>>());
         let text = serde_json::to_string_pretty(&json)
             .map_err(|e| CliError::Failed(format!("encoding JSON: {e}")))?;
         std::fs::write(path, text + "\n")

@@ -49,9 +49,27 @@ pub struct KineticsReport {
     /// Gait events against the plates' (20 N): (source, mean |Δ heel strike| ms, mean |Δ toe
     /// off| ms, stances matched).
     pub events: Vec<(&'static str, f64, f64, usize)>,
+    /// Per joint: its proximodistal reaction force taken apart by source.
+    pub pd_breakdown: Vec<PdBreakdown>,
     /// (name, time, IMC, OMC) series for plotting.
     pub predicted: Kinetics,
     pub reference: Kinetics,
+}
+
+/// A joint's proximodistal reaction force (IMC-PGRF against OMC-MGRF, over the stances of its
+/// side) taken apart: each source's term ([`crate::kinetics::reaction::ForceSources`]: the
+/// subtree's inertia and weight, the ground reaction, the muscles) compared on its own, and the
+/// total's RMSD in double and in single support (double: the plates see the other foot loaded
+/// over 20 N). Tells whether a joint force's error comes from the predicted ground reaction,
+/// the recruited muscles or the motion, and in which phase.
+#[derive(Clone, Debug)]
+pub struct PdBreakdown {
+    pub joint: &'static str,
+    /// (source, agreement in %BW): inertia, ground, muscles.
+    pub sources: [(&'static str, crate::metrics::Agreement); 3],
+    /// RMSD of the total, %BW, over the double-support and the single-support samples.
+    pub rmsd_double: f64,
+    pub rmsd_single: f64,
 }
 
 /// The seed's IMC-PGRF figures (Karatsidis et al., Tables 2 and 3): ρ and RMSD.
@@ -372,6 +390,74 @@ pub fn evaluate(
             });
         }
     }
+    let mut pd_breakdown = Vec::new();
+    for (joint, _, _) in JOINTS {
+        let mut terms: [Vec<(Vec<f64>, Vec<f64>)>; 3] = Default::default();
+        let (mut sq_double, mut n_double, mut sq_single, mut n_single) = (0.0, 0usize, 0.0, 0usize);
+        for &(side, t0, t1) in &stance {
+            let jname = format!("{joint}_{}", if side == 0 { "r" } else { "l" });
+            let (Some(jp), Some(jr)) = (
+                predicted.joints.iter().position(|n| *n == jname),
+                reference.joints.iter().position(|n| *n == jname),
+            ) else {
+                continue;
+            };
+            let term = |k: &Kinetics, j: usize, which: Option<usize>| -> Vec<f64> {
+                let v: Vec<f64> = k
+                    .reactions
+                    .iter()
+                    .map(|r| {
+                        let s = r[j].sources;
+                        let x = match which {
+                            Some(0) => s.inertia[1],
+                            Some(1) => s.ground[1],
+                            Some(_) => s.muscles[1],
+                            None => r[j].force[1],
+                        };
+                        x / bw * 100.0
+                    })
+                    .collect();
+                resample(&k.times, &v, t0, t1, 101)
+            };
+            for (w, t) in terms.iter_mut().enumerate() {
+                t.push((term(&reference, jr, Some(w)), term(&predicted, jp, Some(w))));
+            }
+            let (m, p) = (term(&reference, jr, None), term(&predicted, jp, None));
+            let other: Vec<f64> = forces.f[1 - side].iter().map(|v| v.y).collect();
+            let other = resample(&forces.t, &other, t0, t1, 101);
+            for i in 0..101 {
+                let e2 = (p[i] - m[i]).powi(2);
+                if other[i] > 20.0 {
+                    sq_double += e2;
+                    n_double += 1;
+                } else {
+                    sq_single += e2;
+                    n_single += 1;
+                }
+            }
+        }
+        if terms[0].is_empty() {
+            continue;
+        }
+        let rms = |sq: f64, n: usize| {
+            if n == 0 {
+                f64::NAN
+            } else {
+                (sq / n as f64).sqrt()
+            }
+        };
+        let [a, b, c] = terms;
+        pd_breakdown.push(PdBreakdown {
+            joint,
+            sources: [
+                ("inertia", agreement(&a)),
+                ("ground", agreement(&b)),
+                ("muscles", agreement(&c)),
+            ],
+            rmsd_double: rms(sq_double, n_double),
+            rmsd_single: rms(sq_single, n_single),
+        });
+    }
     let order = joint_order();
     joint_components.sort_by_key(|c| order.iter().position(|n| *n == c.name));
     components.extend(joint_components);
@@ -516,6 +602,7 @@ pub fn evaluate(
         ],
         warnings,
         events,
+        pd_breakdown,
         predicted,
         reference,
     })
@@ -577,6 +664,20 @@ pub fn table(r: &KineticsReport) -> String {
         .filter(|c| c.unit != "deg" && !c.name.starts_with("gr"))
     {
         s += &row(c);
+    }
+    if !r.pd_breakdown.is_empty() {
+        s += "\nProximodistal joint reaction force by source (ρ / RMSD %BW; total RMSD in double / single support)\n";
+        s += &format!(
+            "{:<8} {:>16} {:>16} {:>16} {:>16}\n",
+            "joint", "inertia", "ground", "muscles", "double / single"
+        );
+        for b in &r.pd_breakdown {
+            s += &format!("{:<8}", b.joint);
+            for (_, a) in &b.sources {
+                s += &format!(" {:>8.3} / {:>5.1}", a.rho, a.rmsd);
+            }
+            s += &format!(" {:>8.1} / {:>5.1}\n", b.rmsd_double, b.rmsd_single);
+        }
     }
     s += &format!(
         "\nhost pipeline {:.2} ms per frame ({})\n",

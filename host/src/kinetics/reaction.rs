@@ -78,6 +78,20 @@ pub struct JointReaction {
     /// Net moment about the joint centre, N·m: about X (frontal: ab/adduction, eversion),
     /// Y (axial rotation), Z (flexion/extension).
     pub moment: [f64; 3],
+    /// Where the force comes from (same frame and components): `force = inertia + ground +
+    /// muscles`. Lets an evaluation tell a predicted ground reaction's error from the muscles'.
+    pub sources: ForceSources,
+}
+
+/// The terms of a joint reaction force, N, in the long bone's frame.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct ForceSources {
+    /// `Σ m (a − g)` over the distal subtree: what its motion and weight need.
+    pub inertia: [f64; 3],
+    /// Minus the external (ground) loads on the subtree.
+    pub ground: [f64; 3],
+    /// Minus the muscles' pull on the subtree.
+    pub muscles: [f64; 3],
 }
 
 /// The joints reported: name, the joint's index, and the body whose frame expresses the result.
@@ -187,6 +201,8 @@ pub fn joint_reactions(
                 .trans;
             let mut f = Vector3::zeros();
             let mut mo = Vector3::zeros();
+            let mut ground = Vector3::zeros();
+            let mut muscles = Vector3::zeros();
             for b in 1..model.bodies.len() {
                 if !rj.subtree[b] {
                     continue;
@@ -200,23 +216,32 @@ pub fn joint_reactions(
                     + inertia * motion.dw[b]
                     + motion.w[b].cross(&(inertia * motion.w[b]));
             }
+            let inertia = f;
             for l in external {
                 if rj.subtree[l.body] {
-                    f -= l.force;
+                    ground -= l.force;
                     mo -= (l.point - o).cross(&l.force) + l.torque;
                 }
             }
             for (b, _, pull) in &pulls {
                 if rj.subtree[*b] {
-                    f -= pull;
+                    muscles -= pull;
                 }
             }
+            f += ground + muscles;
             let rt = motion.poses[rj.frame_body].rot.transpose();
-            let fl = rt * f;
-            let ml = rt * mo;
+            let local = |v: Vector3<f64>| {
+                let l = rt * v;
+                [l.x, l.y, l.z]
+            };
             JointReaction {
-                force: [fl.x, fl.y, fl.z],
-                moment: [ml.x, ml.y, ml.z],
+                force: local(f),
+                moment: local(mo),
+                sources: ForceSources {
+                    inertia: local(inertia),
+                    ground: local(ground),
+                    muscles: local(muscles),
+                },
             }
         })
         .collect()
@@ -295,6 +320,11 @@ mod tests {
             r[ankle].moment,
             weight_moment - 20.0
         );
+        // By source: the floor's push is the ground term alone, the weight the inertia term.
+        let src = r[ankle].sources;
+        assert!((src.ground[1] + 400.0).abs() < 1e-6, "{src:?}");
+        assert!((src.inertia[1] - w).abs() < 1e-6, "{src:?}");
+        assert!(src.muscles.iter().all(|v| *v == 0.0), "{src:?}");
         // The left leg does not feel it.
         let left = joints
             .iter()
@@ -302,5 +332,59 @@ mod tests {
             .expect("ankle_l");
         let wl = below(&joints[left]) * g;
         assert!((r[left].force[1] - wl).abs() < 1e-6);
+        assert!(r[left].sources.ground.iter().all(|v| *v == 0.0));
+    }
+
+    #[test]
+    fn a_reactions_sources_add_up_to_it_and_muscles_crossing_a_joint_compress_it() {
+        let model = lower_limb(&Subject::new(1.75, 70.0));
+        let joints = reported_joints(&model);
+        let mut q = model.default_q();
+        // Some flexion so that paths bend over the joints.
+        for (c, k) in model.coordinates.iter().enumerate() {
+            if k.name.starts_with("hip_flexion") || k.name.starts_with("knee_angle") {
+                q[c] = if k.name.starts_with("knee") {
+                    -0.4
+                } else {
+                    0.3
+                };
+            }
+        }
+        let u = vec![0.2; q.len()];
+        let a = vec![-1.0; q.len()];
+        let motion = body_motion(&model, &q, &u, &a);
+        let calcn = model.body_index("calcn_r").expect("calcn_r");
+        let load = crate::osim::dynamics::BodyLoad {
+            body: calcn,
+            force: nalgebra::Vector3::new(50.0, 600.0, -30.0),
+            point: motion.poses[calcn].trans,
+            torque: nalgebra::Vector3::new(0.0, 2.0, 0.0),
+        };
+        let none = vec![0.0; model.muscles.len()];
+        let active: Vec<f64> = model
+            .muscles
+            .iter()
+            .map(|m| 0.2 * m.max_isometric_force)
+            .collect();
+        let passive = joint_reactions(&model, &joints, &q, &motion, &none, &[load]);
+        let loaded = joint_reactions(&model, &joints, &q, &motion, &active, &[load]);
+        for ((rj, p), l) in joints.iter().zip(&passive).zip(&loaded) {
+            for k in 0..3 {
+                let s = l.sources;
+                let sum = s.inertia[k] + s.ground[k] + s.muscles[k];
+                assert!((l.force[k] - sum).abs() < 1e-9, "{}: {l:?}", rj.name);
+                // Muscles change neither the motion's nor the floor's term.
+                assert!((s.inertia[k] - p.sources.inertia[k]).abs() < 1e-9);
+                assert!((s.ground[k] - p.sources.ground[k]).abs() < 1e-9);
+            }
+            // Muscles pull the distal side towards the proximal one: a compressive
+            // (negative proximodistal) term, the larger the more muscles cross the joint.
+            assert!(
+                l.sources.muscles[1] < -100.0,
+                "{}: muscles {:?}",
+                rj.name,
+                l.sources.muscles
+            );
+        }
     }
 }
