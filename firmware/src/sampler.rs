@@ -30,10 +30,9 @@
 
 use crate::drivers::icm42688::{self, FifoRead, Icm42688, Packet, MAX_PACKETS, SCRATCH_BYTES};
 use crate::drivers::mmc5983::{self, Mmc5983};
-use crate::drivers::{ErrorKind, SensorError};
+use crate::drivers::{ErrorKind, SensorError, SensorSpi};
 use crate::transfers::{self, Progress};
 use embedded_hal::delay::DelayNs;
-use embedded_hal_async::spi::SpiDevice;
 use stride_core::body::SEGMENT_COUNT;
 use stride_core::hub::SensorHealth;
 use stride_core::imu::{RawImuSample, SampleSet};
@@ -221,7 +220,7 @@ pub struct Sampler<S> {
     nodes: [Node<S>; SEGMENT_COUNT],
 }
 
-impl<S: SpiDevice> Sampler<S> {
+impl<S: SensorSpi> Sampler<S> {
     /// The nodes, each as (IMU device, magnetometer device), in segment order.
     pub fn new(devices: [(S, S); SEGMENT_COUNT]) -> Self {
         Sampler {
@@ -281,6 +280,22 @@ impl<S: SpiDevice> Sampler<S> {
             present: 0,
             raw: [RawImuSample::default(); SEGMENT_COUNT],
         };
+        if S::IMMEDIATE {
+            // Transfers finish when issued: the nodes one after the other, a running node's
+            // read without futures.
+            for (i, n) in self.nodes.iter_mut().enumerate() {
+                let got = if n.health.phase == Phase::Running {
+                    n.read_now(now.micros)
+                } else {
+                    transfers::run(n.tick(now.micros), board).unwrap_or(false)
+                };
+                if got {
+                    set.present |= 1 << i;
+                    set.raw[i] = n.sample;
+                }
+            }
+            return set;
+        }
         let nodes = self.nodes.each_mut().map(|n| n.tick(now.micros));
         // `None`: the board left transfers hanging; no node delivers this tick.
         let Some(delivered) = transfers::run(embassy_futures::join::join_array(nodes), board)
@@ -325,7 +340,7 @@ impl<S: SpiDevice> Sampler<S> {
     }
 }
 
-impl<S: SpiDevice> Node<S> {
+impl<S: SensorSpi> Node<S> {
     /// Counts a driver error; true if it was a failed transfer.
     fn count<E: SensorError>(&mut self, e: &E) -> ErrorKind {
         let kind = e.kind();
@@ -451,23 +466,93 @@ impl<S: SpiDevice> Node<S> {
 
     /// Reads the FIFO (and the magnetometer); true if the tick has a sample (in `self.sample`).
     async fn read(&mut self, now: u64) -> bool {
-        let got = match self
+        let fifo = self
             .imu
             .read_fifo(&mut self.scratch, &mut self.packets)
-            .await
-        {
-            Ok(r) => r,
+            .await;
+        let Some(got) = self.after_fifo(now, fifo) else {
+            return false;
+        };
+        if self.mag_due() {
+            let m = self.mag.poll().await;
+            self.after_mag(m);
+        }
+        let next = self.take_sample(now, got);
+        self.finish(now, next).await
+    }
+
+    /// [`Node::read`] on a device whose transfers finish when issued (`S::IMMEDIATE`): the
+    /// same transfers and decisions, without futures on the usual path.
+    fn read_now(&mut self, now: u64) -> bool {
+        let Some(fifo) = self.imu.read_fifo_now(&mut self.scratch, &mut self.packets) else {
+            return transfers::run(self.read(now), &mut transfers::Immediate).unwrap_or(false);
+        };
+        let Some(got) = self.after_fifo(now, fifo) else {
+            return false;
+        };
+        if self.mag_due() {
+            if let Some(m) = self.mag.poll_now() {
+                self.after_mag(m);
+            }
+        }
+        match self.take_sample(now, got) {
+            Next::Done(delivered) => delivered,
+            // Rare: once per fault.
+            next => {
+                transfers::run(self.finish(now, next), &mut transfers::Immediate).unwrap_or(false)
+            }
+        }
+    }
+
+    /// Counts a failed FIFO read (lost after [`ERROR_STREAK`] in a row); the read if it went
+    /// through.
+    fn after_fifo(
+        &mut self,
+        now: u64,
+        fifo: Result<FifoRead, icm42688::Error<S::Error>>,
+    ) -> Option<FifoRead> {
+        match fifo {
+            Ok(r) => {
+                self.errors = 0;
+                Some(r)
+            }
             Err(e) => {
                 self.count(&e);
                 self.errors += 1;
                 if self.errors >= ERROR_STREAK {
                     self.lose(now);
                 }
-                return false;
+                None
             }
-        };
-        self.errors = 0;
-        self.poll_mag().await;
+        }
+    }
+
+    /// The magnetometer is polled at this tick: it measures every 10 ms, so polling starts
+    /// one tick before the next reading is due.
+    fn mag_due(&mut self) -> bool {
+        if !self.health.mag_ok {
+            return false;
+        }
+        self.mag_age = self.mag_age.saturating_add(1);
+        self.mag_age >= MAG_POLL_AFTER
+    }
+
+    fn after_mag(&mut self, m: mmc5983::Poll<S::Error>) {
+        match m {
+            Ok(Some(m)) => {
+                self.pending_mag = Some(m);
+                self.mag_age = 0;
+            }
+            Ok(None) => {}
+            Err(e) => {
+                self.count(&e);
+            }
+        }
+    }
+
+    /// The tick's sample from a FIFO read: timestamps checked, the newest valid packet taken,
+    /// overflow, silence and stuck output handled (`Next` says which transfer is still due).
+    fn take_sample(&mut self, now: u64, got: FifoRead) -> Next {
         let FifoRead {
             packets: n,
             corrupt,
@@ -477,10 +562,7 @@ impl<S: SpiDevice> Node<S> {
         if overflow {
             self.health.overflows = self.health.overflows.saturating_add(1);
             self.clock.restart();
-            if let Err(e) = self.imu.flush_fifo().await {
-                self.count(&e);
-            }
-            return false;
+            return Next::Flush;
         }
         self.health.corrupt = self.health.corrupt.saturating_add(u16::from(corrupt));
         // Timestamps: drop packets whose step is not whole periods.
@@ -499,22 +581,9 @@ impl<S: SpiDevice> Node<S> {
             if self.silent >= SILENT_TICKS && self.health.phase == Phase::Running {
                 self.silent = 0;
                 // Quiet: is anyone there?
-                match self.imu.probe().await {
-                    Ok(()) => {
-                        // The part answers but stopped sampling (it was reset or powered
-                        // down behind our back): start it again.
-                        self.health.lost = self.health.lost.saturating_add(1);
-                        self.retry(now);
-                        self.health.phase = Phase::Lost { retry_at: now };
-                    }
-                    Err(e) => {
-                        if self.count(&e) != ErrorKind::Bus {
-                            self.lose(now);
-                        }
-                    }
-                }
+                return Next::Probe;
             }
-            return false;
+            return Next::Done(false);
         };
         self.silent = 0;
         self.health.dropped += valid - 1;
@@ -531,7 +600,7 @@ impl<S: SpiDevice> Node<S> {
                 // Reset the part: that restarts its signal chain.
                 self.retry(now);
                 self.health.phase = Phase::Lost { retry_at: now };
-                return false;
+                return Next::Done(false);
             }
         } else {
             self.last = Some((p.acc, p.gyr));
@@ -543,26 +612,47 @@ impl<S: SpiDevice> Node<S> {
             gyr: p.gyr,
             mag: self.pending_mag.take(),
         };
-        true
+        Next::Done(true)
     }
 
-    async fn poll_mag(&mut self) {
-        if !self.health.mag_ok {
-            return;
-        }
-        self.mag_age = self.mag_age.saturating_add(1);
-        if self.mag_age < MAG_POLL_AFTER {
-            return;
-        }
-        match self.mag.poll().await {
-            Ok(Some(m)) => {
-                self.pending_mag = Some(m);
-                self.mag_age = 0;
+    /// The transfer a read still needs, then its result.
+    async fn finish(&mut self, now: u64, next: Next) -> bool {
+        match next {
+            Next::Done(delivered) => delivered,
+            Next::Flush => {
+                if let Err(e) = self.imu.flush_fifo().await {
+                    self.count(&e);
+                }
+                false
             }
-            Ok(None) => {}
-            Err(e) => {
-                self.count(&e);
+            Next::Probe => {
+                match self.imu.probe().await {
+                    Ok(()) => {
+                        // The part answers but stopped sampling (it was reset or powered
+                        // down behind our back): start it again.
+                        self.health.lost = self.health.lost.saturating_add(1);
+                        self.retry(now);
+                        self.health.phase = Phase::Lost { retry_at: now };
+                    }
+                    Err(e) => {
+                        if self.count(&e) != ErrorKind::Bus {
+                            self.lose(now);
+                        }
+                    }
+                }
+                false
             }
         }
     }
+}
+
+/// What a FIFO read still needs after its sample was taken.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Next {
+    /// Nothing: whether the tick has a sample.
+    Done(bool),
+    /// The FIFO overflowed: flush it.
+    Flush,
+    /// Silent for [`SILENT_TICKS`]: probe the part.
+    Probe,
 }

@@ -7,11 +7,11 @@
 //! simulated bus, and the in-process reference run is this code too, so bytes match.
 
 use crate::app::Emitter;
+use crate::drivers::SensorSpi;
 use crate::sampler::Sampler;
 use crate::transfers::Progress;
 use crate::watchdog::Watchdog;
 use embedded_hal::delay::DelayNs;
-use embedded_hal_async::spi::SpiDevice;
 use embedded_io::{Read, ReadReady, Write};
 use stride_core::hub::{Hub, HubIdentity};
 use stride_core::pipeline::PipelineConfig;
@@ -26,7 +26,7 @@ pub struct SensorApp<S> {
     now: Instant,
 }
 
-impl<S: SpiDevice> SensorApp<S> {
+impl<S: SensorSpi> SensorApp<S> {
     /// A hub with the default pipeline over `sampler`'s nodes.
     pub fn new(identity: HubIdentity, sampler: Sampler<S>) -> Self {
         SensorApp {

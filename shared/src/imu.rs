@@ -52,6 +52,20 @@ impl ImuScale {
         mag_zero: 32768,
     };
 
+    /// Accelerometer counts in m/s².
+    pub fn acc(&self, c: [i16; 3]) -> Vector<Sensor> {
+        scaled(c, self.acc_per_count)
+    }
+    /// Gyroscope counts in rad/s.
+    pub fn gyr(&self, c: [i16; 3]) -> Vector<Sensor> {
+        scaled(c, self.gyr_per_count)
+    }
+    /// Magnetometer counts in µT.
+    pub fn mag(&self, c: [u16; 3]) -> Vector<Sensor> {
+        let m = |c: u16| (c as i32 - self.mag_zero as i32) as f32 * self.mag_per_count;
+        Vector::new(m(c[0]), m(c[1]), m(c[2]))
+    }
+
     /// Accelerometer full scale in m/s².
     pub fn acc_full_scale(&self) -> f32 {
         self.acc_per_count * 32768.0
@@ -77,22 +91,65 @@ pub struct ImuSample {
     pub gyr_saturated: bool,
 }
 
-fn at_rail(c: i16) -> bool {
-    c == i16::MIN || c == i16::MAX
+fn scaled(c: [i16; 3], k: f32) -> Vector<Sensor> {
+    Vector::new(c[0] as f32 * k, c[1] as f32 * k, c[2] as f32 * k)
+}
+
+/// An axis of `c` is at the converter's rail (full scale).
+pub fn at_rail(c: [i16; 3]) -> bool {
+    let rail = |c: i16| c == i16::MIN || c == i16::MAX;
+    rail(c[0]) || rail(c[1]) || rail(c[2])
+}
+
+/// A range test on scaled readings (|count · per_count| ≥ range on some axis) done on the counts:
+/// the hub tests every sample, and the count comparison is exactly the same test, since
+/// scaling by a positive factor is monotonic and symmetric in floating point.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct CountRange {
+    /// The smallest count magnitude that reaches the range (above 32768: never).
+    limit: u32,
+}
+
+impl CountRange {
+    pub fn new(range: f32, per_count: f32) -> CountRange {
+        let reaches = |n: u32| n as f32 * per_count >= range;
+        if !(range > 0.0 && per_count > 0.0 && range.is_finite() && per_count.is_finite()) {
+            // Nothing sensible to compare with: the float test decides (0 or NaN ranges).
+            return CountRange {
+                limit: if reaches(0) { 0 } else { u32::MAX },
+            };
+        }
+        // Near range / per_count, then to the exact smallest magnitude that passes.
+        let guess = range / per_count;
+        let mut n = if guess < 40_000.0 {
+            guess as u32
+        } else {
+            40_000
+        };
+        while n > 0 && reaches(n - 1) {
+            n -= 1;
+        }
+        while !reaches(n) && n <= 32_768 {
+            n += 1;
+        }
+        CountRange { limit: n }
+    }
+
+    /// Some axis of `c` reaches the range.
+    pub fn reached(&self, c: [i16; 3]) -> bool {
+        let r = |c: i16| u32::from(c.unsigned_abs()) >= self.limit;
+        r(c[0]) || r(c[1]) || r(c[2])
+    }
 }
 
 impl ImuSample {
     pub fn from_raw(raw: &RawImuSample, scale: &ImuScale) -> ImuSample {
-        let conv =
-            |c: [i16; 3], k: f32| Vector::new(c[0] as f32 * k, c[1] as f32 * k, c[2] as f32 * k);
-        let m = |c: u16| (c as i32 - scale.mag_zero as i32) as f32 * scale.mag_per_count;
-        let mag = raw.mag.map(|c| Vector::new(m(c[0]), m(c[1]), m(c[2])));
         ImuSample {
-            acc: conv(raw.acc, scale.acc_per_count),
-            gyr: conv(raw.gyr, scale.gyr_per_count),
-            mag,
-            acc_saturated: raw.acc.iter().any(|&c| at_rail(c)),
-            gyr_saturated: raw.gyr.iter().any(|&c| at_rail(c)),
+            acc: scale.acc(raw.acc),
+            gyr: scale.gyr(raw.gyr),
+            mag: raw.mag.map(|c| scale.mag(c)),
+            acc_saturated: at_rail(raw.acc),
+            gyr_saturated: at_rail(raw.gyr),
         }
     }
 }
@@ -126,6 +183,33 @@ impl SampleSet {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_count_range_test_is_the_scaled_one_for_every_count() {
+        let icm = ImuScale::ICM42688_MMC5983;
+        let deg = core::f32::consts::PI / 180.0;
+        for (range, k) in [
+            (16.0 * STANDARD_GRAVITY, icm.acc_per_count),
+            (2000.0 * deg, icm.gyr_per_count),
+            (1000.0 * deg, icm.gyr_per_count),
+            (8.0 * STANDARD_GRAVITY, icm.acc_per_count),
+            (3.0, 0.1),
+            (12.345, 0.0123),
+            (1e-3, 1.0),
+            (0.0, 0.01),
+            (1e9, 0.01),
+        ] {
+            let r = CountRange::new(range, k);
+            for c in i16::MIN..=i16::MAX {
+                let scaled = libm::fabsf(c as f32 * k) >= range;
+                assert_eq!(
+                    r.reached([0, c, 0]),
+                    scaled,
+                    "count {c}, range {range}, k {k}"
+                );
+            }
+        }
+    }
 
     #[test]
     fn one_g_reads_as_standard_gravity() {

@@ -15,7 +15,7 @@ use crate::body::tracking::{PelvisTracker, TrackerParams};
 use crate::body::{BodyDimensions, BodyModel, Segment, SEGMENT_COUNT};
 use crate::fusion::{quat_from_rows, FilterParams, OrientationFilter, Strapdown};
 use crate::grf::{BodyState, GrfEstimator, GrfParams};
-use crate::imu::{ImuSample, ImuScale, SampleSet, STANDARD_GRAVITY};
+use crate::imu::{at_rail, CountRange, ImuSample, ImuScale, SampleSet, STANDARD_GRAVITY};
 use crate::math::{Earth, Quat, Rotation, Sensor, Vec3, Vector, World};
 use crate::protocol::{FrameFlags, SegmentFrame, SegmentState, SensorStatus};
 use crate::time::Instant;
@@ -125,6 +125,9 @@ pub struct Pipeline {
     alpha: [Vec3; SEGMENT_COUNT],
     /// Sensors the drivers report as failed (bit `i`): flagged in frames at once.
     failed: u32,
+    /// The filter's accelerometer and gyro range tests on counts.
+    acc_range: CountRange,
+    gyr_range: CountRange,
     /// The last frame, built in place and lent out by [`Pipeline::push`] (a frame is 776 bytes;
     /// each move of it is a library `memcpy` on the hub).
     frame: SegmentFrame,
@@ -157,6 +160,8 @@ impl Pipeline {
             alpha: [Vec3::ZERO; SEGMENT_COUNT],
             failed: 0,
             frame: SegmentFrame::default(),
+            acc_range: CountRange::new(cfg.filter.acc_range, cfg.scale.acc_per_count),
+            gyr_range: CountRange::new(cfg.filter.gyr_range, cfg.scale.gyr_per_count),
         }
     }
 
@@ -256,7 +261,6 @@ impl Pipeline {
             self.counters.sensor_errors[i] = self.counters.sensor_errors[i].saturating_add(1);
             return;
         };
-        let s = ImuSample::from_raw(raw, &self.cfg.scale);
         let dt = match self.last_sample[i] {
             Some(prev) => match t.since(prev) {
                 Some(us) if us > 0 => crate::time::seconds(us),
@@ -269,34 +273,49 @@ impl Pipeline {
             None => 0.0,
         };
         let (f, w) = (&mut self.filters[i], &mut self.window[i]);
-        if !f.is_initialised() || dt > self.cfg.filter.max_dt {
-            // Start-up, or a gap: the filter takes the sample itself (to initialise, or to
-            // count the gap and restart its low-passes) after the increments so far.
-            let mag = &mut w.mag;
-            w.sd.take_with(|inc| {
-                if inc.samples > 0 {
-                    f.update_increment(inc, mag.take());
-                }
-            });
-            let rejected_before = f.counters.non_finite;
-            f.update(&s, dt);
-            if f.counters.non_finite != rejected_before {
+        if f.is_initialised() && dt <= self.cfg.filter.max_dt {
+            // Every sample but the first after a gap: counts straight into the strapdown, the
+            // same values and flags as `ImuSample::from_raw` and `Strapdown::push_sample` give.
+            let sc = &self.cfg.scale;
+            let (acc_rail, gyr_rail) = (at_rail(raw.acc), at_rail(raw.gyr));
+            let pushed = w.sd.push(
+                sc.gyr(raw.gyr).v,
+                sc.acc(raw.acc).v,
+                dt,
+                gyr_rail || self.gyr_range.reached(raw.gyr),
+                acc_rail || self.acc_range.reached(raw.acc),
+            );
+            if !pushed {
+                f.counters.non_finite = f.counters.non_finite.wrapping_add(1);
                 self.counters.sensor_errors[i] = self.counters.sensor_errors[i].saturating_add(1);
                 return;
             }
-            w.direct = f.is_initialised().then(|| {
-                let free = f.orientation().rotate(s.acc).v - Vec3::new(0.0, 0.0, STANDARD_GRAVITY);
-                (f.corrected_rate(&s).v, free)
-            });
-        } else if w.sd.push_sample(&s, dt, &self.cfg.filter) {
-            if s.mag.is_some() {
-                w.mag = s.mag;
+            if let Some(m) = raw.mag {
+                w.mag = Some(sc.mag(m));
             }
-        } else {
-            f.counters.non_finite = f.counters.non_finite.wrapping_add(1);
+            self.last_sample[i] = Some(t);
+            w.saturated |= acc_rail || gyr_rail;
+            return;
+        }
+        // Start-up, or a gap: the filter takes the sample itself (to initialise, or to count the
+        // gap and restart its low-passes) after the increments so far.
+        let s = ImuSample::from_raw(raw, &self.cfg.scale);
+        let mag = &mut w.mag;
+        w.sd.take_with(|inc| {
+            if inc.samples > 0 {
+                f.update_increment(inc, mag.take());
+            }
+        });
+        let rejected_before = f.counters.non_finite;
+        f.update(&s, dt);
+        if f.counters.non_finite != rejected_before {
             self.counters.sensor_errors[i] = self.counters.sensor_errors[i].saturating_add(1);
             return;
         }
+        w.direct = f.is_initialised().then(|| {
+            let free = f.orientation().rotate(s.acc).v - Vec3::new(0.0, 0.0, STANDARD_GRAVITY);
+            (f.corrected_rate(&s).v, free)
+        });
         self.last_sample[i] = Some(t);
         w.saturated |= s.acc_saturated || s.gyr_saturated;
     }

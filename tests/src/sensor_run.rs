@@ -11,7 +11,7 @@ use std::task::Poll;
 use stride_core::body::SEGMENT_COUNT;
 use stride_core::protocol::{encode, MAX_WIRE};
 use stride_core::time::Instant;
-use stride_firmware::drivers::Blocking;
+use stride_firmware::drivers::{Blocking, SensorSpi};
 use stride_firmware::sampler::Sampler;
 use stride_firmware::sensor_app::SensorApp;
 use stride_firmware::transfers::{Immediate, Progress};
@@ -133,6 +133,17 @@ impl<S: embedded_hal::spi::SpiDevice> embedded_hal_async::spi::SpiDevice for InR
     }
 }
 
+// Transfers wait for their round: only async.
+impl<S: embedded_hal::spi::SpiDevice> SensorSpi for InRounds<'_, S> {
+    const IMMEDIATE: bool = false;
+    fn transaction_now(
+        &mut self,
+        _: &mut [embedded_hal::spi::Operation<'_, u8>],
+    ) -> Option<Result<(), S::Error>> {
+        None
+    }
+}
+
 impl Progress for &Rounds {
     fn progress(&mut self) -> bool {
         if self.waiting.get() == 0 {
@@ -162,7 +173,7 @@ pub fn run_with<S: embedded_hal::spi::SpiDevice>(
 }
 
 /// [`run_with`] for async nodes whose transfers `board` moves on.
-pub fn run_async<S: embedded_hal_async::spi::SpiDevice>(
+pub fn run_async<S: SensorSpi>(
     scenario: &Scenario,
     bus: SharedBus,
     devices: [(S, S); SEGMENT_COUNT],

@@ -12,11 +12,15 @@
 //!   flash and static RAM of the STM32F405 board's release image (llvm-size), and the wall
 //!   clock per simulated second of the firmware under QEMU against the simulated bus
 //!   (`stride bench qemu`).
+//! - `cargo xtask profile [--top N] [bin]`: retired instructions per function of a firmware
+//!   binary under QEMU (`bench_frame` by default), exact, from QEMU's block log.
 
 use std::io::{BufRead, BufReader};
 use std::path::{Path, PathBuf};
 use std::process::{Command, ExitCode, Stdio};
 use std::time::Instant;
+
+mod profile;
 
 const THUMB: &str = "thumbv7em-none-eabihf";
 
@@ -993,10 +997,11 @@ fn main() -> ExitCode {
         Some("test") => test(),
         Some("demo") => demo(&args[1..]),
         Some("bench") => bench(&args[1..]),
+        Some("profile") => profile::profile(&args[1..]),
         _ => {
             eprintln!(
                 "usage: cargo xtask test | cargo xtask demo [--qemu | --in-process] [--seconds S] [--live-check] | \
-                 cargo xtask bench [--json <file>]"
+                 cargo xtask bench [--json <file>] | cargo xtask profile [--top N] [bin]"
             );
             ExitCode::from(2)
         }

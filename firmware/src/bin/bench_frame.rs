@@ -71,9 +71,11 @@ const TICK_US: u64 = 1000;
 const CALIBRATE_START_US: u64 = 500_000;
 const CALIBRATE_WINDOW_US: u32 = 250_000;
 /// Measuring starts at the first frame after this.
-const WARMUP_US: u64 = 1_000_000;
+/// Past the filters' start-up: their inclination low-pass runs a cheaper running mean for its
+/// first `FilterParams::tau_acc` (3 s), which a hub on the body has long left.
+const WARMUP_US: u64 = 4_000_000;
 /// Length of the run after boot.
-const RUN_US: u64 = 3_500_000;
+const RUN_US: u64 = 6_500_000;
 
 // ---- The fake parts --------------------------------------------------------------------------
 

@@ -11,8 +11,8 @@
 //! 0x4F / ACCEL_CONFIG0 0x50 = 0x06: ±2000 °/s / ±16 g at 1 kHz, the scale stride-core's
 //! `ImuScale::ICM42688_MMC5983` assumes.
 
-use super::{identity_kind, ErrorKind, SensorError};
-use embedded_hal_async::spi::{Operation, SpiDevice};
+use super::{identity_kind, ErrorKind, SensorError, SensorSpi};
+use embedded_hal_async::spi::Operation;
 
 const READ: u8 = 0x80;
 const DEVICE_CONFIG: u8 = 0x11;
@@ -106,7 +106,7 @@ pub struct Icm42688<S> {
     spi: S,
 }
 
-impl<S: SpiDevice> Icm42688<S> {
+impl<S: SensorSpi> Icm42688<S> {
     /// The driver on its SPI device.
     pub fn new(spi: S) -> Self {
         Icm42688 { spi }
@@ -184,39 +184,96 @@ impl<S: SpiDevice> Icm42688<S> {
         scratch: &mut [u8; SCRATCH_BYTES],
         out: &mut [Packet],
     ) -> Result<FifoRead, Error<S::Error>> {
-        let first = &mut scratch[..3 + PACKET_BYTES];
-        self.read(INT_STATUS, first).await?;
-        let status = first[0];
-        let count = u16::from_be_bytes([first[1], first[2]]);
-        let mut read = FifoRead {
-            count,
-            ..FifoRead::default()
+        self.read(INT_STATUS, &mut scratch[..3 + PACKET_BYTES])
+            .await?;
+        let (read, waiting) = match fifo_head(scratch, out.len()) {
+            Head::Done(read) => return Ok(read),
+            Head::Packets(read, waiting) => (read, waiting),
         };
-        if status & INT_FIFO_FULL != 0 || count >= FIFO_BYTES {
-            read.overflow = true;
-            return Ok(read);
+        if waiting > 1 {
+            self.read(
+                FIFO_DATA,
+                &mut scratch[3 + PACKET_BYTES..3 + PACKET_BYTES * waiting],
+            )
+            .await?;
         }
-        let waiting = (usize::from(count) / PACKET_BYTES)
-            .min(MAX_PACKETS)
-            .min(out.len());
-        if waiting == 0 {
-            return Ok(read);
+        Ok(fifo_packets(scratch, waiting, out, read))
+    }
+
+    /// [`Icm42688::read_fifo`] done at once, on a device that can (`S::IMMEDIATE`); else `None`.
+    pub fn read_fifo_now(
+        &mut self,
+        scratch: &mut [u8; SCRATCH_BYTES],
+        out: &mut [Packet],
+    ) -> Option<Result<FifoRead, Error<S::Error>>> {
+        let mut read_now = |reg: u8, buf: &mut [u8]| {
+            self.spi
+                .transaction_now(&mut [Operation::Write(&[READ | reg]), Operation::Read(buf)])
+                .map(|r| r.map_err(Error::Spi))
+        };
+        if let Err(e) = read_now(INT_STATUS, &mut scratch[..3 + PACKET_BYTES])? {
+            return Some(Err(e));
         }
+        let (read, waiting) = match fifo_head(scratch, out.len()) {
+            Head::Done(read) => return Some(Ok(read)),
+            Head::Packets(read, waiting) => (read, waiting),
+        };
         if waiting > 1 {
             let rest = &mut scratch[3 + PACKET_BYTES..3 + PACKET_BYTES * waiting];
-            self.read(FIFO_DATA, rest).await?;
-        }
-        for p in scratch[3..3 + PACKET_BYTES * waiting].chunks_exact(PACKET_BYTES) {
-            match parse(p) {
-                Some(packet) => {
-                    out[read.packets] = packet;
-                    read.packets += 1;
-                }
-                None => read.corrupt = read.corrupt.saturating_add(1),
+            if let Err(e) = read_now(FIFO_DATA, rest)? {
+                return Some(Err(e));
             }
         }
-        Ok(read)
+        Some(Ok(fifo_packets(scratch, waiting, out, read)))
     }
+}
+
+/// What the first transfer of a FIFO read (status, count, the first packet) says.
+enum Head {
+    /// Nothing more to read: overflow, or no packet.
+    Done(FifoRead),
+    /// This many packets (≥ 1) to parse, the first already in the scratch.
+    Packets(FifoRead, usize),
+}
+
+fn fifo_head(scratch: &[u8; SCRATCH_BYTES], room: usize) -> Head {
+    let status = scratch[0];
+    let count = u16::from_be_bytes([scratch[1], scratch[2]]);
+    let mut read = FifoRead {
+        count,
+        ..FifoRead::default()
+    };
+    if status & INT_FIFO_FULL != 0 || count >= FIFO_BYTES {
+        read.overflow = true;
+        return Head::Done(read);
+    }
+    let waiting = (usize::from(count) / PACKET_BYTES)
+        .min(MAX_PACKETS)
+        .min(room);
+    if waiting == 0 {
+        Head::Done(read)
+    } else {
+        Head::Packets(read, waiting)
+    }
+}
+
+/// The `waiting` packets in the scratch into `out`; corrupt ones counted.
+fn fifo_packets(
+    scratch: &[u8; SCRATCH_BYTES],
+    waiting: usize,
+    out: &mut [Packet],
+    mut read: FifoRead,
+) -> FifoRead {
+    for p in scratch[3..3 + PACKET_BYTES * waiting].chunks_exact(PACKET_BYTES) {
+        match parse(p) {
+            Some(packet) => {
+                out[read.packets] = packet;
+                read.packets += 1;
+            }
+            None => read.corrupt = read.corrupt.saturating_add(1),
+        }
+    }
+    read
 }
 
 /// A packet 3, if its header is and its data are valid.

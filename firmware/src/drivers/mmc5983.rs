@@ -8,8 +8,8 @@
 //! (00: 100 Hz, 8 ms per measurement), bit 7 SW_RST (10 ms); Internal Control 2 0x0B bits 2:0
 //! Cm_freq (101: 100 Hz), bit 3 Cmm_en; Product ID 0x2F = 0x30.
 
-use super::{identity_kind, ErrorKind, SensorError};
-use embedded_hal_async::spi::{Operation, SpiDevice};
+use super::{identity_kind, ErrorKind, SensorError, SensorSpi};
+use embedded_hal_async::spi::Operation;
 
 const READ: u8 = 0x80;
 const XOUT0: u8 = 0x00;
@@ -52,12 +52,15 @@ impl<E: core::fmt::Debug> SensorError for Error<E> {
     }
 }
 
+/// What a poll gives: a new measurement (16-bit counts per axis) or none yet.
+pub type Poll<E> = Result<Option<[u16; 3]>, Error<E>>;
+
 /// The driver.
 pub struct Mmc5983<S> {
     spi: S,
 }
 
-impl<S: SpiDevice> Mmc5983<S> {
+impl<S: SensorSpi> Mmc5983<S> {
     /// The driver on its SPI device.
     pub fn new(spi: S) -> Self {
         Mmc5983 { spi }
@@ -110,7 +113,7 @@ impl<S: SpiDevice> Mmc5983<S> {
 
     /// A new measurement if one is done, as 16-bit counts (the top 16 of the 18 bits, the
     /// scale of stride-core's `ImuScale::ICM42688_MMC5983`).
-    pub async fn poll(&mut self) -> Result<Option<[u16; 3]>, Error<S::Error>> {
+    pub async fn poll(&mut self) -> Poll<S::Error> {
         let mut status = [0u8];
         self.read(STATUS, &mut status).await?;
         if status[0] & MEAS_M_DONE == 0 {
@@ -119,12 +122,44 @@ impl<S: SpiDevice> Mmc5983<S> {
         let mut out = [0u8; 7];
         self.read(XOUT0, &mut out).await?;
         self.write(STATUS, MEAS_M_DONE).await?;
-        let code = |i: usize, shift: u32| {
-            (u32::from(out[2 * i]) << 10)
-                | (u32::from(out[2 * i + 1]) << 2)
-                | ((u32::from(out[6]) >> shift) & 0b11)
-        };
-        let c18 = [code(0, 6), code(1, 4), code(2, 2)];
-        Ok(Some(c18.map(|c| (c >> 2) as u16)))
+        Ok(Some(counts(&out)))
     }
+
+    /// [`Mmc5983::poll`] done at once, on a device that can (`S::IMMEDIATE`); else `None`.
+    pub fn poll_now(&mut self) -> Option<Poll<S::Error>> {
+        let mut now = |ops: &mut [Operation<'_, u8>]| {
+            self.spi.transaction_now(ops).map(|r| r.map_err(Error::Spi))
+        };
+        let mut status = [0u8];
+        let status_op = &mut [
+            Operation::Write(&[READ | STATUS]),
+            Operation::Read(&mut status),
+        ];
+        if let Err(e) = now(status_op)? {
+            return Some(Err(e));
+        }
+        if status[0] & MEAS_M_DONE == 0 {
+            return Some(Ok(None));
+        }
+        let mut out = [0u8; 7];
+        let data_op = &mut [Operation::Write(&[READ | XOUT0]), Operation::Read(&mut out)];
+        if let Err(e) = now(data_op)? {
+            return Some(Err(e));
+        }
+        if let Err(e) = now(&mut [Operation::Write(&[STATUS, MEAS_M_DONE])])? {
+            return Some(Err(e));
+        }
+        Some(Ok(Some(counts(&out))))
+    }
+}
+
+/// The data registers (X, Y, Z high and low bytes, then the two low bits of each) as the top
+/// 16 of each axis' 18 bits.
+fn counts(out: &[u8; 7]) -> [u16; 3] {
+    let code = |i: usize, shift: u32| {
+        (u32::from(out[2 * i]) << 10)
+            | (u32::from(out[2 * i + 1]) << 2)
+            | ((u32::from(out[6]) >> shift) & 0b11)
+    };
+    [code(0, 6), code(1, 4), code(2, 2)].map(|c| (c >> 2) as u16)
 }

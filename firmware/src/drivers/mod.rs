@@ -25,6 +25,25 @@ impl<S: ErrorType> ErrorType for Blocking<S> {
     type Error = S::Error;
 }
 
+/// An SPI device as the sensor drivers take it: async, and for a device whose transfers finish
+/// when issued ([`Blocking`]) also synchronous. The sampler's per-tick reads then skip the
+/// futures, which cost the hub a few hundred instructions per node and tick.
+pub trait SensorSpi: embedded_hal_async::spi::SpiDevice {
+    /// [`SensorSpi::transaction_now`] always does the transaction.
+    const IMMEDIATE: bool;
+    /// The transaction, done before returning, if the device can (`IMMEDIATE`); else `None`
+    /// and nothing is done.
+    fn transaction_now(&mut self, ops: &mut [Operation<'_, u8>])
+        -> Option<Result<(), Self::Error>>;
+}
+
+impl<S: embedded_hal::spi::SpiDevice> SensorSpi for Blocking<S> {
+    const IMMEDIATE: bool = true;
+    fn transaction_now(&mut self, ops: &mut [Operation<'_, u8>]) -> Option<Result<(), S::Error>> {
+        Some(self.0.transaction(ops))
+    }
+}
+
 impl<S: embedded_hal::spi::SpiDevice> embedded_hal_async::spi::SpiDevice for Blocking<S> {
     async fn transaction(&mut self, operations: &mut [Operation<'_, u8>]) -> Result<(), S::Error> {
         self.0.transaction(operations)

@@ -249,6 +249,14 @@ fn chunk(bytes: &[u8]) -> heapless::Vec<u8, OP_BYTES> {
     v
 }
 
+// Transfers wait for the tunnel's round trip: only async.
+impl<P: Read + ReadReady + Write> crate::drivers::SensorSpi for TunnelDevice<'_, P> {
+    const IMMEDIATE: bool = false;
+    fn transaction_now(&mut self, _: &mut [Operation<'_, u8>]) -> Option<Result<(), TunnelError>> {
+        None
+    }
+}
+
 impl<P: Read + ReadReady + Write> embedded_hal_async::spi::SpiDevice<u8> for TunnelDevice<'_, P> {
     /// Queues the transaction and waits until [`Tunnel::progress`] has brought its answer.
     async fn transaction(

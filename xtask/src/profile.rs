@@ -1,0 +1,276 @@
+//! `cargo xtask profile [--top N] [bin]`: where a firmware binary's retired instructions go, per
+//! function, under QEMU (the `bench_frame` hub loop by default).
+//!
+//! QEMU logs every translation block it translates (`-d in_asm`: its instructions, one per line)
+//! and every block it executes (`-d exec,nochain`: its address and the symbol it lies in; `nochain`
+//! so that chained blocks are logged too). A block's size times its executions, summed per
+//! symbol, is that function's share of the run, inlined callees included. Nothing is sampled:
+//! the figures are exact and the same on every run. The log is read from QEMU's stderr as it
+//! comes (a run of `bench_frame` logs some 9 GB); the program's own output goes to stdout.
+
+use std::collections::HashMap;
+use std::io::{BufRead, BufReader};
+use std::process::{Command, ExitCode, Stdio};
+
+use crate::{cargo, ensure_qemu, root, THUMB};
+
+pub fn profile(args: &[String]) -> ExitCode {
+    let mut top = 40usize;
+    let mut bin = "bench_frame".to_string();
+    let mut it = args.iter();
+    while let Some(a) = it.next() {
+        match a.as_str() {
+            "--top" => match it.next().and_then(|n| n.parse().ok()) {
+                Some(n) => top = n,
+                None => {
+                    eprintln!("xtask profile: --top takes a number");
+                    return ExitCode::from(2);
+                }
+            },
+            other if !other.starts_with('-') => bin = other.to_string(),
+            other => {
+                eprintln!("xtask profile: unknown option {other}; use [--top N] [bin]");
+                return ExitCode::from(2);
+            }
+        }
+    }
+    if let Err(e) = ensure_qemu() {
+        eprintln!("xtask profile: {e}");
+        return ExitCode::FAILURE;
+    }
+    let root = root();
+    let built = cargo()
+        .current_dir(root.join("firmware"))
+        .args(["build", "--release", "--bin", &bin])
+        .status();
+    if !matches!(built, Ok(s) if s.success()) {
+        eprintln!("xtask profile: building {bin} failed");
+        return ExitCode::FAILURE;
+    }
+    let elf = root
+        .join("firmware/target")
+        .join(THUMB)
+        .join("release")
+        .join(&bin);
+    let mut child = match Command::new("qemu-system-arm")
+        .args(["-machine", "mps2-an386", "-cpu", "cortex-m4", "-nographic"])
+        .args([
+            "-monitor",
+            "none",
+            "-semihosting-config",
+            "enable=on,target=native",
+        ])
+        // The log on stderr, the program's own output (semihosting) on stdout as it is.
+        .args([
+            "-icount",
+            "shift=0",
+            "-d",
+            "exec,nochain,in_asm",
+            "-D",
+            "/dev/stderr",
+        ])
+        .arg("-kernel")
+        .arg(&elf)
+        .stderr(Stdio::piped())
+        .spawn()
+    {
+        Ok(c) => c,
+        Err(e) => {
+            eprintln!("xtask profile: cannot start qemu-system-arm: {e}");
+            return ExitCode::FAILURE;
+        }
+    };
+    let Some(out) = child.stderr.take() else {
+        eprintln!("xtask profile: no output from QEMU");
+        return ExitCode::FAILURE;
+    };
+    let profile = match read_log(BufReader::with_capacity(1 << 20, out)) {
+        Ok(p) => p,
+        Err(e) => {
+            eprintln!("xtask profile: reading QEMU's log: {e}");
+            let _ = child.kill();
+            return ExitCode::FAILURE;
+        }
+    };
+    let status = child.wait();
+    if !matches!(status, Ok(s) if s.success()) {
+        eprintln!("xtask profile: {bin} did not exit cleanly under QEMU ({status:?})");
+        return ExitCode::FAILURE;
+    }
+    print!("{}", profile.report(top));
+    ExitCode::SUCCESS
+}
+
+/// Retired instructions per function over a run.
+#[derive(Debug, Default)]
+pub struct Profile {
+    /// Symbol → instructions.
+    pub per_symbol: HashMap<String, u64>,
+    pub total: u64,
+    /// Executed blocks whose size was never logged (should be none).
+    pub unknown_blocks: u64,
+    /// Other lines: QEMU's notes (blocks rewound for I/O, chains stopped) and messages.
+    pub other_lines: u64,
+}
+
+impl Profile {
+    /// The `top` functions, most instructions first, with their shares.
+    pub fn report(&self, top: usize) -> String {
+        let mut rows: Vec<(&String, &u64)> = self.per_symbol.iter().collect();
+        rows.sort_by(|a, b| b.1.cmp(a.1).then(a.0.cmp(b.0)));
+        let mut s = format!(
+            "profile total={} functions={} unknown_blocks={}\n",
+            self.total,
+            rows.len(),
+            self.unknown_blocks
+        );
+        for (name, n) in rows.into_iter().take(top) {
+            let share = 100.0 * *n as f64 / self.total.max(1) as f64;
+            s += &format!("{n:>13} {share:6.2}%  {}\n", demangle(name));
+        }
+        s
+    }
+}
+
+/// Reads a QEMU `-d exec,nochain,in_asm` log (with the program's output mixed in).
+pub fn read_log(mut input: impl BufRead) -> std::io::Result<Profile> {
+    let mut p = Profile::default();
+    // Block start address → instructions in it (the latest translation of that address).
+    let mut sizes: HashMap<u32, u64> = HashMap::new();
+    // The block being listed: its first address and size so far.
+    let mut listing: Option<(Option<u32>, u64)> = None;
+    let mut line = String::new();
+    loop {
+        line.clear();
+        if input.read_line(&mut line)? == 0 {
+            break;
+        }
+        let l = line.trim_end();
+        if let Some(rest) = l.strip_prefix("0x") {
+            if let Some((first, n)) = listing.as_mut() {
+                if first.is_none() {
+                    *first = rest.get(..8).and_then(|h| u32::from_str_radix(h, 16).ok());
+                }
+                *n += 1;
+            }
+        } else if l.starts_with("IN:") {
+            listing = Some((None, 0));
+        } else if let Some(rest) = l.strip_prefix("Trace ") {
+            if let Some((Some(first), n)) = listing.take() {
+                sizes.insert(first, n);
+            }
+            // "Trace 0: 0x7f..  [00800408/00000400/00000110/ff020200] symbol"
+            let Some(open) = rest.find('[') else { continue };
+            let fields = &rest[open + 1..];
+            let pc = fields
+                .split('/')
+                .nth(1)
+                .and_then(|h| u32::from_str_radix(h, 16).ok());
+            let symbol = fields.find("] ").map_or("?", |i| fields[i + 2..].trim());
+            match pc.and_then(|pc| sizes.get(&pc)) {
+                Some(&n) => {
+                    p.total += n;
+                    *p.per_symbol.entry(symbol.to_string()).or_default() += n;
+                }
+                None => p.unknown_blocks += 1,
+            }
+        } else if l.starts_with("----") || l.is_empty() {
+            if let Some((Some(first), n)) = listing.take() {
+                sizes.insert(first, n);
+            }
+        } else if listing.is_none() {
+            p.other_lines += 1;
+        }
+    }
+    Ok(p)
+}
+
+/// A legacy-mangled Rust symbol (`_ZN…17h<hash>E`) as a path; anything else as it is.
+pub fn demangle(sym: &str) -> String {
+    let Some(mut rest) = sym.strip_prefix("_ZN") else {
+        return sym.to_string();
+    };
+    let mut parts = Vec::new();
+    while let Some(len_end) = rest.find(|c: char| !c.is_ascii_digit()) {
+        let Ok(len) = rest[..len_end].parse::<usize>() else {
+            break;
+        };
+        let Some(part) = rest.get(len_end..len_end + len) else {
+            return sym.to_string();
+        };
+        parts.push(part);
+        rest = &rest[len_end + len..];
+    }
+    if parts
+        .last()
+        .is_some_and(|h| h.len() == 17 && h.starts_with('h'))
+    {
+        parts.pop();
+    }
+    let mut s = parts.join("::");
+    for (from, to) in [
+        ("$LT$", "<"),
+        ("$GT$", ">"),
+        ("$RF$", "&"),
+        ("$BP$", "*"),
+        ("$C$", ","),
+        ("$u20$", " "),
+        ("$u27$", "'"),
+        ("$u5b$", "["),
+        ("$u5d$", "]"),
+        ("$u7b$", "{"),
+        ("$u7d$", "}"),
+        ("$u3b$", ";"),
+        ("..", "::"),
+    ] {
+        s = s.replace(from, to);
+    }
+    s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn blocks_count_their_instructions_at_every_execution() {
+        let log = "\
+----------------
+IN: main
+0x00000400:  f009 fb68  bl       #0x9ad4
+
+Trace 0: 0x7f7960000100 [00800408/00000400/00000110/ff020200] main
+----------------
+IN: helper
+0x00009ad4:  b580       push     {r7, lr}
+0x00009ad6:  466f       mov      r7, sp
+0x00009ad8:  bd80       pop      {r7, pc}
+
+Trace 0: 0x7f7960000240 [00800408/00009ad4/00000110/ff020200] helper
+cpu_io_recompile: rewound execution of TB to 00000428
+Trace 0: 0x7f7960000240 [00800408/00009ad4/00000110/ff020200] helper
+Trace 0: 0x7f7960000300 [00800408/00005000/00000110/ff020200] nowhere
+";
+        let p = read_log(log.as_bytes()).expect("reads");
+        assert_eq!(p.per_symbol.get("main"), Some(&1));
+        assert_eq!(p.per_symbol.get("helper"), Some(&6));
+        assert_eq!(p.total, 7);
+        assert_eq!(p.unknown_blocks, 1);
+        assert_eq!(p.other_lines, 1);
+        assert!(p.report(1).contains("helper"));
+        assert!(!p.report(1).contains("main"));
+    }
+
+    #[test]
+    fn legacy_symbols_demangle_to_paths() {
+        assert_eq!(
+            demangle("_ZN11stride_core8pipeline8Pipeline6ingest17h40b902299c46b737E"),
+            "stride_core::pipeline::Pipeline::ingest"
+        );
+        assert_eq!(
+            demangle("_ZN15stride_firmware7sampler16Sampler$LT$S$GT$4tick17h76cca6796e6e7248E"),
+            "stride_firmware::sampler::Sampler<S>::tick"
+        );
+        assert_eq!(demangle("__aeabi_memcpy4"), "__aeabi_memcpy4");
+    }
+}
