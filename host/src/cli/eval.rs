@@ -64,6 +64,31 @@ pub struct KineticsArgs {
     /// model's default pose for the N-pose.
     #[arg(long)]
     pub landmark_registration: bool,
+    /// Put the model's knee flexion axes on the functional axes estimated from the thigh and
+    /// shank `orientations` or `gyroscopes` (Seel et al. 2014); `off` keeps the N-pose
+    /// registration.
+    #[arg(long, value_enum, default_value_t = KneeAxes::Off)]
+    pub knee_axes: KneeAxes,
+    /// How a functional knee axis turns the thigh and shank registrations: about the segments'
+    /// long axes (`heading`, the direction an N-pose leaves open) or by the smallest rotation
+    /// (`full`).
+    #[arg(long, value_enum, default_value_t = KneeAxisTurn::Heading)]
+    pub knee_axis_turn: KneeAxisTurn,
+}
+
+/// `--knee-axes`.
+#[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+pub enum KneeAxes {
+    Off,
+    Orientations,
+    Gyroscopes,
+}
+
+/// `--knee-axis-turn`.
+#[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+pub enum KneeAxisTurn {
+    Heading,
+    Full,
 }
 
 /// Ground reaction forces and moments predicted on the hub from virtual IMUs of a marker trial,
@@ -167,6 +192,20 @@ fn kinetics(a: KineticsArgs) -> Result<(), CliError> {
     }
     opts.hub_total_force = a.hub_total_force;
     opts.landmark_registration = a.landmark_registration;
+    {
+        use crate::kinetics::hinge::{AxisSource, KneeAxisAlignment};
+        let alignment = match a.knee_axis_turn {
+            KneeAxisTurn::Heading => KneeAxisAlignment::Heading,
+            KneeAxisTurn::Full => KneeAxisAlignment::Full,
+        };
+        let source = match a.knee_axes {
+            KneeAxes::Off => None,
+            KneeAxes::Orientations => Some(AxisSource::Orientations),
+            KneeAxes::Gyroscopes => Some(AxisSource::Gyroscopes),
+        };
+        opts.knee_axes =
+            source.map(|source| crate::kinetics::hinge::KneeAxes { source, alignment });
+    }
     opts.sensor_accelerations = !a.differentiated_accelerations;
     let report = kinetics::evaluate(&a.trial, a.model.as_deref(), a.seed, &opts)
         .map_err(|e| CliError::InvalidData(e.to_string()))?;

@@ -10,6 +10,7 @@
 
 pub mod acceleration;
 pub mod contact;
+pub mod hinge;
 pub mod mapping;
 pub mod orientation_ik;
 pub mod reaction;
@@ -79,6 +80,10 @@ pub struct KineticsOptions {
     /// −1.3 %BW·BH), improving AP, ML, sagittal moment and hip JRF, but the double-support split
     /// then loads the leading foot too early and the vertical ρ falls to 0.984.
     pub landmark_registration: bool,
+    /// Put each model knee's flexion axis on the functional axis the thigh and shank gyros show
+    /// ([`hinge::align_knees`], Seel et al. 2014), turning their registrations; None: the
+    /// N-pose registration as it is.
+    pub knee_axes: Option<hinge::KneeAxes>,
 }
 
 impl Default for KineticsOptions {
@@ -100,6 +105,7 @@ impl Default for KineticsOptions {
             sensor_accelerations: true,
             height_m: None,
             landmark_registration: false,
+            knee_axes: None,
         }
     }
 }
@@ -184,6 +190,26 @@ pub fn kinematics_from_frames(
         }));
     }
     let mut ik = OrientationIk::new(model, mapping.clone(), &cal, opts.ik);
+    if let Some(how) = opts.knee_axes {
+        // Every calibrated frame (the standing part adds little to either criterion, the
+        // walking does).
+        let motion: Vec<hinge::SegmentMotion> = calibrated
+            .iter()
+            .map(|f| {
+                f.segments
+                    .iter()
+                    .map(|s| {
+                        let w = s.angular_velocity.v;
+                        (
+                            rotation(s.orientation.q),
+                            Vector3::new(w.x as f64, w.y as f64, w.z as f64),
+                        )
+                    })
+                    .collect()
+            })
+            .collect();
+        warnings.extend(hinge::align_knees(model, &mut ik, &motion, how));
+    }
     let mut tracker =
         translation::Translation::new(model, opts.ankle_height).map_err(KineticsError::Input)?;
     let mut q = model.default_q();

@@ -146,6 +146,22 @@ impl OrientationIk {
         }
     }
 
+    /// Target `k`'s registration `R_off` (body frame → segment frame).
+    pub fn registration(&self, k: usize) -> &Matrix3<f64> {
+        &self.offsets[k]
+    }
+
+    pub fn mapping(&self) -> &Mapping {
+        &self.mapping
+    }
+
+    /// Turns target `k`'s body within its segment by `r` (a rotation in the segment's frame):
+    /// `R_off ← r · R_off`, e.g. to put a model's hinge on a functional axis
+    /// ([`super::hinge`]).
+    pub fn rotate_registration(&mut self, k: usize, r: &Matrix3<f64>) {
+        self.offsets[k] = r * self.offsets[k];
+    }
+
     fn residual(&mut self, model: &Model, q: &[f64], measured: &[Matrix3<f64>], out: &mut [f64]) {
         body_poses(model, q, &mut self.poses);
         for (k, t) in self.mapping.targets.iter().enumerate() {
