@@ -82,7 +82,10 @@ pub struct KineticsOptions {
     pub landmark_registration: bool,
     /// Put each model knee's flexion axis on the functional axis the thigh and shank gyros show
     /// ([`hinge::align_knees`], Seel et al. 2014), turning their registrations; None: the
-    /// N-pose registration as it is.
+    /// N-pose registration as it is. Off by default: on gait2392's walk the orientation-based
+    /// axes raise the hip PD reached with the measured forces (0.924 → 0.943) but lower the
+    /// predicted one (0.855 → 0.813: the turned shank turns the ankle axis under the foot); the
+    /// gyro criterion raises the predicted one (0.871) but puts the ML RMSD over 2 %BW.
     pub knee_axes: Option<hinge::KneeAxes>,
 }
 
