@@ -197,18 +197,40 @@ impl Default for Increment {
 }
 
 /// Strapdown integration (SDI) at the sensor rate: accumulates gyro and accelerometer samples
-/// into an orientation and a velocity increment, taken at the output rate. The specific force of
-/// each sample is rotated into the interval's start frame with the orientation at the sample's
-/// midpoint, so rotation during the interval (sculling) is accounted for.
+/// into an orientation and a velocity increment, taken at the output rate.
+///
+/// Per sample only sums (the coning and sculling algorithm, Savage, "Strapdown inertial
+/// navigation integration algorithm design", J. Guid. Control Dyn. 21(1), 1998): the rotation
+/// vector α = ΣΔθ with the coning term β = Σ ½ α × Δθ, and the velocity increment in the start
+/// frame, each sample's ΔV turned by the rotation to its midpoint to second order. The sums are
+/// folded into the exact increment (quaternion product) when the rotation since the last fold
+/// reaches [`FOLD_RAD`], and at `take`: the error per fold is of third order, < 3·10⁻⁵ of the
+/// velocity increment, whatever the interval's length. A hub integrates some 70 samples a frame;
+/// a quaternion product per sample would cost it twice as much.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Strapdown {
+    /// Folded so far.
     acc: Increment,
+    /// Since the last fold, in the frame where it began: rotation vector, coning term and
+    /// velocity increment.
+    alpha: Vec3,
+    beta: Vec3,
+    v: Vec3,
+    /// Something was folded since the last take (else the fold is the increment itself).
+    folded: bool,
 }
+
+/// Rotation since the last fold at which the sums are folded, rad.
+pub const FOLD_RAD: f32 = 0.05;
 
 impl Strapdown {
     pub const fn new() -> Self {
         Strapdown {
             acc: Increment::ZERO,
+            alpha: Vec3::ZERO,
+            beta: Vec3::ZERO,
+            v: Vec3::ZERO,
+            folded: false,
         }
     }
 
@@ -225,26 +247,58 @@ impl Strapdown {
         if !(gyr.is_finite() && acc.is_finite() && dt.is_finite() && dt > 0.0) {
             return false;
         }
+        self.integrate(gyr, acc, dt, gyr_saturated, acc_saturated);
+        true
+    }
+
+    /// [`Strapdown::push`] for a sample the caller knows to be finite, with a finite `dt > 0`
+    /// (the hub's, from integer counts and microseconds).
+    pub fn integrate(
+        &mut self,
+        gyr: Vec3,
+        acc: Vec3,
+        dt: f32,
+        gyr_saturated: bool,
+        acc_saturated: bool,
+    ) {
+        let d_theta = gyr.scale(dt);
+        let d_v = acc.scale(dt);
+        // The sample's specific force acts at its midpoint, turned by m from the fold's frame:
+        // exp([m×]) ΔV to second order.
+        let m = self.alpha + d_theta.scale(0.5);
+        let m_v = m.cross(d_v);
+        self.v += d_v + m_v + m.cross(m_v).scale(0.5);
+        self.beta += self.alpha.cross(d_theta).scale(0.5);
+        self.alpha += d_theta;
         let a = &mut self.acc;
-        let step = gyr.scale(dt);
-        // The specific force acts at the sample's midpoint orientation.
-        let half = Quat::from_rotation_vector(step.scale(0.5));
-        let mid = a.dq * half;
-        a.dv += mid.rotate(acc).scale(dt);
-        a.dq = mid * half;
-        // Renormalised now and then, not every sample: a product of unit quaternions drifts
-        // by an ulp or so per step, and `take`/`peek` return it normalised.
-        if a.samples % 8 == 7 {
-            a.dq = a.dq.normalized();
-        }
-        a.dtheta += step;
+        a.dtheta += d_theta;
         a.dt += dt;
         a.last_gyr = gyr;
         a.last_dt = dt;
         a.samples += 1;
         a.gyr_saturated |= gyr_saturated;
         a.acc_saturated |= acc_saturated;
-        true
+        if self.alpha.norm_squared() >= FOLD_RAD * FOLD_RAD {
+            self.fold();
+        }
+    }
+
+    /// The sums since the last fold into the increment.
+    fn fold(&mut self) {
+        let a = &mut self.acc;
+        let turn = Quat::from_rotation_vector(self.alpha + self.beta);
+        if self.folded {
+            a.dv += a.dq.rotate(self.v);
+            a.dq = (a.dq * turn).normalized();
+        } else {
+            // The usual case at a take, one fold per frame: the sums are the increment.
+            a.dv = self.v;
+            a.dq = turn;
+            self.folded = true;
+        }
+        self.alpha = Vec3::ZERO;
+        self.beta = Vec3::ZERO;
+        self.v = Vec3::ZERO;
     }
 
     /// Adds one sample covering `dt` s with the filter's guards: the driver's saturation flags
@@ -259,10 +313,9 @@ impl Strapdown {
 
     /// The increments so far, without resetting.
     pub fn peek(&self) -> Increment {
-        Increment {
-            dq: self.acc.dq.normalized(),
-            ..self.acc
-        }
+        let mut folded = *self;
+        folded.fold();
+        folded.acc
     }
 
     /// The increments since the last `take`, and a reset.
@@ -273,7 +326,7 @@ impl Strapdown {
     /// [`Strapdown::take`] without moving the increments: `use_it` gets them in place (the hub
     /// takes 17 per frame, and each copy is a library `memcpy` there).
     pub fn take_with<R>(&mut self, use_it: impl FnOnce(&Increment) -> R) -> R {
-        self.acc.dq = self.acc.dq.normalized();
+        self.fold();
         let r = use_it(&self.acc);
         self.reset();
         r
@@ -281,6 +334,7 @@ impl Strapdown {
 
     // Field by field: assigning `Increment::ZERO` whole is a library `memcpy` from flash.
     fn reset(&mut self) {
+        self.folded = false;
         let a = &mut self.acc;
         a.dq = Quat::IDENTITY;
         a.dv = Vec3::ZERO;

@@ -137,6 +137,10 @@ impl CountRange {
 
     /// Some axis of `c` reaches the range.
     pub fn reached(&self, c: [i16; 3]) -> bool {
+        if self.limit > 32_768 {
+            // Beyond every count (the usual case: the range is the converter's full scale).
+            return false;
+        }
         let r = |c: i16| u32::from(c.unsigned_abs()) >= self.limit;
         r(c[0]) || r(c[1]) || r(c[2])
     }

@@ -15,7 +15,9 @@ use crate::body::tracking::{PelvisTracker, TrackerParams};
 use crate::body::{BodyDimensions, BodyModel, Segment, SEGMENT_COUNT};
 use crate::fusion::{quat_from_rows, FilterParams, OrientationFilter, Strapdown};
 use crate::grf::{BodyState, GrfEstimator, GrfParams};
-use crate::imu::{at_rail, CountRange, ImuSample, ImuScale, SampleSet, STANDARD_GRAVITY};
+use crate::imu::{
+    at_rail, CountRange, ImuSample, ImuScale, RawImuSample, SampleSet, STANDARD_GRAVITY,
+};
 use crate::math::{Earth, Quat, Rotation, Sensor, Vec3, Vector, World};
 use crate::protocol::{FrameFlags, SegmentFrame, SegmentState, SensorStatus};
 use crate::time::Instant;
@@ -233,9 +235,7 @@ impl Pipeline {
         if t < t0 {
             return None;
         }
-        for i in 0..SEGMENT_COUNT {
-            self.ingest(i, set, t);
-        }
+        self.ingest(set, t);
         if t < self.next_due {
             self.accumulate_calibration(t, None);
             return None;
@@ -253,14 +253,50 @@ impl Pipeline {
         Some(&self.frame)
     }
 
-    // Not inlined: in the per-tick loop it is the whole cost, and inlined into `push` (with the
-    // frame building) its induction variables spill to the stack.
+    /// Every sensor's sample of the tick. Not inlined: in the per-tick loop it is the whole
+    /// cost, and inlined into `push` (with the frame building) it spills to the stack.
     #[inline(never)]
-    fn ingest(&mut self, i: usize, set: &SampleSet, t: Instant) {
-        let Some(raw) = set.get(i) else {
-            self.counters.sensor_errors[i] = self.counters.sensor_errors[i].saturating_add(1);
-            return;
-        };
+    fn ingest(&mut self, set: &SampleSet, t: Instant) {
+        // Counts times finite scales are finite: the strapdown can skip its checks.
+        let sc = self.cfg.scale;
+        let finite = (sc.acc_per_count * 0.0 + sc.gyr_per_count * 0.0) == 0.0;
+        for i in 0..SEGMENT_COUNT {
+            let Some(raw) = set.get(i) else {
+                self.counters.sensor_errors[i] = self.counters.sensor_errors[i].saturating_add(1);
+                continue;
+            };
+            let (f, w) = (&mut self.filters[i], &mut self.window[i]);
+            // Every sample but the first after a gap: counts straight into the strapdown, the
+            // same values and flags as `ImuSample::from_raw` and `Strapdown::push_sample` give.
+            let dt = match self.last_sample[i].and_then(|prev| t.since(prev)) {
+                Some(us) if us > 0 => crate::time::seconds(us),
+                _ => f32::INFINITY,
+            };
+            match dt <= self.cfg.filter.max_dt {
+                true if finite && f.is_initialised() => {
+                    let (acc_rail, gyr_rail) = (at_rail(raw.acc), at_rail(raw.gyr));
+                    w.sd.integrate(
+                        sc.gyr(raw.gyr).v,
+                        sc.acc(raw.acc).v,
+                        dt,
+                        gyr_rail || self.gyr_range.reached(raw.gyr),
+                        acc_rail || self.acc_range.reached(raw.acc),
+                    );
+                    if let Some(m) = raw.mag {
+                        w.mag = Some(sc.mag(m));
+                    }
+                    self.last_sample[i] = Some(t);
+                    w.saturated |= acc_rail || gyr_rail;
+                }
+                _ => self.ingest_other(i, raw, t),
+            }
+        }
+    }
+
+    /// A sample that starts a sensor (or follows a gap, or comes out of order).
+    #[cold]
+    #[inline(never)]
+    fn ingest_other(&mut self, i: usize, raw: &RawImuSample, t: Instant) {
         let dt = match self.last_sample[i] {
             Some(prev) => match t.since(prev) {
                 Some(us) if us > 0 => crate::time::seconds(us),
@@ -272,34 +308,24 @@ impl Pipeline {
             },
             None => 0.0,
         };
+        let s = ImuSample::from_raw(raw, &self.cfg.scale);
         let (f, w) = (&mut self.filters[i], &mut self.window[i]);
         if f.is_initialised() && dt <= self.cfg.filter.max_dt {
-            // Every sample but the first after a gap: counts straight into the strapdown, the
-            // same values and flags as `ImuSample::from_raw` and `Strapdown::push_sample` give.
-            let sc = &self.cfg.scale;
-            let (acc_rail, gyr_rail) = (at_rail(raw.acc), at_rail(raw.gyr));
-            let pushed = w.sd.push(
-                sc.gyr(raw.gyr).v,
-                sc.acc(raw.acc).v,
-                dt,
-                gyr_rail || self.gyr_range.reached(raw.gyr),
-                acc_rail || self.acc_range.reached(raw.acc),
-            );
-            if !pushed {
+            // Scales that are not finite (a configuration error): the checked push.
+            if !w.sd.push_sample(&s, dt, &self.cfg.filter) {
                 f.counters.non_finite = f.counters.non_finite.wrapping_add(1);
                 self.counters.sensor_errors[i] = self.counters.sensor_errors[i].saturating_add(1);
                 return;
             }
-            if let Some(m) = raw.mag {
-                w.mag = Some(sc.mag(m));
+            if s.mag.is_some() {
+                w.mag = s.mag;
             }
             self.last_sample[i] = Some(t);
-            w.saturated |= acc_rail || gyr_rail;
+            w.saturated |= s.acc_saturated || s.gyr_saturated;
             return;
         }
         // Start-up, or a gap: the filter takes the sample itself (to initialise, or to count the
         // gap and restart its low-passes) after the increments so far.
-        let s = ImuSample::from_raw(raw, &self.cfg.scale);
         let mag = &mut w.mag;
         w.sd.take_with(|inc| {
             if inc.samples > 0 {
