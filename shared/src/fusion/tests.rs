@@ -255,6 +255,73 @@ fn strapdown_increments_are_exact_for_a_constant_rate() {
 }
 
 #[test]
+fn strapdown_increments_follow_a_coning_motion_over_short_and_long_intervals() {
+    // The rate's axis turns (coning: 6 rad/s about an axis precessing at 3 Hz) while the sensor
+    // feels a specific force fixed in the start frame. Reference: f64 quaternion integration
+    // in 100 substeps per sample, with the rate constant over each sample as the strapdown has it.
+    let rate = |k: usize| {
+        let t = k as f64 * f64::from(DT);
+        let p = 2.0 * core::f64::consts::PI * 3.0 * t;
+        [6.0 * 0.6, 6.0 * 0.8 * p.cos(), 6.0 * 0.8 * p.sin()]
+    };
+    let a_start = [0.5f64, -1.0, 9.81];
+    for n in [4usize, 17, 250] {
+        let mut sd = Strapdown::new();
+        // Reference state: orientation (w, x, y, z) of the sensor in the start frame, ∫ f dt.
+        let (mut q, mut v) = ([1.0f64, 0.0, 0.0, 0.0], [0.0f64; 3]);
+        for k in 0..n {
+            let w = rate(k);
+            let h = f64::from(DT) / 100.0;
+            let mut f_sum = [0.0f64; 3];
+            for _ in 0..100 {
+                // Midpoint orientation of the substep, the force seen in the sensor there.
+                let turn = |q: [f64; 4], dt: f64| {
+                    let (x, y, z) = (w[0] * dt / 2.0, w[1] * dt / 2.0, w[2] * dt / 2.0);
+                    let n = (x * x + y * y + z * z).sqrt();
+                    let (c, s) = (n.cos(), if n > 0.0 { n.sin() / n } else { 1.0 });
+                    let d = [c, x * s, y * s, z * s];
+                    [
+                        q[0] * d[0] - q[1] * d[1] - q[2] * d[2] - q[3] * d[3],
+                        q[0] * d[1] + q[1] * d[0] + q[2] * d[3] - q[3] * d[2],
+                        q[0] * d[2] - q[1] * d[3] + q[2] * d[0] + q[3] * d[1],
+                        q[0] * d[3] + q[1] * d[2] - q[2] * d[1] + q[3] * d[0],
+                    ]
+                };
+                let mid = turn(q, h / 2.0);
+                let rot = Quat::new(mid[0] as f32, mid[1] as f32, mid[2] as f32, mid[3] as f32);
+                let a = Vec3::new(a_start[0] as f32, a_start[1] as f32, a_start[2] as f32);
+                let f_s = rot.conj().rotate(a);
+                f_sum = [
+                    f_sum[0] + f64::from(f_s.x),
+                    f_sum[1] + f64::from(f_s.y),
+                    f_sum[2] + f64::from(f_s.z),
+                ];
+                q = turn(q, h);
+            }
+            for (vi, ai) in v.iter_mut().zip(a_start) {
+                *vi += ai * f64::from(DT);
+            }
+            let acc = Vec3::new(f_sum[0] as f32, f_sum[1] as f32, f_sum[2] as f32).scale(0.01);
+            let gyr = Vec3::new(w[0] as f32, w[1] as f32, w[2] as f32);
+            assert!(sd.push(gyr, acc, DT, false, false));
+        }
+        let inc = sd.take();
+        let truth = Quat::new(q[0] as f32, q[1] as f32, q[2] as f32, q[3] as f32);
+        let angle_err = (inc.dq * truth.conj()).angle();
+        let dv_err = (inc.dv - Vec3::new(v[0] as f32, v[1] as f32, v[2] as f32)).norm();
+        let dv_norm = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt() as f32;
+        assert!(
+            angle_err < 2e-5,
+            "{n} samples: orientation off by {angle_err} rad"
+        );
+        assert!(
+            dv_err < 1e-4 * dv_norm,
+            "{n} samples: velocity off by {dv_err} of {dv_norm}"
+        );
+    }
+}
+
+#[test]
 fn the_filter_on_strapdown_increments_tracks_the_per_sample_filter() {
     let mut per_sample = OrientationFilter::new(FilterParams::default());
     let mut at_output = OrientationFilter::new(FilterParams::default());
