@@ -74,6 +74,20 @@ pub struct KineticsArgs {
     /// (`full`).
     #[arg(long, value_enum, default_value_t = KneeAxisTurn::Heading)]
     pub knee_axis_turn: KneeAxisTurn,
+    /// With --knee-axes: what the feet's registrations do when their shanks turn: `off` (stay
+    /// as the N-pose left them), `follow` (turn with the shank, so the model's ankle stays in
+    /// its default pose in the N-pose) or `orientations` (turn about the foot's vertical onto
+    /// the functional ankle axis from the shank and foot orientations).
+    #[arg(long, value_enum, default_value_t = AnkleAxes::Off)]
+    pub ankle_axes: AnkleAxes,
+}
+
+/// `--ankle-axes`.
+#[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+pub enum AnkleAxes {
+    Off,
+    Follow,
+    Orientations,
 }
 
 /// `--knee-axes`.
@@ -193,7 +207,7 @@ fn kinetics(a: KineticsArgs) -> Result<(), CliError> {
     opts.hub_total_force = a.hub_total_force;
     opts.landmark_registration = a.landmark_registration;
     {
-        use crate::kinetics::hinge::{AxisSource, KneeAxisAlignment};
+        use crate::kinetics::hinge::{AnkleAlignment, AxisSource, KneeAxisAlignment};
         let alignment = match a.knee_axis_turn {
             KneeAxisTurn::Heading => KneeAxisAlignment::Heading,
             KneeAxisTurn::Full => KneeAxisAlignment::Full,
@@ -203,8 +217,21 @@ fn kinetics(a: KineticsArgs) -> Result<(), CliError> {
             KneeAxes::Orientations => Some(AxisSource::Orientations),
             KneeAxes::Gyroscopes => Some(AxisSource::Gyroscopes),
         };
-        opts.knee_axes =
-            source.map(|source| crate::kinetics::hinge::KneeAxes { source, alignment });
+        let ankle = match a.ankle_axes {
+            AnkleAxes::Off => AnkleAlignment::Off,
+            AnkleAxes::Follow => AnkleAlignment::FollowShank,
+            AnkleAxes::Orientations => AnkleAlignment::Orientations,
+        };
+        if source.is_none() && ankle != AnkleAlignment::Off {
+            return Err(CliError::InvalidData(
+                "--ankle-axes aligns the feet to turned shanks: it needs --knee-axes".into(),
+            ));
+        }
+        opts.knee_axes = source.map(|source| crate::kinetics::hinge::KneeAxes {
+            source,
+            alignment,
+            ankle,
+        });
     }
     opts.sensor_accelerations = !a.differentiated_accelerations;
     let report = kinetics::evaluate(&a.trial, a.model.as_deref(), a.seed, &opts)
@@ -240,6 +267,14 @@ fn kinetics(a: KineticsArgs) -> Result<(), CliError> {
                 o
             })
             .collect::<Vec<_>>());
+        json["ceiling"] = serde_json::json!(report
+            .ceiling
+            .iter()
+            .map(|(name, a)| (
+                name.to_string(),
+                serde_json::json!({"rho": a.rho, "rmsd": a.rmsd})
+            ))
+            .collect::<serde_json::Map<_, _>>());
         let text = serde_json::to_string_pretty(&json)
             .map_err(|e| CliError::Failed(format!("encoding JSON: {e}")))?;
         std::fs::write(path, text + "\n")

@@ -51,6 +51,11 @@ pub struct KineticsReport {
     pub events: Vec<(&'static str, f64, f64, usize)>,
     /// Per joint: its proximodistal reaction force taken apart by source.
     pub pd_breakdown: Vec<PdBreakdown>,
+    /// The joints' proximodistal forces from the IMU-driven motion (with the optical pelvis
+    /// translation) and the *measured* forces against OMC-MGRF: the ceiling the motion sets for
+    /// any ground reaction prediction. Empty where the model's root does not translate along
+    /// ground's axes.
+    pub ceiling: Vec<(&'static str, crate::metrics::Agreement)>,
     /// (name, time, IMC, OMC) series for plotting.
     pub predicted: Kinetics,
     pub reference: Kinetics,
@@ -154,6 +159,20 @@ const ANGLES: [(&str, &str, f64); 6] = [
     ("hip_rotation", "hip_rotation", 1.0),
     ("hip_flexion", "hip_flexion", 1.0),
 ];
+
+/// Row `t`'s value of column `c`, linear between the rows around `t` (clamped at the ends).
+fn interp_scalar(times: &[f64], rows: &[Vec<f64>], c: usize, t: f64) -> f64 {
+    let i = times.partition_point(|&x| x < t);
+    if i == 0 {
+        return rows[0][c];
+    }
+    if i >= times.len() {
+        return rows[times.len() - 1][c];
+    }
+    let (ta, tb) = (times[i - 1], times[i]);
+    let w = if tb > ta { (t - ta) / (tb - ta) } else { 0.0 };
+    rows[i - 1][c] * (1.0 - w) + rows[i][c] * w
+}
 
 fn input(e: impl std::fmt::Display) -> GrfEvalError {
     GrfEvalError::Input(e.to_string())
@@ -269,6 +288,47 @@ pub fn evaluate(
             .map_err(input)?;
     let reference =
         measured(&model, &omc_motion, &loads, 1000.0, opts, &mut warnings).map_err(input)?;
+
+    // The ceiling the motion sets: the IMU-driven model with the optical pelvis translation (as
+    // the plates' frame is the lab's) and the measured forces, over the optical IK's time.
+    let ceiling_kinetics = match crate::kinetics::translation::root_translation_coords(&model) {
+        Some(axes) if !omc_motion.times.is_empty() => {
+            let mut m = crate::osim::analyze::Motion {
+                times: Vec::new(),
+                q: Vec::new(),
+                u: Vec::new(),
+                a: Vec::new(),
+            };
+            let (t0, t1) = (
+                omc_motion.times[0],
+                omc_motion.times[omc_motion.times.len() - 1],
+            );
+            for (k, &t) in imc.motion.times.iter().enumerate() {
+                if t < t0 || t > t1 {
+                    continue;
+                }
+                let (mut q, mut u, mut a) = (
+                    imc.motion.q[k].clone(),
+                    imc.motion.u[k].clone(),
+                    imc.motion.a[k].clone(),
+                );
+                for c in axes {
+                    q[c] = interp_scalar(&omc_motion.times, &omc_motion.q, c, t);
+                    u[c] = interp_scalar(&omc_motion.times, &omc_motion.u, c, t);
+                    a[c] = interp_scalar(&omc_motion.times, &omc_motion.a, c, t);
+                }
+                m.times.push(t);
+                m.q.push(q);
+                m.u.push(u);
+                m.a.push(a);
+            }
+            let mut quiet = Vec::new();
+            (m.times.len() >= 2)
+                .then(|| measured(&model, &m, &loads, 1000.0, opts, &mut quiet).ok())
+                .flatten()
+        }
+        _ => None,
+    };
 
     let stance = stances(&forces, 20.0);
     if stance.is_empty() {
@@ -388,6 +448,33 @@ pub fn evaluate(
                 curves: curve,
                 seed: seed(name),
             });
+        }
+    }
+    let mut ceiling = Vec::new();
+    if let Some(ck) = &ceiling_kinetics {
+        for (joint, fnames, _) in JOINTS {
+            let mut curve = Vec::new();
+            for &(side, t0, t1) in &stance {
+                let jname = format!("{joint}_{}", if side == 0 { "r" } else { "l" });
+                let (Some(jc), Some(jr)) = (
+                    ck.joints.iter().position(|n| *n == jname),
+                    reference.joints.iter().position(|n| *n == jname),
+                ) else {
+                    continue;
+                };
+                let pd = |k: &Kinetics, j: usize| -> Vec<f64> {
+                    let v: Vec<f64> = k
+                        .reactions
+                        .iter()
+                        .map(|r| r[j].force[1] / bw * 100.0)
+                        .collect();
+                    resample(&k.times, &v, t0, t1, 101)
+                };
+                curve.push((pd(&reference, jr), pd(ck, jc)));
+            }
+            if !curve.is_empty() {
+                ceiling.push((fnames[1], agreement(&curve)));
+            }
         }
     }
     let mut pd_breakdown = Vec::new();
@@ -603,6 +690,7 @@ pub fn evaluate(
         warnings,
         events,
         pd_breakdown,
+        ceiling,
         predicted,
         reference,
     })
@@ -678,6 +766,16 @@ pub fn table(r: &KineticsReport) -> String {
             }
             s += &format!(" {:>8.1} / {:>5.1}\n", b.rmsd_double, b.rmsd_single);
         }
+    }
+    if !r.ceiling.is_empty() {
+        s += "\nCeiling set by the motion (IMU-driven model, optical pelvis translation, measured forces): ";
+        s += &r
+            .ceiling
+            .iter()
+            .map(|(n, a)| format!("{n} {:.3} / {:.1} %BW", a.rho, a.rmsd))
+            .collect::<Vec<_>>()
+            .join(", ");
+        s += "\n";
     }
     s += &format!(
         "\nhost pipeline {:.2} ms per frame ({})\n",

@@ -211,7 +211,7 @@ pub fn kinematics_from_frames(
                     .collect()
             })
             .collect();
-        warnings.extend(hinge::align_knees(model, &mut ik, &motion, how));
+        warnings.extend(hinge::align_knees(model, &mut ik, &motion, &cal, how));
     }
     let mut tracker =
         translation::Translation::new(model, opts.ankle_height).map_err(KineticsError::Input)?;
