@@ -80,6 +80,20 @@ pub struct KineticsArgs {
     /// the functional ankle axis from the shank and foot orientations).
     #[arg(long, value_enum, default_value_t = AnkleAxes::Off)]
     pub ankle_axes: AnkleAxes,
+    /// What the contact points' heights are measured from: the resting heights the model's own
+    /// points show over the trial — one `trial` floor (the default), one per `foot`, or one per
+    /// `point` — or `ground`, ground's plane Y = 0 (the seed).
+    #[arg(long, value_enum, default_value_t = ContactFloor::Trial)]
+    pub contact_floor: ContactFloor,
+}
+
+/// `--contact-floor`.
+#[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ContactFloor {
+    Ground,
+    Trial,
+    Foot,
+    Point,
 }
 
 /// `--ankle-axes`.
@@ -204,6 +218,15 @@ fn kinetics(a: KineticsArgs) -> Result<(), CliError> {
         }
         opts.contact.ramp_start = Some(r);
     }
+    opts.contact.floor = {
+        use crate::kinetics::contact::FloorLevel;
+        match a.contact_floor {
+            ContactFloor::Ground => FloorLevel::Ground,
+            ContactFloor::Trial => FloorLevel::Trial,
+            ContactFloor::Foot => FloorLevel::Foot,
+            ContactFloor::Point => FloorLevel::Point,
+        }
+    };
     opts.hub_total_force = a.hub_total_force;
     opts.landmark_registration = a.landmark_registration;
     {

@@ -768,6 +768,36 @@ pub fn predict(
     let mut idw = IdWork::default();
     let mut poses = Vec::new();
     let mut tau = Vec::new();
+    let floor = if opts.contact.floor == contact::FloorLevel::Ground {
+        vec![0.0; points.len()]
+    } else {
+        let mut heights = vec![Vec::with_capacity(motion.times.len()); points.len()];
+        for q in &motion.q {
+            body_poses(model, q, &mut poses);
+            for (h, p) in heights.iter_mut().zip(&points) {
+                h.push(poses[p.body].apply(&p.location).y);
+            }
+        }
+        let floor = contact::floor_levels(opts.contact.floor, &points, &heights);
+        let range = |foot: usize| {
+            let v: Vec<f64> = points
+                .iter()
+                .zip(&floor)
+                .filter(|(p, _)| p.foot == foot)
+                .map(|(_, f)| f * 1e3)
+                .collect();
+            let lo = v.iter().copied().fold(f64::INFINITY, f64::min);
+            let hi = v.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+            format!("{lo:.1}…{hi:.1} mm")
+        };
+        warnings.push(format!(
+            "contact floor ({:?}) from the model's resting heights: right foot {}, left foot {}",
+            opts.contact.floor,
+            range(0),
+            range(1)
+        ));
+        floor
+    };
     for f in 0..motion.times.len() {
         let (q, u, a) = (&motion.q[f], &motion.u[f], &motion.a[f]);
         let c0 = Clock::now();
@@ -780,7 +810,7 @@ pub fn predict(
         let mut act = vec![0.0; points.len()];
         for (k, _) in points.iter().enumerate() {
             let v: Vector3<f64> = all_coords.iter().map(|&c| pk.jac[k][c] * u[c]).sum();
-            act[k] = activation(&opts.contact, pk.pos[k].y, v.norm());
+            act[k] = activation(&opts.contact, pk.pos[k].y - floor[k], v.norm());
         }
         fill_muscles_and_actuators(&mut prob, &g, &tau);
         let nm = prob.n_muscles;
