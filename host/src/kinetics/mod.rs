@@ -85,7 +85,9 @@ pub struct KineticsOptions {
     /// N-pose registration as it is. Off by default: on gait2392's walk the orientation-based
     /// axes raise the hip PD reached with the measured forces (0.924 → 0.943) but lower the
     /// predicted one (0.855 → 0.813: the turned shank turns the ankle axis under the foot); the
-    /// gyro criterion raises the predicted one (0.871) but puts the ML RMSD over 2 %BW.
+    /// gyro criterion raises the predicted one (0.871) but puts the ML RMSD over 2 %BW. Turning
+    /// the feet with their shanks ([`hinge::AnkleAlignment::FollowShank`]) recovers part of it
+    /// (0.829).
     pub knee_axes: Option<hinge::KneeAxes>,
 }
 
