@@ -81,6 +81,8 @@ impl<S: SensorSpi> SensorApp<S> {
             match self.commands.feed(byte) {
                 None => {}
                 Some(Ok(received)) => {
+                    // A command may ask for a status.
+                    self.hub.set_sensor_health(&self.sampler.health());
                     let mut out = Emitter::new(host);
                     self.hub
                         .on_command(received.msg, self.now, &mut |b| out.emit(b));
@@ -103,7 +105,11 @@ impl<S: SensorSpi> SensorApp<S> {
     ) -> Result<(), H::Error> {
         let set = self.sampler.tick(now, board);
         self.now = now;
-        self.hub.set_sensor_health(&self.sampler.health());
+        // The report goes into frames (and the status messages sent with them): built only
+        // for those, not at every tick.
+        if self.hub.frame_due(now) {
+            self.hub.set_sensor_health(&self.sampler.health());
+        }
         let mut out = Emitter::new(host);
         self.hub.on_samples(&set, &mut |b| out.emit(b));
         watchdog.feed();
@@ -112,6 +118,7 @@ impl<S: SensorSpi> SensorApp<S> {
 
     /// The end of a run: a last status.
     pub fn end<H: Write>(&mut self, host: &mut H) -> Result<(), H::Error> {
+        self.hub.set_sensor_health(&self.sampler.health());
         let mut out = Emitter::new(host);
         self.hub.on_end(&mut |b| out.emit(b));
         out.finish()

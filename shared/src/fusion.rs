@@ -216,6 +216,10 @@ pub struct Strapdown {
     alpha: Vec3,
     beta: Vec3,
     v: Vec3,
+    /// 1 while the sums hold what came since the last fold, 0 right after a fold or a take:
+    /// the next sample then starts them afresh. Multiplying by it is free in the sample's
+    /// multiply-adds, where clearing the sums would be a library `memset` on the hub.
+    live: f32,
     /// Something was folded since the last take (else the fold is the increment itself).
     folded: bool,
 }
@@ -230,6 +234,7 @@ impl Strapdown {
             alpha: Vec3::ZERO,
             beta: Vec3::ZERO,
             v: Vec3::ZERO,
+            live: 0.0,
             folded: false,
         }
     }
@@ -252,7 +257,9 @@ impl Strapdown {
     }
 
     /// [`Strapdown::push`] for a sample the caller knows to be finite, with a finite `dt > 0`
-    /// (the hub's, from integer counts and microseconds).
+    /// (the hub's, from integer counts and microseconds). Inlined: the hub calls it 70 times a
+    /// frame, and the call passes the vectors through memory.
+    #[inline(always)]
     pub fn integrate(
         &mut self,
         gyr: Vec3,
@@ -263,27 +270,35 @@ impl Strapdown {
     ) {
         let d_theta = gyr.scale(dt);
         let d_v = acc.scale(dt);
+        // The first sample since a fold (or take) starts the sums; `live` is 0 then and every
+        // stale sum is finite, so the products are exactly 0.
+        let k = self.live;
+        self.live = 1.0;
+        let alpha = self.alpha.scale(k);
         // The sample's specific force acts at its midpoint, turned by m from the fold's frame:
         // exp([m×]) ΔV to second order.
-        let m = self.alpha + d_theta.scale(0.5);
+        let m = alpha + d_theta.scale(0.5);
         let m_v = m.cross(d_v);
-        self.v += d_v + m_v + m.cross(m_v).scale(0.5);
-        self.beta += self.alpha.cross(d_theta).scale(0.5);
-        self.alpha += d_theta;
+        self.v = self.v.scale(k) + d_v + m_v + m.cross(m_v).scale(0.5);
+        self.beta = self.beta.scale(k) + alpha.cross(d_theta).scale(0.5);
+        self.alpha = alpha + d_theta;
         let a = &mut self.acc;
-        a.dtheta += d_theta;
-        a.dt += dt;
+        // Likewise the increment's sums after a take (`samples` 0).
+        let first = a.samples == 0;
+        let k = if first { 0.0 } else { 1.0 };
+        a.dtheta = a.dtheta.scale(k) + d_theta;
+        a.dt = a.dt * k + dt;
         a.last_gyr = gyr;
         a.last_dt = dt;
         a.samples += 1;
-        a.gyr_saturated |= gyr_saturated;
-        a.acc_saturated |= acc_saturated;
+        a.gyr_saturated = (a.gyr_saturated && !first) || gyr_saturated;
+        a.acc_saturated = (a.acc_saturated && !first) || acc_saturated;
         if self.alpha.norm_squared() >= FOLD_RAD * FOLD_RAD {
             self.fold();
         }
     }
 
-    /// The sums since the last fold into the increment.
+    /// The sums since the last fold into the increment (which has samples).
     fn fold(&mut self) {
         let a = &mut self.acc;
         let turn = Quat::from_rotation_vector(self.alpha + self.beta);
@@ -296,9 +311,7 @@ impl Strapdown {
             a.dq = turn;
             self.folded = true;
         }
-        self.alpha = Vec3::ZERO;
-        self.beta = Vec3::ZERO;
-        self.v = Vec3::ZERO;
+        self.live = 0.0;
     }
 
     /// Adds one sample covering `dt` s with the filter's guards: the driver's saturation flags
@@ -314,8 +327,7 @@ impl Strapdown {
     /// The increments so far, without resetting.
     pub fn peek(&self) -> Increment {
         let mut folded = *self;
-        folded.fold();
-        folded.acc
+        folded.take()
     }
 
     /// The increments since the last `take`, and a reset.
@@ -326,25 +338,18 @@ impl Strapdown {
     /// [`Strapdown::take`] without moving the increments: `use_it` gets them in place (the hub
     /// takes 17 per frame, and each copy is a library `memcpy` there).
     pub fn take_with<R>(&mut self, use_it: impl FnOnce(&Increment) -> R) -> R {
-        self.fold();
+        if self.acc.samples == 0 {
+            return use_it(&Increment::ZERO);
+        }
+        if self.live != 0.0 {
+            self.fold();
+        }
         let r = use_it(&self.acc);
-        self.reset();
-        r
-    }
-
-    // Field by field: assigning `Increment::ZERO` whole is a library `memcpy` from flash.
-    fn reset(&mut self) {
+        // The next sample starts everything afresh (see `live`).
+        self.acc.samples = 0;
         self.folded = false;
-        let a = &mut self.acc;
-        a.dq = Quat::IDENTITY;
-        a.dv = Vec3::ZERO;
-        a.dtheta = Vec3::ZERO;
-        a.dt = 0.0;
-        a.last_gyr = Vec3::ZERO;
-        a.last_dt = 0.0;
-        a.samples = 0;
-        a.gyr_saturated = false;
-        a.acc_saturated = false;
+        self.live = 0.0;
+        r
     }
 }
 

@@ -85,7 +85,14 @@ impl Hub {
         self.sensors_present = mask & ((1 << SEGMENT_COUNT) - 1);
     }
 
-    /// The drivers' latest report; failed sensors are flagged from the next frame on.
+    /// Samples at `t` give a frame: the drivers' report is due (see `set_sensor_health`).
+    pub fn frame_due(&self, t: Instant) -> bool {
+        self.pipeline.frame_due(t)
+    }
+
+    /// The drivers' latest report; failed sensors are flagged from the next frame on. The hub
+    /// reads it at frames and status messages only, so a caller may give it just before those
+    /// ([`Hub::frame_due`], commands, the end) rather than at every tick.
     pub fn set_sensor_health(&mut self, health: &SensorHealth) {
         self.health = *health;
         self.pipeline.set_failed(health.failed);

@@ -220,6 +220,11 @@ impl Pipeline {
         Instant::from_micros(t0.micros + k * 1_000_000 / self.cfg.frame_rate_hz as u64)
     }
 
+    /// A sample set at `t` gives a frame (if it is not older than the first).
+    pub fn frame_due(&self, t: Instant) -> bool {
+        self.t0.is_none() || t >= self.next_due
+    }
+
     /// Ingests one tick's sample set; returns a frame when one is due.
     pub fn push(&mut self, set: &SampleSet) -> Option<&SegmentFrame> {
         let t = set.time();

@@ -47,17 +47,18 @@ fn round_i32(x: f32) -> i32 {
 
 /// Quantises `x` to steps of `step`; NaN/Inf become `i16::MIN` (not available).
 pub fn q16(x: f32, step: f32) -> Fx16 {
-    if !x.is_finite() {
-        return Fx16(i16::MIN);
-    }
     let r = x / step;
-    // Saturated before rounding: round(r) ≥ 32767 exactly when r ≥ 32766.5.
-    Fx16(if r >= 32_766.5 {
+    // One comparison on the usual path (NaN fails it too): round(r) is within ±32766 exactly
+    // when |r| < 32766.5.
+    if libm::fabsf(r) < 32_766.5 {
+        return Fx16(round_i32(r) as i16);
+    }
+    Fx16(if !x.is_finite() {
+        i16::MIN
+    } else if r > 0.0 {
         i16::MAX
-    } else if r <= -32_766.5 {
-        i16::MIN + 1
     } else {
-        round_i32(r) as i16
+        i16::MIN + 1
     })
 }
 
