@@ -393,6 +393,10 @@ pub struct OrientationFilter {
     /// is read several times per update).
     delta: f32,
     q_delta: Quat,
+    /// The state's orientation, sensor → earth (`q_delta · q_acc · q_gyr`, normalised), kept
+    /// by `update_increment` (the hub reads it twice per frame and sensor); `None` after a
+    /// per-sample `update`, which would spend more keeping it than its readers save.
+    q_state: Option<Quat>,
     bias: Vec3,
     /// Specific force in I, low-passed (value and rate), m/s² and m/s³.
     acc_lp: Vec3,
@@ -465,6 +469,7 @@ impl OrientationFilter {
             q_acc: Quat::IDENTITY,
             delta: 0.0,
             q_delta: Quat::IDENTITY,
+            q_state: Some(Quat::IDENTITY),
             bias: Vec3::ZERO,
             acc_lp: Vec3::ZERO,
             acc_lp_rate: Vec3::ZERO,
@@ -515,7 +520,7 @@ impl OrientationFilter {
     /// propagated over that lead along the last bias-corrected rate (first order: the angle is
     /// a few mrad). The state itself is not changed by it.
     pub fn orientation(&self) -> Rotation<Earth, Sensor> {
-        Rotation::from_quat_unchecked(self.at_stamp(self.q_delta * self.quat_6d()))
+        Rotation::from_quat_unchecked(self.at_stamp(self.state_quat()))
     }
     /// The magnetometer-free orientation at the last sample's time stamp: exact inclination,
     /// heading of its own.
@@ -529,7 +534,11 @@ impl OrientationFilter {
     /// The filter's state: the orientation at the end of the last integrated interval, not
     /// propagated to the time stamp. A [`Strapdown`] interval started now starts from it.
     pub fn state_orientation(&self) -> Rotation<Earth, Sensor> {
-        Rotation::from_quat_unchecked((self.q_delta * self.quat_6d()).normalized())
+        Rotation::from_quat_unchecked(self.state_quat())
+    }
+    fn state_quat(&self) -> Quat {
+        self.q_state
+            .unwrap_or_else(|| (self.q_delta * self.quat_6d()).normalized())
     }
     fn set_delta(&mut self, delta: f32) {
         self.delta = delta;
@@ -613,6 +622,7 @@ impl OrientationFilter {
         let gyr_sat = inc.gyr_saturated || reaches(gyr, self.params.gyr_range);
         let acc_sat = inc.acc_saturated || reaches(acc, self.params.acc_range);
         self.step(dq, gyr, acc, mag, inc.dt, gyr_sat, acc_sat);
+        self.q_state = Some(self.state_quat());
         if inc.last_gyr.is_finite() && inc.last_dt.is_finite() {
             self.rate = inc.last_gyr - self.bias;
             self.lead = self.params.sensor_delay - 0.5 * inc.last_dt;
@@ -752,6 +762,7 @@ impl OrientationFilter {
             None if self.mag.since_s > p.max_dt => self.mag.disturbed = false,
             None => {}
         }
+        self.q_state = None;
     }
 
     fn heading(&mut self, m: Vec3, dt: f32, no_bias: bool) {
@@ -889,6 +900,7 @@ impl OrientationFilter {
         self.rest_acc_lp = acc;
         self.rate = Vec3::ZERO;
         self.initialised = true;
+        self.q_state = None;
     }
 }
 

@@ -63,9 +63,14 @@ pub struct PipelineCounters {
     pub sensor_errors: [u16; SEGMENT_COUNT],
 }
 
-/// One sensor's samples since the last frame.
+/// One sensor's samples since the last frame, and (kept across frames) when the last came and
+/// whether its filter has started: the per-sample loop then touches one struct per sensor.
 #[derive(Clone, Copy, Debug, Default)]
 struct Window {
+    /// Time of the last sample taken.
+    last_sample: Option<Instant>,
+    /// The sensor's filter is initialised (it never goes back).
+    ready: bool,
     /// Strapdown increments since the filter's last update.
     sd: Strapdown,
     /// The latest field reading in the window.
@@ -104,7 +109,6 @@ enum CalibrationState {
 pub struct Pipeline {
     cfg: PipelineConfig,
     filters: [OrientationFilter; SEGMENT_COUNT],
-    last_sample: [Option<Instant>; SEGMENT_COUNT],
     window: [Window; SEGMENT_COUNT],
     last_state: [SegmentState; SEGMENT_COUNT],
     t0: Option<Instant>,
@@ -140,7 +144,6 @@ impl Pipeline {
         Pipeline {
             cfg,
             filters: [OrientationFilter::new(cfg.filter); SEGMENT_COUNT],
-            last_sample: [None; SEGMENT_COUNT],
             window: [Window::default(); SEGMENT_COUNT],
             last_state: [SegmentState::default(); SEGMENT_COUNT],
             t0: None,
@@ -270,15 +273,15 @@ impl Pipeline {
                 self.counters.sensor_errors[i] = self.counters.sensor_errors[i].saturating_add(1);
                 continue;
             };
-            let (f, w) = (&mut self.filters[i], &mut self.window[i]);
+            let w = &mut self.window[i];
             // Every sample but the first after a gap: counts straight into the strapdown, the
             // same values and flags as `ImuSample::from_raw` and `Strapdown::push_sample` give.
-            let dt = match self.last_sample[i].and_then(|prev| t.since(prev)) {
+            let dt = match w.last_sample.and_then(|prev| t.since(prev)) {
                 Some(us) if us > 0 => crate::time::seconds(us),
                 _ => f32::INFINITY,
             };
             match dt <= self.cfg.filter.max_dt {
-                true if finite && f.is_initialised() => {
+                true if finite && w.ready => {
                     let (acc_rail, gyr_rail) = (at_rail(raw.acc), at_rail(raw.gyr));
                     w.sd.integrate(
                         sc.gyr(raw.gyr).v,
@@ -290,7 +293,7 @@ impl Pipeline {
                     if let Some(m) = raw.mag {
                         w.mag = Some(sc.mag(m));
                     }
-                    self.last_sample[i] = Some(t);
+                    w.last_sample = Some(t);
                     w.saturated |= acc_rail || gyr_rail;
                 }
                 _ => self.ingest_other(i, raw, t),
@@ -302,7 +305,7 @@ impl Pipeline {
     #[cold]
     #[inline(never)]
     fn ingest_other(&mut self, i: usize, raw: &RawImuSample, t: Instant) {
-        let dt = match self.last_sample[i] {
+        let dt = match self.window[i].last_sample {
             Some(prev) => match t.since(prev) {
                 Some(us) if us > 0 => crate::time::seconds(us),
                 _ => {
@@ -315,6 +318,7 @@ impl Pipeline {
         };
         let s = ImuSample::from_raw(raw, &self.cfg.scale);
         let (f, w) = (&mut self.filters[i], &mut self.window[i]);
+        w.ready = f.is_initialised();
         if f.is_initialised() && dt <= self.cfg.filter.max_dt {
             // Scales that are not finite (a configuration error): the checked push.
             if !w.sd.push_sample(&s, dt, &self.cfg.filter) {
@@ -325,7 +329,7 @@ impl Pipeline {
             if s.mag.is_some() {
                 w.mag = s.mag;
             }
-            self.last_sample[i] = Some(t);
+            w.last_sample = Some(t);
             w.saturated |= s.acc_saturated || s.gyr_saturated;
             return;
         }
@@ -343,11 +347,12 @@ impl Pipeline {
             self.counters.sensor_errors[i] = self.counters.sensor_errors[i].saturating_add(1);
             return;
         }
+        w.ready = f.is_initialised();
         w.direct = f.is_initialised().then(|| {
             let free = f.orientation().rotate(s.acc).v - Vec3::new(0.0, 0.0, STANDARD_GRAVITY);
             (f.corrected_rate(&s).v, free)
         });
-        self.last_sample[i] = Some(t);
+        w.last_sample = Some(t);
         w.saturated |= s.acc_saturated || s.gyr_saturated;
     }
 
@@ -490,7 +495,8 @@ impl Pipeline {
                 };
                 status |= SensorStatus::FRESH;
                 // Mean angular acceleration between frames from the gyro's end-of-window rates.
-                if let (Some((t0, r0)), Some(t1)) = (self.prev_rate[i], self.last_sample[i]) {
+                if let (Some((t0, r0)), Some(t1)) = (self.prev_rate[i], self.window[i].last_sample)
+                {
                     if let Some(us) = t1.since(t0).filter(|&us| us > 0 && us < 100_000) {
                         let alpha_sensor = Vector::from_vec3(
                             (last_gyr - r0).scale(1e6 / crate::time::micros_f32(us)),
@@ -498,7 +504,7 @@ impl Pipeline {
                         self.alpha[i] = seg_from_sensor.rotate(alpha_sensor).v;
                     }
                 }
-                if let Some(t1) = self.last_sample[i] {
+                if let Some(t1) = self.window[i].last_sample {
                     self.prev_rate[i] = Some((t1, last_gyr));
                 }
             }
@@ -508,7 +514,7 @@ impl Pipeline {
             if f.mag_disturbed() {
                 status |= SensorStatus::MAG_DISTURBED;
             }
-            let silent = match self.last_sample[i] {
+            let silent = match self.window[i].last_sample {
                 Some(last) => now
                     .since(last)
                     .is_none_or(|us| us > self.cfg.sensor_timeout_us),
