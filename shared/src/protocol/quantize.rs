@@ -115,7 +115,14 @@ const SQRT2: f32 = core::f32::consts::SQRT_2;
 
 impl PackedQuat {
     pub fn pack(q: Quat) -> PackedQuat {
-        let q = q.normalized();
+        // A unit quaternion to within 10⁻⁵ packs as it is (its normalised form differs by far
+        // less than a step); others are normalised first.
+        let n2 = q.dot(q);
+        let q = if libm::fabsf(n2 - 1.0) < 1e-5 {
+            q
+        } else {
+            q.normalized()
+        };
         let c = q.to_array();
         let mut largest = 0;
         for i in 1..4 {
@@ -226,6 +233,13 @@ mod tests {
                 let back = PackedQuat::pack(q).unpack();
                 let err = (back * q.conj()).angle().to_degrees();
                 assert!(err < 0.01, "error {err}° at k={k}");
+                // Not unit: packed as its unit form (within a step), whatever the scale.
+                for scale in [0.5f32, 1.0 + 3e-5, 2.0] {
+                    let s = Quat::new(q.w * scale, q.x * scale, q.y * scale, q.z * scale);
+                    let back = PackedQuat::pack(s).unpack();
+                    let err = (back * q.conj()).angle().to_degrees();
+                    assert!(err < 0.01, "error {err}° at k={k}, scale {scale}");
+                }
             }
         }
     }
