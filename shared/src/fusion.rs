@@ -335,6 +335,18 @@ impl Strapdown {
         self.take_with(|inc| *inc)
     }
 
+    /// The increments so far, in place (the sums since the last fold folded in: exact, the
+    /// interval goes on).
+    pub fn settle(&mut self) -> &Increment {
+        if self.acc.samples == 0 {
+            return &Increment::ZERO;
+        }
+        if self.live != 0.0 {
+            self.fold();
+        }
+        &self.acc
+    }
+
     /// [`Strapdown::take`] without moving the increments: `use_it` gets them in place (the hub
     /// takes 17 per frame, and each copy is a library `memcpy` there).
     pub fn take_with<R>(&mut self, use_it: impl FnOnce(&Increment) -> R) -> R {
@@ -533,6 +545,16 @@ impl OrientationFilter {
     }
     /// The filter's state: the orientation at the end of the last integrated interval, not
     /// propagated to the time stamp. A [`Strapdown`] interval started now starts from it.
+    /// The orientation at the end of `inc` (its last sample's time stamp), the state turned by
+    /// the bias-corrected increment with no correction: `update_increment` then `orientation`
+    /// but for the corrections, which can then run every few frames.
+    pub fn predict(&self, inc: &Increment) -> Rotation<Earth, Sensor> {
+        let b = self.bias.scale(-0.5 * inc.dt);
+        let q = self.state_quat() * (inc.dq * Quat::new(1.0, b.x, b.y, b.z));
+        let lead = self.params.sensor_delay - 0.5 * inc.last_dt;
+        let h = (inc.last_gyr - self.bias).scale(0.5 * lead);
+        Rotation::from_quat_unchecked((q * Quat::new(1.0, h.x, h.y, h.z)).normalized())
+    }
     pub fn state_orientation(&self) -> Rotation<Earth, Sensor> {
         Rotation::from_quat_unchecked(self.state_quat())
     }
@@ -621,6 +643,10 @@ impl OrientationFilter {
         let dq = (inc.dq * Quat::new(1.0, b.x, b.y, b.z)).normalized();
         let gyr_sat = inc.gyr_saturated || reaches(gyr, self.params.gyr_range);
         let acc_sat = inc.acc_saturated || reaches(acc, self.params.acc_range);
+        // The step turns the specific force into I with the orientation at the interval's end,
+        // as a sample's is measured there: the mean force, which is in the start frame, is
+        // expressed in the end frame first (else the rotation during the interval tilts it).
+        let acc = inc.dq.conj().rotate(acc);
         self.step(dq, gyr, acc, mag, inc.dt, gyr_sat, acc_sat);
         self.q_state = Some(self.state_quat());
         if inc.last_gyr.is_finite() && inc.last_dt.is_finite() {

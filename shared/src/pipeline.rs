@@ -13,7 +13,7 @@
 use crate::body::kinematics;
 use crate::body::tracking::{PelvisTracker, TrackerParams};
 use crate::body::{BodyDimensions, BodyModel, Segment, SEGMENT_COUNT};
-use crate::fusion::{quat_from_rows, FilterParams, OrientationFilter, Strapdown};
+use crate::fusion::{quat_from_rows, FilterParams, Increment, OrientationFilter, Strapdown};
 use crate::grf::{BodyState, GrfEstimator, GrfParams};
 use crate::imu::{
     at_rail, CountRange, ImuSample, ImuScale, RawImuSample, SampleSet, STANDARD_GRAVITY,
@@ -39,6 +39,11 @@ pub struct PipelineConfig {
     pub sensor_timeout_us: u64,
     pub tracker: TrackerParams,
     pub grf: GrfParams,
+    /// The filters' corrections (inclination, rest, gyro bias, heading) run every this many
+    /// frames, on the increments since; the frames between carry the state turned by the
+    /// strapdown increments ([`OrientationFilter::predict`]). Their time constants are seconds,
+    /// so 120 Hz corrections lose nothing, and they are most of the hub's filter cost.
+    pub correction_every: u32,
 }
 
 impl Default for PipelineConfig {
@@ -50,8 +55,22 @@ impl Default for PipelineConfig {
             sensor_timeout_us: 100_000,
             tracker: TrackerParams::default(),
             grf: GrfParams::default(),
+            correction_every: 2,
         }
     }
+}
+
+/// One sensor's motion at a frame.
+#[derive(Clone, Copy, Debug)]
+struct Motion {
+    /// Sensor → earth at the last sample's time stamp.
+    orientation: Rotation<Earth, Sensor>,
+    /// Mean bias-corrected rate over the frame, sensor axes, rad/s.
+    rate: Vec3,
+    /// Mean free acceleration over the frame, earth, m/s².
+    free_acc: Vec3,
+    /// The last sample's bias-corrected rate, rad/s.
+    last_gyr: Vec3,
 }
 
 /// Counters the hub reports in `Status`.
@@ -74,18 +93,42 @@ struct Window {
     /// Strapdown increments since the filter's last update.
     sd: Strapdown,
     /// The latest field reading in the window.
-    mag: Option<Vector<Sensor>>,
+    mag: Option<FieldReading>,
     /// The kinematics of the last sample the filter took directly (at start-up or after a
     /// gap), for a frame without increments: corrected rate and free acceleration (earth).
     direct: Option<(Vec3, Vec3)>,
     saturated: bool,
+    /// The part of the strapdown interval already given out in frames without a correction:
+    /// ∫ rate dt, ∫ specific force dt (interval start frame), seconds.
+    given: (Vec3, Vec3, f32),
+}
+
+/// A magnetometer reading in the strapdown interval, with the sensor's turn from the interval's
+/// start to when it came: at the update it is expressed in the interval's end frame, where the
+/// filter compares it (a reading 8 ms old on a segment turning at 5 rad/s is off by 2°).
+#[derive(Clone, Copy, Debug)]
+struct FieldReading {
+    field: Vector<Sensor>,
+    turn: Quat,
+}
+
+impl FieldReading {
+    /// The field in the frame at the end of `inc`, the interval it came in.
+    fn at_end(self, inc: &Increment) -> Vector<Sensor> {
+        Vector::from_vec3((inc.dq.conj() * self.turn).rotate(self.field.v))
+    }
 }
 
 impl Window {
-    /// Starts the next frame's window (the increments were taken by the filter update).
+    /// Keeps a field reading that came with the sample just integrated.
+    fn set_field(&mut self, field: Vector<Sensor>) {
+        let turn = self.sd.settle().dq;
+        self.mag = Some(FieldReading { field, turn });
+    }
+
+    /// Starts the next frame's window (the increments stay until a correction takes them).
     fn clear(&mut self) {
-        debug_assert_eq!(self.sd.peek().samples, 0);
-        self.mag = None;
+        // The field reading stays until a correction takes it.
         self.direct = None;
         self.saturated = false;
     }
@@ -131,6 +174,8 @@ pub struct Pipeline {
     alpha: [Vec3; SEGMENT_COUNT],
     /// Sensors the drivers report as failed (bit `i`): flagged in frames at once.
     failed: u32,
+    /// Frames since the filters' last correction.
+    uncorrected: u32,
     /// The filter's accelerometer and gyro range tests on counts.
     acc_range: CountRange,
     gyr_range: CountRange,
@@ -165,6 +210,7 @@ impl Pipeline {
             alpha: [Vec3::ZERO; SEGMENT_COUNT],
             failed: 0,
             frame: SegmentFrame::default(),
+            uncorrected: 0,
             acc_range: CountRange::new(cfg.filter.acc_range, cfg.scale.acc_per_count),
             gyr_range: CountRange::new(cfg.filter.gyr_range, cfg.scale.gyr_per_count),
         }
@@ -291,7 +337,7 @@ impl Pipeline {
                         acc_rail || self.acc_range.reached(raw.acc),
                     );
                     if let Some(m) = raw.mag {
-                        w.mag = Some(sc.mag(m));
+                        w.set_field(sc.mag(m));
                     }
                     w.last_sample = Some(t);
                     w.saturated |= acc_rail || gyr_rail;
@@ -326,8 +372,8 @@ impl Pipeline {
                 self.counters.sensor_errors[i] = self.counters.sensor_errors[i].saturating_add(1);
                 return;
             }
-            if s.mag.is_some() {
-                w.mag = s.mag;
+            if let Some(m) = s.mag {
+                w.set_field(m);
             }
             w.last_sample = Some(t);
             w.saturated |= s.acc_saturated || s.gyr_saturated;
@@ -338,9 +384,10 @@ impl Pipeline {
         let mag = &mut w.mag;
         w.sd.take_with(|inc| {
             if inc.samples > 0 {
-                f.update_increment(inc, mag.take());
+                f.update_increment(inc, mag.take().map(|m| m.at_end(inc)));
             }
         });
+        w.given = (Vec3::ZERO, Vec3::ZERO, 0.0);
         let rejected_before = f.counters.non_finite;
         f.update(&s, dt);
         if f.counters.non_finite != rejected_before {
@@ -356,30 +403,79 @@ impl Pipeline {
         w.saturated |= s.acc_saturated || s.gyr_saturated;
     }
 
-    /// Updates each filter with its window's increments. Returns, per sensor, whether it had
-    /// samples, and the frame's kinematics from the increments in the sensor frame: mean
-    /// bias-corrected rate, mean free acceleration in the earth frame and the last sample's
-    /// corrected rate.
-    #[allow(clippy::type_complexity)]
-    fn update_filters(&mut self) -> [Option<(Vec3, Vec3, Vec3)>; SEGMENT_COUNT] {
+    /// The frame's motion of each sensor that has samples (or a direct one): every
+    /// [`PipelineConfig::correction_every`] frames the filters take the increments since their
+    /// last update, in between they are turned by them ([`OrientationFilter::predict`]). Rate
+    /// and free acceleration are the frame's own means (the part of the increments since the
+    /// last frame), free acceleration rotated with the orientation at the interval's start.
+    fn update_filters(&mut self) -> [Option<Motion>; SEGMENT_COUNT] {
+        self.uncorrected += 1;
+        let correct = self.uncorrected >= self.cfg.correction_every.max(1);
+        if correct {
+            self.uncorrected = 0;
+        }
         let mut out = [None; SEGMENT_COUNT];
+        let g = Vec3::new(0.0, 0.0, STANDARD_GRAVITY);
         for (i, o) in out.iter_mut().enumerate() {
             let (f, w) = (&mut self.filters[i], &mut self.window[i]);
+            let (dtheta0, dv0, dt0) = w.given;
+            // The frame's own part of the increments.
+            let part = |inc: &Increment, bias: Vec3| {
+                let inv = 1.0 / (inc.dt - dt0);
+                (
+                    (inc.dtheta - dtheta0).scale(inv) - bias,
+                    (inc.dv - dv0).scale(inv),
+                )
+            };
+            if !correct {
+                let inc = w.sd.settle();
+                if inc.samples == 0 || inc.dt <= dt0 {
+                    *o = w.direct.map(|(rate, free_acc)| Motion {
+                        orientation: f.orientation(),
+                        rate,
+                        free_acc,
+                        last_gyr: rate,
+                    });
+                    continue;
+                }
+                let bias = f.gyro_bias().v;
+                let (rate, dv) = part(inc, bias);
+                *o = Some(Motion {
+                    orientation: f.predict(inc),
+                    rate,
+                    free_acc: f.state_orientation().rotate(Vector::from_vec3(dv)).v - g,
+                    last_gyr: inc.last_gyr - bias,
+                });
+                w.given = (inc.dtheta, inc.dv, inc.dt);
+                continue;
+            }
             let (mag, direct) = (&mut w.mag, w.direct);
             *o = w.sd.take_with(|inc| {
                 if inc.samples == 0 {
-                    return direct.map(|(rate, free_acc)| (rate, free_acc, rate));
+                    return direct.map(|(rate, free_acc)| Motion {
+                        orientation: f.orientation(),
+                        rate,
+                        free_acc,
+                        last_gyr: rate,
+                    });
                 }
                 // The increments start from the state before this update.
                 let q0 = f.state_orientation();
-                f.update_increment(inc, mag.take());
+                f.update_increment(inc, mag.take().map(|m| m.at_end(inc)));
+                if inc.dt <= dt0 {
+                    // All given out already: nothing new in this frame.
+                    return None;
+                }
                 let bias = f.gyro_bias().v;
-                let inv = 1.0 / inc.dt;
-                let rate = inc.dtheta.scale(inv) - bias;
-                let free_acc = q0.rotate(Vector::from_vec3(inc.dv.scale(inv))).v
-                    - Vec3::new(0.0, 0.0, STANDARD_GRAVITY);
-                Some((rate, free_acc, inc.last_gyr - bias))
+                let (rate, dv) = part(inc, bias);
+                Some(Motion {
+                    orientation: f.orientation(),
+                    rate,
+                    free_acc: q0.rotate(Vector::from_vec3(dv)).v - g,
+                    last_gyr: inc.last_gyr - bias,
+                })
             });
+            w.given = (Vec3::ZERO, Vec3::ZERO, 0.0);
         }
         out
     }
@@ -390,7 +486,7 @@ impl Pipeline {
     fn accumulate_calibration(
         &mut self,
         t: Instant,
-        updated: Option<&[Option<(Vec3, Vec3, Vec3)>; SEGMENT_COUNT]>,
+        updated: Option<&[Option<Motion>; SEGMENT_COUNT]>,
     ) {
         let CalibrationState::Pending {
             start,
@@ -406,9 +502,9 @@ impl Pipeline {
         }
         if t <= end {
             for i in 0..SEGMENT_COUNT {
-                let fresh = updated.is_some_and(|u| u[i].is_some());
-                if fresh && self.filters[i].is_initialised() {
-                    let q = self.filters[i].orientation().q;
+                let fresh = updated.and_then(|u| u[i]);
+                if let (Some(m), true) = (fresh, self.filters[i].is_initialised()) {
+                    let q = m.orientation.q;
                     // Average on one hemisphere (q and −q are the same rotation).
                     let q = if n[i] > 0 && q.dot(sums[i]) < 0.0 {
                         Quat::new(-q.w, -q.x, -q.y, -q.z)
@@ -467,7 +563,7 @@ impl Pipeline {
         &mut self,
         now: Instant,
         after_gap: bool,
-        kinematics: &[Option<(Vec3, Vec3, Vec3)>; SEGMENT_COUNT],
+        kinematics: &[Option<Motion>; SEGMENT_COUNT],
     ) {
         let frame = &mut self.frame;
         frame.t = now;
@@ -485,9 +581,15 @@ impl Pipeline {
             let saturated = self.window[i].saturated;
             let seg_from_sensor = self.sensor_from_segment[i].inverse();
             let mut status = 0;
-            if let (Some((rate, free_acc, last_gyr)), true) = (*kin, f.is_initialised()) {
+            if let (Some(m), true) = (*kin, f.is_initialised()) {
+                let Motion {
+                    orientation,
+                    rate,
+                    free_acc,
+                    last_gyr,
+                } = m;
                 let orientation =
-                    (self.world_from_earth * f.orientation()) * self.sensor_from_segment[i];
+                    (self.world_from_earth * orientation) * self.sensor_from_segment[i];
                 self.last_state[i] = SegmentState {
                     orientation,
                     angular_velocity: seg_from_sensor.rotate(Vector::from_vec3(rate)),
@@ -629,6 +731,64 @@ mod tests {
             present: (1 << SEGMENT_COUNT) - 1,
             raw,
         }
+    }
+
+    #[test]
+    fn corrections_every_other_frame_give_the_frames_of_corrections_every_frame() {
+        extern crate std;
+        let run = |every: u32| {
+            let mut p = Pipeline::new(PipelineConfig {
+                scale: SCALE,
+                correction_every: every,
+                ..PipelineConfig::default()
+            });
+            let mut frames = std::vec::Vec::new();
+            for k in 0..12_000u64 {
+                if let Some(f) = p.push(&set(k)) {
+                    frames.push(*f);
+                }
+            }
+            frames
+        };
+        let (each, every_other) = (run(1), run(2));
+        assert_eq!(each.len(), every_other.len());
+        // Against the truth, and against each other.
+        let rms_deg = |frames: &[SegmentFrame]| {
+            let (mut sq, mut n) = (0.0f32, 0);
+            for f in frames.iter().skip(240 * 5) {
+                let (q, _) = truth(f.t.micros as f32 * 1e-6);
+                let e = (f.segments[0].orientation.q * q.conj())
+                    .angle()
+                    .to_degrees();
+                sq += e * e;
+                n += 1;
+            }
+            libm::sqrtf(sq / n as f32)
+        };
+        let (rms_each, rms_other) = (rms_deg(&each), rms_deg(&every_other));
+        let (mut worst_deg, mut worst_rate, mut worst_acc) = (0.0f32, 0.0f32, 0.0f32);
+        for (a, b) in each.iter().zip(&every_other).skip(240 * 5) {
+            let (sa, sb) = (a.segments[0], b.segments[0]);
+            worst_deg = worst_deg.max(sa.orientation.angle_to(sb.orientation).to_degrees());
+            worst_rate = worst_rate.max((sa.angular_velocity.v - sb.angular_velocity.v).norm());
+            worst_acc = worst_acc.max((sa.acceleration.v - sb.acceleration.v).norm());
+        }
+        assert!(
+            rms_other < 0.05 && rms_other < rms_each + 0.002,
+            "RMS error {rms_other}° against {rms_each}° with corrections at every frame"
+        );
+        assert!(
+            worst_deg < 0.01,
+            "orientations differ by up to {worst_deg}°"
+        );
+        assert!(
+            worst_rate < 1e-4,
+            "rates differ by up to {worst_rate} rad/s"
+        );
+        assert!(
+            worst_acc < 1e-3,
+            "free accelerations differ by up to {worst_acc} m/s²"
+        );
     }
 
     #[test]
