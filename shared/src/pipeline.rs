@@ -42,7 +42,8 @@ pub struct PipelineConfig {
     /// The filters' corrections (inclination, rest, gyro bias, heading) run every this many
     /// frames, on the increments since; the frames between carry the state turned by the
     /// strapdown increments ([`OrientationFilter::predict`]). Their time constants are seconds,
-    /// so 120 Hz corrections lose nothing, and they are most of the hub's filter cost.
+    /// so 80 Hz corrections lose nothing (tested against every frame), and they are most of the
+    /// hub's filter cost.
     pub correction_every: u32,
 }
 
@@ -55,7 +56,7 @@ impl Default for PipelineConfig {
             sensor_timeout_us: 100_000,
             tracker: TrackerParams::default(),
             grf: GrfParams::default(),
-            correction_every: 2,
+            correction_every: 3,
         }
     }
 }
@@ -734,7 +735,7 @@ mod tests {
     }
 
     #[test]
-    fn corrections_every_other_frame_give_the_frames_of_corrections_every_frame() {
+    fn corrections_every_third_frame_give_the_frames_of_corrections_every_frame() {
         extern crate std;
         let run = |every: u32| {
             let mut p = Pipeline::new(PipelineConfig {
@@ -750,8 +751,8 @@ mod tests {
             }
             frames
         };
-        let (each, every_other) = (run(1), run(2));
-        assert_eq!(each.len(), every_other.len());
+        let (each, every_third) = (run(1), run(3));
+        assert_eq!(each.len(), every_third.len());
         // Against the truth, and against each other.
         let rms_deg = |frames: &[SegmentFrame]| {
             let (mut sq, mut n) = (0.0f32, 0);
@@ -765,17 +766,17 @@ mod tests {
             }
             libm::sqrtf(sq / n as f32)
         };
-        let (rms_each, rms_other) = (rms_deg(&each), rms_deg(&every_other));
+        let (rms_each, rms_third) = (rms_deg(&each), rms_deg(&every_third));
         let (mut worst_deg, mut worst_rate, mut worst_acc) = (0.0f32, 0.0f32, 0.0f32);
-        for (a, b) in each.iter().zip(&every_other).skip(240 * 5) {
+        for (a, b) in each.iter().zip(&every_third).skip(240 * 5) {
             let (sa, sb) = (a.segments[0], b.segments[0]);
             worst_deg = worst_deg.max(sa.orientation.angle_to(sb.orientation).to_degrees());
             worst_rate = worst_rate.max((sa.angular_velocity.v - sb.angular_velocity.v).norm());
             worst_acc = worst_acc.max((sa.acceleration.v - sb.acceleration.v).norm());
         }
         assert!(
-            rms_other < 0.05 && rms_other < rms_each + 0.002,
-            "RMS error {rms_other}° against {rms_each}° with corrections at every frame"
+            rms_third < 0.05 && rms_third < rms_each + 0.002,
+            "RMS error {rms_third}° against {rms_each}° with corrections at every frame"
         );
         assert!(
             worst_deg < 0.01,
