@@ -157,8 +157,10 @@ pub struct Pipeline {
     last_state: [SegmentState; SEGMENT_COUNT],
     t0: Option<Instant>,
     next_frame: u64,
-    /// When frame `next_frame` is due (from `t0`; kept to spare a 64-bit division per tick).
+    /// When frame `next_frame` is due (from `t0`), and `next_frame · 10⁶ mod frame_rate_hz`:
+    /// the schedule moves on by one frame without 64-bit divisions (library calls on the hub).
     next_due: Instant,
+    due_rem: u32,
     calibration: CalibrationState,
     world_from_earth: Rotation<World, Earth>,
     sensor_from_segment: [Rotation<Sensor, crate::math::Segment>; SEGMENT_COUNT],
@@ -175,6 +177,12 @@ pub struct Pipeline {
     alpha: [Vec3; SEGMENT_COUNT],
     /// Sensors the drivers report as failed (bit `i`): flagged in frames at once.
     failed: u32,
+    /// The frame's segment orientations, angular velocities and accelerations as the body
+    /// model takes them, written with the frame (not gathered from it: each gathered array is a
+    /// library `memcpy` on the hub).
+    seg_q: [Quat; SEGMENT_COUNT],
+    seg_w: [Vec3; SEGMENT_COUNT],
+    seg_a: [Vec3; SEGMENT_COUNT],
     /// Frames since the filters' last correction.
     uncorrected: u32,
     /// The filter's accelerometer and gyro range tests on counts.
@@ -195,6 +203,7 @@ impl Pipeline {
             t0: None,
             next_frame: 0,
             next_due: Instant::ZERO,
+            due_rem: 0,
             calibration: CalibrationState::Idle,
             world_from_earth: Rotation::IDENTITY,
             sensor_from_segment: [Rotation::IDENTITY; SEGMENT_COUNT],
@@ -212,6 +221,9 @@ impl Pipeline {
             failed: 0,
             frame: SegmentFrame::default(),
             uncorrected: 0,
+            seg_q: [Quat::IDENTITY; SEGMENT_COUNT],
+            seg_w: [Vec3::ZERO; SEGMENT_COUNT],
+            seg_a: [Vec3::ZERO; SEGMENT_COUNT],
             acc_range: CountRange::new(cfg.filter.acc_range, cfg.scale.acc_per_count),
             gyr_range: CountRange::new(cfg.filter.gyr_range, cfg.scale.gyr_per_count),
         }
@@ -270,6 +282,30 @@ impl Pipeline {
         Instant::from_micros(t0.micros + k * 1_000_000 / self.cfg.frame_rate_hz as u64)
     }
 
+    /// After a frame at `t`: the next frame index strictly after `t` and its time; the frames
+    /// skipped (times that had no samples). The usual step is one frame, in 32-bit arithmetic:
+    /// `floor((k+1)·10⁶/R) = floor(k·10⁶/R) + 10⁶ div R + carry` of the remainders.
+    fn advance_schedule(&mut self, t0: Instant, t: Instant) -> u32 {
+        let rate = self.cfg.frame_rate_hz.max(1);
+        let rem = self.due_rem + 1_000_000 % rate;
+        let carry = u64::from(rem >= rate);
+        let due = self.next_due.micros + u64::from(1_000_000 / rate) + carry;
+        if t.micros < due {
+            self.next_frame += 1;
+            self.next_due = Instant::from_micros(due);
+            self.due_rem = rem - if carry == 1 { rate } else { 0 };
+            return 0;
+        }
+        // A gap: from the start time, with divisions. The last frame due by t is the largest k
+        // with floor(k·10⁶/R) ≤ t − t0, i.e. k·10⁶ < (t − t0 + 1)·R (at least the one just due).
+        let k_now = ((t.micros - t0.micros + 1) * u64::from(rate) - 1) / 1_000_000;
+        let skipped = k_now.saturating_sub(self.next_frame) as u32;
+        self.next_frame = k_now + 1;
+        self.next_due = self.frame_time(t0, self.next_frame);
+        self.due_rem = (self.next_frame * 1_000_000 % rate as u64) as u32;
+        skipped
+    }
+
     /// A sample set at `t` gives a frame (if it is not older than the first).
     pub fn frame_due(&self, t: Instant) -> bool {
         self.t0.is_none() || t >= self.next_due
@@ -297,11 +333,7 @@ impl Pipeline {
         }
         let kinematics = self.update_filters();
         self.accumulate_calibration(t, Some(&kinematics));
-        // Next frame index strictly after t; frames in between had no samples.
-        let k_now = (t.micros - t0.micros) * self.cfg.frame_rate_hz as u64 / 1_000_000;
-        let skipped = (k_now - self.next_frame) as u32;
-        self.next_frame = k_now + 1;
-        self.next_due = self.frame_time(t0, self.next_frame);
+        let skipped = self.advance_schedule(t0, t);
         self.counters.frames_skipped = self.counters.frames_skipped.wrapping_add(skipped);
         self.counters.frames = self.counters.frames.wrapping_add(1);
         self.build_frame(t, skipped > 0, &kinematics);
@@ -626,7 +658,11 @@ impl Pipeline {
             if silent || self.failed & (1 << i) != 0 {
                 status |= SensorStatus::FAILED;
             }
-            frame.segments[i] = self.last_state[i];
+            let state = self.last_state[i];
+            frame.segments[i] = state;
+            self.seg_q[i] = state.orientation.q;
+            self.seg_w[i] = state.angular_velocity.v;
+            self.seg_a[i] = state.acceleration.v;
             frame.sensors[i] = SensorStatus(status);
             self.window[i].clear();
         }
@@ -638,12 +674,10 @@ impl Pipeline {
     /// Pelvis translation and GRF&M from the frame's segment kinematics.
     fn body_kinetics(&mut self) {
         let frame = &mut self.frame;
-        let q = frame.segments.map(|s| s.orientation.q);
-        let w = frame.segments.map(|s| s.angular_velocity.v);
-        let a = frame.segments.map(|s| s.acceleration.v);
+        let (q, w, a) = (&self.seg_q, &self.seg_w, &self.seg_a);
         let dims = self.body.dims;
-        let relative = kinematics::origins(&dims, &q, Vec3::ZERO);
-        let feet = kinematics::foot_points_relative(&dims, &q, &relative);
+        let relative = kinematics::origins(&dims, q, Vec3::ZERO);
+        let feet = kinematics::foot_points_relative(&dims, q, &relative);
         let track = match self.last_body_t {
             None => {
                 self.tracker.reset(&feet);
@@ -658,10 +692,10 @@ impl Pipeline {
         let origins = relative.map(|p| p + track.position);
         let state = BodyState {
             t: frame.t,
-            orientation: &q,
-            angular_velocity: &w,
+            orientation: q,
+            angular_velocity: w,
             angular_acceleration: &self.alpha,
-            sensor_acceleration: &a,
+            sensor_acceleration: a,
             origins: &origins,
             foot_contact: [track.foot_contact(0), track.foot_contact(1)],
             foot_points: feet.map(|f| f.map(|p| p + track.position)),
@@ -731,6 +765,41 @@ mod tests {
             t_us: k * 1000,
             present: (1 << SEGMENT_COUNT) - 1,
             raw,
+        }
+    }
+
+    #[test]
+    fn the_schedule_moves_on_as_the_closed_form_through_gaps() {
+        for rate in [240u32, 100, 7, 333, 1000] {
+            let mut p = Pipeline::new(PipelineConfig {
+                frame_rate_hz: rate,
+                ..PipelineConfig::default()
+            });
+            let t0 = Instant::from_micros(12_345);
+            p.t0 = Some(t0);
+            p.next_due = t0;
+            let (mut t, mut skipped) = (t0.micros, 0u32);
+            let mut lcg = 7u32;
+            for _ in 0..20_000 {
+                lcg = lcg.wrapping_mul(1_664_525).wrapping_add(1_013_904_223);
+                // Mostly 1 ms ticks, now and then a gap of up to 0.5 s.
+                t += if lcg >> 28 == 0 {
+                    u64::from(lcg >> 8) % 500_000
+                } else {
+                    1000
+                };
+                if t >= p.next_due.micros {
+                    skipped += p.advance_schedule(t0, Instant::from_micros(t));
+                }
+                assert_eq!(p.next_due, p.frame_time(t0, p.next_frame), "rate {rate}");
+                // The next frame is the first due after t.
+                assert!(p.next_due.micros > t, "rate {rate} at {t}");
+                assert!(
+                    p.frame_time(t0, p.next_frame - 1).micros <= t,
+                    "rate {rate} at {t}"
+                );
+            }
+            assert!(skipped > 0, "rate {rate}: the gaps skipped no frame");
         }
     }
 
