@@ -85,6 +85,28 @@ pub struct KineticsArgs {
     /// `point` — or `ground`, ground's plane Y = 0 (the seed).
     #[arg(long, value_enum, default_value_t = ContactFloor::Trial)]
     pub contact_floor: ContactFloor,
+    /// Strength of each contact actuator as a fraction of body weight.
+    #[arg(long, default_value_t = 0.3)]
+    pub contact_strength: f64,
+    /// How a foot's contact strength is shared: each `point` its own, times its activation (the
+    /// seed), or each `foot` the strength of all its points, shared among the active ones.
+    #[arg(long, value_enum, default_value_t = ContactShare::Point)]
+    pub contact_share: ContactShare,
+    /// The contact actuators' exponent in the recruitment criterion (2 or 3; default: the
+    /// muscles' 3).
+    #[arg(long)]
+    pub contact_exponent: Option<u32>,
+    /// Weight of the pelvis residual actuators in the recruitment criterion (muscles and
+    /// contacts: 1).
+    #[arg(long, default_value_t = 1.0)]
+    pub residual_weight: f64,
+}
+
+/// `--contact-share`.
+#[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ContactShare {
+    Point,
+    Foot,
 }
 
 /// `--contact-floor`.
@@ -227,6 +249,32 @@ fn kinetics(a: KineticsArgs) -> Result<(), CliError> {
             ContactFloor::Point => FloorLevel::Point,
         }
     };
+    if !(a.contact_strength.is_finite() && a.contact_strength > 0.0) {
+        return Err(CliError::InvalidData(format!(
+            "--contact-strength {}: a fraction of body weight > 0",
+            a.contact_strength
+        )));
+    }
+    opts.contact.strength_bw = a.contact_strength;
+    opts.contact.share = match a.contact_share {
+        ContactShare::Point => crate::kinetics::contact::StrengthShare::Point,
+        ContactShare::Foot => crate::kinetics::contact::StrengthShare::Foot,
+    };
+    if let Some(e) = a.contact_exponent {
+        if !matches!(e, 2 | 3) {
+            return Err(CliError::InvalidData(format!(
+                "--contact-exponent {e}: the recruitment supports 2 and 3"
+            )));
+        }
+    }
+    opts.contact.exponent = a.contact_exponent;
+    if !(a.residual_weight.is_finite() && a.residual_weight > 0.0) {
+        return Err(CliError::InvalidData(format!(
+            "--residual-weight {}: a weight > 0",
+            a.residual_weight
+        )));
+    }
+    opts.residual_weight = a.residual_weight;
     opts.hub_total_force = a.hub_total_force;
     opts.landmark_registration = a.landmark_registration;
     {

@@ -38,6 +38,11 @@ pub struct KineticsReport {
     /// beyond 10 N / 10 N·m, and the recording's frames.
     pub residual_frames: usize,
     pub trial_frames: usize,
+    /// Over the recording's frames: the shares of the recruitment criterion taken by the
+    /// muscles, the contact actuators and the pelvis residuals, and the residuals' RMS force
+    /// and moment (N, N·m: whether the bounded residuals act as cheap helpers).
+    pub criterion_share: [f64; 3],
+    pub residual_rms: (f64, f64),
     /// Mean orientation-fit RMS error, degrees.
     pub fit_error_deg: f64,
     /// Wall time per frame of the whole host pipeline (orientation fit, filtering, acceleration
@@ -654,6 +659,27 @@ pub fn evaluate(
         }
     }
 
+    let in_trial: Vec<usize> = (0..predicted.times.len())
+        .filter(|&f| predicted.times[f] >= ik.time[0])
+        .collect();
+    let mut criterion_share = [0.0; 3];
+    for &f in &in_trial {
+        for (s, v) in criterion_share.iter_mut().zip(predicted.criterion[f]) {
+            *s += v;
+        }
+    }
+    let total: f64 = criterion_share.iter().sum();
+    if total > 0.0 {
+        criterion_share.iter_mut().for_each(|s| *s /= total);
+    }
+    let rms = |k: usize| {
+        let sum: f64 = in_trial
+            .iter()
+            .map(|&f| predicted.residual_magnitudes[f][k].powi(2))
+            .sum();
+        (sum / in_trial.len().max(1) as f64).sqrt()
+    };
+    let residual_rms = (rms(0), rms(1));
     let nf = predicted.times.len().max(1) as f64;
     let st = predicted.stage;
     let fit_error_deg = imc.fit_rms.iter().sum::<f64>() / imc.fit_rms.len().max(1) as f64 * 180.0
@@ -674,6 +700,8 @@ pub fn evaluate(
             .filter(|(t, _)| *t >= ik.time[0])
             .count(),
         trial_frames: predicted.times.iter().filter(|t| **t >= ik.time[0]).count(),
+        criterion_share,
+        residual_rms,
         fit_error_deg,
         ms_per_frame: wall / nf * 1e3,
         stage_ms: [
@@ -713,6 +741,15 @@ pub fn table(r: &KineticsReport) -> String {
         r.fit_error_deg,
         r.residual_frames,
         r.trial_frames
+    );
+    s += &format!(
+        "recruitment criterion: muscles {:.0} %, contacts {:.0} %, pelvis residuals {:.0} %; \
+         residuals RMS {:.1} N / {:.1} N·m\n",
+        r.criterion_share[0] * 100.0,
+        r.criterion_share[1] * 100.0,
+        r.criterion_share[2] * 100.0,
+        r.residual_rms.0,
+        r.residual_rms.1
     );
     let header = format!(
         "{:<30} {:>7} {:>9} {:>8} {:>8} {:>8}   {:>13}\n",

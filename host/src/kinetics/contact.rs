@@ -46,6 +46,52 @@ pub struct ContactParams {
     /// 5.0 → 4.9 %BW, AP 3.6 → 3.4, knee / hip / ankle PD ρ +0.003 / +0.001 / +0.003, sensor
     /// seeds 1–3 alike). `Ground` is the seed's plane Y = 0.
     pub floor: FloorLevel,
+    /// How the strength is shared among a foot's points ([`StrengthShare`]).
+    pub share: StrengthShare,
+    /// The contact actuators' exponent in the criterion `Σ A (f/N)^p`; None: the muscles'
+    /// (the seed: one criterion for all). 2 makes a foot's contact term the elastic energy of
+    /// a sole of linear springs (`Σ f² / k`) rather than a muscle-like effort.
+    pub exponent: Option<u32>,
+}
+
+/// How a foot's contact strength is shared among its points.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum StrengthShare {
+    /// Each point `strength_bw` × body weight, times its activation (the seed, after Skals et
+    /// al. 2017): a foot with few active points (a heel strike, a push-off on the toes) is
+    /// strong only in proportion, and with a convex criterion costs more to load.
+    Point,
+    /// Each foot `points × strength_bw` × body weight, shared among its points in proportion
+    /// to their activations: a foot is as strong on three points as on eighteen, so the split
+    /// between the feet is not biased towards the foot with more points down.
+    Foot,
+}
+
+/// Each point's strength as a multiple of `strength_bw × BW`, from the points' activations.
+pub fn strength_factors(share: StrengthShare, points: &[ContactPoint], act: &[f64]) -> Vec<f64> {
+    match share {
+        StrengthShare::Point => act.to_vec(),
+        StrengthShare::Foot => {
+            let mut sum = [0.0f64; 2];
+            let mut count = [0usize; 2];
+            for (p, a) in points.iter().zip(act) {
+                sum[p.foot.min(1)] += a;
+                count[p.foot.min(1)] += 1;
+            }
+            points
+                .iter()
+                .zip(act)
+                .map(|(p, a)| {
+                    let f = p.foot.min(1);
+                    if sum[f] > 0.0 {
+                        a * count[f] as f64 / sum[f]
+                    } else {
+                        0.0
+                    }
+                })
+                .collect()
+        }
+    }
 }
 
 /// Where a contact point's height for the activation criterion is measured from.
@@ -129,6 +175,8 @@ impl Default for ContactParams {
             strength_bw: 0.3,
             ramp_start: None,
             floor: FloorLevel::Trial,
+            share: StrengthShare::Point,
+            exponent: None,
         }
     }
 }
@@ -336,5 +384,25 @@ mod tests {
         let p = ContactParams::default();
         assert_eq!(activation(&p, 0.028 - trial[0], 0.1), 0.0);
         assert_eq!(activation(&p, 0.028, 0.1), 1.0);
+    }
+
+    #[test]
+    fn a_foot_shares_its_strength_among_its_active_points() {
+        let points = [point(0), point(0), point(0), point(1), point(1), point(1)];
+        let act = [1.0, 0.0, 0.0, 1.0, 1.0, 0.5];
+        assert_eq!(strength_factors(StrengthShare::Point, &points, &act), act);
+        let f = strength_factors(StrengthShare::Foot, &points, &act);
+        // Right foot on one point: that point carries the whole foot's three shares.
+        assert!((f[0] - 3.0).abs() < 1e-12 && f[1] == 0.0 && f[2] == 0.0, "{f:?}");
+        // Left foot: 2.5 activations share three points' strength in proportion.
+        for (got, want) in f[3..].iter().zip([1.2, 1.2, 0.6]) {
+            assert!((got - want).abs() < 1e-12, "{f:?}");
+        }
+        let per_foot = |foot| -> f64 { (0..6).filter(|&k| points[k].foot == foot).map(|k| f[k]).sum() };
+        assert!((per_foot(0) - 3.0).abs() < 1e-12 && (per_foot(1) - 3.0).abs() < 1e-12);
+        // A foot in the air stays off.
+        assert!(strength_factors(StrengthShare::Foot, &points, &[0.0; 6])
+            .iter()
+            .all(|v| *v == 0.0));
     }
 }

@@ -52,6 +52,9 @@ pub struct KineticsOptions {
     /// Pelvis residual actuators' limits (the seed: 10 N and 10 N·m).
     pub residual_force: f64,
     pub residual_moment: f64,
+    /// The residuals' weight A in the criterion, relative to the muscles' and contacts' 1 (the
+    /// seed's criterion: 1, residuals recruited like any actuator of their strength).
+    pub residual_weight: f64,
     pub exponent: u32,
     pub cone: ConeForm,
     pub ik: IkSettings,
@@ -99,6 +102,7 @@ impl Default for KineticsOptions {
             ankle_height: contact::ANKLE_HEIGHT,
             residual_force: 10.0,
             residual_moment: 10.0,
+            residual_weight: 1.0,
             exponent: 3,
             // The contact actuators make one block of pelvis and both legs whose interior-point
             // solve stalls in the power-cone form on some frames; the SOC form does not.
@@ -554,6 +558,11 @@ pub struct Kinetics {
     pub muscle_forces: Vec<Vec<f64>>,
     /// Per frame: the pelvis residuals (forces then moments, N and N·m, as actuated).
     pub residuals: Vec<Vec<f64>>,
+    /// Per frame: the recruitment criterion's terms `Σ A |a|^p` summed over the muscles, the
+    /// contact actuators and the other (residual) actuators — how the optimum trades them.
+    pub criterion: Vec<[f64; 3]>,
+    /// Per frame: the pelvis residuals' force and moment magnitudes, N and N·m.
+    pub residual_magnitudes: Vec<[f64; 2]>,
     /// Frames whose recruitment needed residuals beyond their limits or muscles beyond their
     /// strength, or failed.
     pub failures: Vec<(f64, String)>,
@@ -643,6 +652,7 @@ impl<'a> Problem<'a> {
         points: &[ContactPoint],
         residuals: Vec<CoordinateActuator>,
         exponent: u32,
+        contact_exponent: Option<u32>,
         cone: ConeForm,
         warnings: &mut Vec<String>,
     ) -> Self {
@@ -669,6 +679,7 @@ impl<'a> Problem<'a> {
                     lower: 0.0,
                     upper: 1.0,
                     weight: 1.0,
+                    exponent: contact_exponent,
                 });
                 contacts.push((*p, d, coords.clone()));
             }
@@ -756,9 +767,15 @@ pub fn predict(
         &points,
         residuals.clone(),
         opts.exponent,
+        opts.contact.exponent,
         opts.cone,
         warnings,
     );
+    for a in prob.layout.actuators.iter_mut() {
+        if a.name.starts_with("residual_") {
+            a.weight = opts.residual_weight;
+        }
+    }
     let joints = reaction::reported_joints(model);
     let strength = opts.contact.strength_bw * mass_kg * model.gravity.norm();
     let dirs = directions(opts.contact.friction);
@@ -814,6 +831,7 @@ pub fn predict(
             let v: Vector3<f64> = all_coords.iter().map(|&c| pk.jac[k][c] * u[c]).sum();
             act[k] = activation(&opts.contact, pk.pos[k].y - floor[k], v.norm());
         }
+        let act = contact::strength_factors(opts.contact.share, &points, &act);
         fill_muscles_and_actuators(&mut prob, &g, &tau);
         let nm = prob.n_muscles;
         let na = prob.acts.len();
@@ -884,6 +902,8 @@ fn empty_kinetics(model: &Model, joints: &[ReportedJoint]) -> Kinetics {
         muscle_names: model.muscles.iter().map(|m| m.name.clone()).collect(),
         muscle_forces: Vec::new(),
         residuals: Vec::new(),
+        criterion: Vec::new(),
+        residual_magnitudes: Vec::new(),
         failures: Vec::new(),
         stage: Stages::default(),
         dual_frames: 0,
@@ -915,6 +935,28 @@ fn record(
             .map(|(j, a)| x[nm + j] * a.optimal_force)
             .collect(),
     );
+    let mut terms = [0.0; 3];
+    let na = prob.acts.len();
+    for (i, (a, x)) in prob.layout.actuators.iter().zip(x).enumerate() {
+        let kind = if i < nm {
+            0
+        } else if i < nm + na {
+            2
+        } else {
+            1
+        };
+        terms[kind] += a.weight * x.abs().powi(a.exponent_in(prob.layout.exponent) as i32);
+    }
+    out.criterion.push(terms);
+    let mut mag = [0.0f64; 2];
+    for (j, a) in prob.acts.iter().enumerate() {
+        if a.name.starts_with("residual_") {
+            let translational = prob.model.coordinates[a.coord].motion
+                == crate::osim::model::MotionType::Translational;
+            mag[usize::from(!translational)] += (x[nm + j] * a.optimal_force).powi(2);
+        }
+    }
+    out.residual_magnitudes.push(mag.map(f64::sqrt));
     if let Some(f) = failure {
         out.failures.push((t, f));
     }
@@ -1037,6 +1079,7 @@ pub fn measured(
         &[],
         residuals.clone(),
         opts.exponent,
+        None,
         opts.cone,
         warnings,
     );

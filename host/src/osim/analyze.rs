@@ -340,6 +340,7 @@ pub fn recruitment_layout(
             lower: opts.min_activation.unwrap_or(m.min_control),
             upper: m.max_control.min(1.0),
             weight: 1.0,
+            exponent: None,
         });
     }
     for a in &acts {
@@ -349,6 +350,7 @@ pub fn recruitment_layout(
             lower: a.min_control,
             upper: a.max_control,
             weight: 1.0,
+            exponent: None,
         });
     }
     (

@@ -27,6 +27,17 @@ pub struct Actuator {
     pub lower: f64,
     pub upper: f64,
     pub weight: f64,
+    /// This actuator's exponent p in `A |a|^p` (2 or 3); None: the layout's. Lets a criterion
+    /// weigh contact actuators differently from muscles (a quadratic term is the elastic energy
+    /// of a linear spring: `f² / k`).
+    pub exponent: Option<u32>,
+}
+
+impl Actuator {
+    /// The exponent of this actuator's term under `layout_exponent`.
+    pub fn exponent_in(&self, layout_exponent: u32) -> u32 {
+        self.exponent.unwrap_or(layout_exponent)
+    }
 }
 
 /// How `t ≥ |a|^3` is written for clarabel.
@@ -115,18 +126,21 @@ impl Instance {
         tau: &[f64],
     ) -> Result<Self, String> {
         let na = layout.actuators.len();
-        let quadratic = match layout.exponent {
-            3 => false,
-            2 => true,
-            e => return Err(format!("exponent {e}: only 2 and 3 are supported")),
-        };
+        let mut quadratic = Vec::with_capacity(na);
+        for a in &layout.actuators {
+            quadratic.push(match a.exponent_in(layout.exponent) {
+                3 => false,
+                2 => true,
+                e => return Err(format!("{}: exponent {e}: only 2 and 3 are supported", a.name)),
+            });
+        }
         // Variables: a_i, then per actuator the epigraph helpers.
         let mut nvar = na;
         let mut t_var = vec![usize::MAX; na];
         let mut w_var = vec![usize::MAX; na];
         let mut v_var = vec![usize::MAX; na];
-        if !quadratic {
-            for i in 0..na {
+        for i in 0..na {
+            if !quadratic[i] {
                 t_var[i] = nvar;
                 nvar += 1;
                 if layout.cone == ConeForm::Soc {
@@ -178,8 +192,8 @@ impl Instance {
         if n_nn > 0 {
             cones.push(SupportedConeT::NonnegativeConeT(n_nn));
         }
-        if !quadratic {
-            for i in 0..na {
+        for i in 0..na {
+            if !quadratic[i] {
                 match layout.cone {
                     ConeForm::Power => {
                         e.push((row, t_var[i], -1.0, None));
@@ -232,21 +246,25 @@ impl Instance {
             colptr[c + 1] += colptr[c];
         }
         let a_mat = CscMatrix::new(m, nvar, colptr, rowval, nzval.clone());
-        let (p_mat, q) = if quadratic {
-            let colptr: Vec<usize> = (0..=nvar).collect();
-            let rowval: Vec<usize> = (0..nvar).collect();
-            let vals: Vec<f64> = layout.actuators.iter().map(|a| 2.0 * a.weight).collect();
-            (
-                CscMatrix::new(nvar, nvar, colptr, rowval, vals),
-                vec![0.0; nvar],
-            )
-        } else {
-            let mut q = vec![0.0; nvar];
-            for (i, a) in layout.actuators.iter().enumerate() {
+        // Quadratic terms on P's diagonal (the activations come first among the variables),
+        // cubic ones through their epigraph variables in q.
+        let mut colptr = vec![0usize; nvar + 1];
+        let mut rowval = Vec::new();
+        let mut vals = Vec::new();
+        let mut q = vec![0.0; nvar];
+        for (i, a) in layout.actuators.iter().enumerate() {
+            if quadratic[i] {
+                rowval.push(i);
+                vals.push(2.0 * a.weight);
+            } else {
                 q[t_var[i]] = a.weight;
             }
-            (CscMatrix::zeros((nvar, nvar)), q)
-        };
+            colptr[i + 1] = rowval.len();
+        }
+        for c in na..nvar {
+            colptr[c + 1] = rowval.len();
+        }
+        let p_mat = CscMatrix::new(nvar, nvar, colptr, rowval, vals);
         let solver = DefaultSolver::new(&p_mat, &q, &a_mat, &b, &cones, settings())
             .map_err(|e| format!("clarabel setup: {e}"))?;
         Ok(Self {
@@ -425,11 +443,11 @@ impl Recruiter {
     /// problem is split into its independent components (rows sharing no actuator), each solved
     /// on its own.
     pub fn new(layout: Layout, coeff: &[Vec<f64>], tau: &[f64]) -> Result<Self, String> {
-        if !matches!(layout.exponent, 2 | 3) {
-            return Err(format!(
-                "exponent {}: only 2 and 3 are supported",
-                layout.exponent
-            ));
+        for a in &layout.actuators {
+            let e = a.exponent_in(layout.exponent);
+            if !matches!(e, 2 | 3) {
+                return Err(format!("{}: exponent {e}: only 2 and 3 are supported", a.name));
+            }
         }
         let mut blocks = Vec::new();
         for (rows, acts) in components(&layout) {
@@ -545,6 +563,7 @@ mod tests {
             lower: 0.0,
             upper: 1.0,
             weight: 1.0,
+            exponent: None,
         };
         Layout {
             n_rows: 1,
@@ -584,6 +603,7 @@ mod tests {
                     lower: 0.0,
                     upper: 1.0,
                     weight: 1.0,
+                    exponent: None,
                 },
                 Actuator {
                     name: "r".into(),
@@ -591,6 +611,7 @@ mod tests {
                     lower: f64::NEG_INFINITY,
                     upper: f64::INFINITY,
                     weight: 1.0,
+                    exponent: None,
                 },
             ],
             exponent: 3,
@@ -613,6 +634,38 @@ mod tests {
         );
     }
 
+    #[test]
+    fn mixed_exponents_match_the_analytic_optimum() {
+        // min a³ + b² s.t. 100a + 100b = 100  ⇒  3a² = 2b, a + b = 1  ⇒  a = (√7 − 1)/3.
+        let a_opt = (7f64.sqrt() - 1.0) / 3.0;
+        let coeff = vec![vec![100.0], vec![100.0]];
+        for layout_p in [2, 3] {
+            let mut lay = layout(layout_p);
+            lay.actuators[0].exponent = Some(3);
+            lay.actuators[1].exponent = Some(2);
+            for cone in [ConeForm::Power, ConeForm::Soc] {
+                let lay = Layout { cone, ..lay.clone() };
+                let mut r = Recruiter::new(lay, &coeff, &[100.0]).unwrap();
+                let s = r.solve(&coeff, &[100.0]).unwrap();
+                assert!(s.ok, "{}", s.status);
+                assert!(
+                    (s.activations[0] - a_opt).abs() < 1e-3
+                        && (s.activations[1] - (1.0 - a_opt)).abs() < 1e-3,
+                    "p {layout_p} {cone:?} {:?}",
+                    s.activations
+                );
+            }
+            let d = DualRecruiter::new(lay.clone()).solve(&coeff, &[100.0]);
+            assert!(d.converged);
+            assert!((d.activations[0] - a_opt).abs() < 1e-6, "{:?}", d.activations);
+        }
+        // An exponent the cones cannot write is refused, naming the actuator.
+        let mut lay = layout(3);
+        lay.actuators[1].exponent = Some(4);
+        let err = Recruiter::new(lay, &coeff, &[100.0]).err().unwrap();
+        assert!(err.contains("b: exponent 4"), "{err}");
+    }
+
     fn r_two(cone: ConeForm, tau: f64) -> Solution {
         let coeff = vec![vec![100.0], vec![200.0]];
         let mut r = Recruiter::new(Layout { cone, ..layout(3) }, &coeff, &[tau]).unwrap();
@@ -627,6 +680,7 @@ mod tests {
             lower,
             upper,
             weight: 1.0,
+            exponent: None,
         };
         // Rows 0–1 share muscle "ab"; row 2 has two muscles of its own; row 3 only a residual;
         // "z" acts on no row.
@@ -745,8 +799,11 @@ impl DualRecruiter {
     pub fn solve(&mut self, coeff: &[Vec<f64>], tau: &[f64]) -> DualSolution {
         let layout = &self.layout;
         let n = layout.n_rows;
-        let p = layout.exponent as f64;
         let acts = &layout.actuators;
+        let p_of: Vec<f64> = acts
+            .iter()
+            .map(|a| a.exponent_in(layout.exponent) as f64)
+            .collect();
         // Row scaling by the largest coefficient.
         let mut scale = vec![0.0f64; n];
         for (a, c) in acts.iter().zip(coeff) {
@@ -760,6 +817,7 @@ impl DualRecruiter {
         let b: Vec<f64> = (0..n).map(|r| tau[r] * scale[r]).collect();
         let activation = |i: usize, s: f64| -> (f64, f64) {
             let a = &acts[i];
+            let p = p_of[i];
             let w = a.weight.max(1e-12);
             let mag = (s.abs() / (p * w)).powf(1.0 / (p - 1.0));
             let raw = if s >= 0.0 { mag } else { -mag };
@@ -794,7 +852,7 @@ impl DualRecruiter {
                 let (ai, di) = activation(i, s);
                 a[i] = ai;
                 d[i] = di;
-                g += acts[i].weight * ai.abs().powf(p) - s * ai;
+                g += acts[i].weight * ai.abs().powf(p_of[i]) - s * ai;
                 for (k, &row) in acts[i].coords.iter().enumerate() {
                     r[row] -= c[k] * scale[row] * ai;
                 }
@@ -907,6 +965,7 @@ mod dual_tests {
                 lower: 0.01,
                 upper: 1.0,
                 weight: 1.0,
+                exponent: None,
             });
         }
         for c in 0..20 {
@@ -920,6 +979,7 @@ mod dual_tests {
                 lower: 0.0,
                 upper: 1.0,
                 weight: 1.0,
+                exponent: None,
             });
         }
         for r in 0..rows {
@@ -930,6 +990,7 @@ mod dual_tests {
                 lower: -1.0,
                 upper: 1.0,
                 weight: 1.0,
+                exponent: None,
             });
         }
         let mut tau = vec![0.0; rows];
