@@ -100,6 +100,9 @@ pub struct KineticsArgs {
     /// contacts: 1).
     #[arg(long, default_value_t = 1.0)]
     pub residual_weight: f64,
+    /// Weight of the friction-pyramid edge actuators in the criterion (the normal one's: 1).
+    #[arg(long, default_value_t = 1.0)]
+    pub friction_edge_weight: f64,
 }
 
 /// `--contact-share`.
@@ -275,6 +278,13 @@ fn kinetics(a: KineticsArgs) -> Result<(), CliError> {
         )));
     }
     opts.residual_weight = a.residual_weight;
+    if !(a.friction_edge_weight.is_finite() && a.friction_edge_weight > 0.0) {
+        return Err(CliError::InvalidData(format!(
+            "--friction-edge-weight {}: a weight > 0",
+            a.friction_edge_weight
+        )));
+    }
+    opts.contact.edge_weight = a.friction_edge_weight;
     opts.hub_total_force = a.hub_total_force;
     opts.landmark_registration = a.landmark_registration;
     {

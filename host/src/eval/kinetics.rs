@@ -43,6 +43,10 @@ pub struct KineticsReport {
     /// and moment (N, N·m: whether the bounded residuals act as cheap helpers).
     pub criterion_share: [f64; 3],
     pub residual_rms: (f64, f64),
+    /// Per residual actuator: (name, RMS over the recording, N or N·m).
+    pub residual_each: Vec<(String, f64)>,
+    /// The split between the feet in double support against the plates.
+    pub double_support: DoubleSupportSplit,
     /// Mean orientation-fit RMS error, degrees.
     pub fit_error_deg: f64,
     /// Wall time per frame of the whole host pipeline (orientation fit, filtering, acceleration
@@ -64,6 +68,80 @@ pub struct KineticsReport {
     /// (name, time, IMC, OMC) series for plotting.
     pub predicted: Kinetics,
     pub reference: Kinetics,
+}
+
+/// How the predicted load is split between the feet in double support (both plates over
+/// 20 N), against the plates: per foot — trailing (its COP behind the other's on the plates)
+/// and leading — the mean and RMS error of its vertical force (%BW), and the mean error of its
+/// centre of pressure along ground's X relative to the whole-body one (m; positive: in front
+/// of where the plates put it; relative, so the IMU-driven model's placement on the floor does
+/// not enter).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct DoubleSupportSplit {
+    pub samples: usize,
+    /// [trailing, leading]: (mean error, RMS error) of the vertical force, %BW.
+    pub vertical: [(f64, f64); 2],
+    /// [trailing, leading]: mean COP error along ground's X, m.
+    pub cop_ap: [f64; 2],
+}
+
+/// [`DoubleSupportSplit`] from the plates (`plate_t`, per foot force and COP) and the prediction
+/// (`pred_t`, per frame per foot force and COP), each plate sample compared with the nearest
+/// predicted frame (none beyond half a frame outside the prediction's span).
+pub fn double_support_split(
+    plate_t: &[f64],
+    plate_f: &[Vec<Vector3<f64>>; 2],
+    plate_p: &[Vec<Vector3<f64>>; 2],
+    pred_t: &[f64],
+    pred: &[[(Vector3<f64>, Vector3<f64>); 2]],
+    bw: f64,
+) -> DoubleSupportSplit {
+    let mut out = DoubleSupportSplit::default();
+    if pred_t.len() < 2 {
+        return out;
+    }
+    let dt = (pred_t[pred_t.len() - 1] - pred_t[0]) / (pred_t.len() - 1) as f64;
+    let mut sums = [[0.0f64; 3]; 2];
+    for (i, &t) in plate_t.iter().enumerate() {
+        if t < pred_t[0] - 0.5 * dt || t > pred_t[pred_t.len() - 1] + 0.5 * dt {
+            continue;
+        }
+        let (f0, f1) = (plate_f[0][i], plate_f[1][i]);
+        if f0.y <= 20.0 || f1.y <= 20.0 {
+            continue;
+        }
+        let k = pred_t.partition_point(|x| *x < t).min(pred_t.len() - 1);
+        let k = if k > 0 && (t - pred_t[k - 1]).abs() < (pred_t[k] - t).abs() {
+            k - 1
+        } else {
+            k
+        };
+        let trailing = usize::from(plate_p[1][i].x < plate_p[0][i].x);
+        let whole = |f: [f64; 2], x: [f64; 2]| (f[0] * x[0] + f[1] * x[1]) / (f[0] + f[1]);
+        let plate_cop = whole([f0.y, f1.y], [plate_p[0][i].x, plate_p[1][i].x]);
+        let [(pf0, pp0), (pf1, pp1)] = pred[k];
+        let loaded = |f: Vector3<f64>, p: Vector3<f64>| f.y > 1.0 && p.x.is_finite();
+        let pred_cop =
+            (loaded(pf0, pp0) && loaded(pf1, pp1)).then(|| whole([pf0.y, pf1.y], [pp0.x, pp1.x]));
+        for (role, foot) in [(0, trailing), (1, 1 - trailing)] {
+            let (pf, pp) = pred[k][foot];
+            let e = (pf.y - plate_f[foot][i].y) / bw * 100.0;
+            sums[role][0] += e;
+            sums[role][1] += e * e;
+            // A foot the prediction leaves unloaded has no COP: it counts as on the plates'.
+            sums[role][2] +=
+                pred_cop.map_or(0.0, |c| (pp.x - c) - (plate_p[foot][i].x - plate_cop));
+        }
+        out.samples += 1;
+    }
+    if out.samples > 0 {
+        let n = out.samples as f64;
+        for role in 0..2 {
+            out.vertical[role] = (sums[role][0] / n, (sums[role][1] / n).sqrt());
+            out.cop_ap[role] = sums[role][2] / n;
+        }
+    }
+    out
 }
 
 /// A joint's proximodistal reaction force (IMC-PGRF against OMC-MGRF, over the stances of its
@@ -680,6 +758,32 @@ pub fn evaluate(
         (sum / in_trial.len().max(1) as f64).sqrt()
     };
     let residual_rms = (rms(0), rms(1));
+    let residual_each = predicted
+        .residual_names
+        .iter()
+        .enumerate()
+        .map(|(k, name)| {
+            let sum: f64 = in_trial
+                .iter()
+                .map(|&f| predicted.residuals[f].get(k).map_or(0.0, |v| v * v))
+                .sum();
+            let rms = (sum / in_trial.len().max(1) as f64).sqrt();
+            (name.trim_start_matches("residual_").to_string(), rms)
+        })
+        .collect();
+    let pred_feet: Vec<[(Vector3<f64>, Vector3<f64>); 2]> = predicted
+        .feet
+        .iter()
+        .map(|f| [(f[0].force, f[0].cop), (f[1].force, f[1].cop)])
+        .collect();
+    let double_support = double_support_split(
+        &forces.t,
+        &forces.f,
+        &forces.p,
+        &predicted.times,
+        &pred_feet,
+        bw,
+    );
     let nf = predicted.times.len().max(1) as f64;
     let st = predicted.stage;
     let fit_error_deg = imc.fit_rms.iter().sum::<f64>() / imc.fit_rms.len().max(1) as f64 * 180.0
@@ -702,6 +806,8 @@ pub fn evaluate(
         trial_frames: predicted.times.iter().filter(|t| **t >= ik.time[0]).count(),
         criterion_share,
         residual_rms,
+        residual_each,
+        double_support,
         fit_error_deg,
         ms_per_frame: wall / nf * 1e3,
         stage_ms: [
@@ -750,6 +856,26 @@ pub fn table(r: &KineticsReport) -> String {
         r.criterion_share[2] * 100.0,
         r.residual_rms.0,
         r.residual_rms.1
+    );
+    if !r.residual_each.is_empty() {
+        let each: Vec<String> = r
+            .residual_each
+            .iter()
+            .map(|(n, v)| format!("{n} {v:.1}"))
+            .collect();
+        s += &format!("residuals RMS per coordinate: {}\n", each.join(", "));
+    }
+    let ds = &r.double_support;
+    s += &format!(
+        "double support ({} plate samples), predicted − plates: trailing foot vertical {:+.1} %BW \
+         mean / {:.1} RMS, COP {:+.1} cm; leading foot {:+.1} / {:.1} %BW, COP {:+.1} cm\n",
+        ds.samples,
+        ds.vertical[0].0,
+        ds.vertical[0].1,
+        ds.cop_ap[0] * 100.0,
+        ds.vertical[1].0,
+        ds.vertical[1].1,
+        ds.cop_ap[1] * 100.0
     );
     let header = format!(
         "{:<30} {:>7} {:>9} {:>8} {:>8} {:>8}   {:>13}\n",
@@ -824,4 +950,61 @@ pub fn table(r: &KineticsReport) -> String {
             .join(", ")
     );
     s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn double_support_split_compares_each_foot_in_its_role() {
+        let bw = 700.0;
+        // Plates at 100 Hz over 0–1 s: the right foot (0) in front at x = 0.5, the left (1)
+        // behind at 0; both loaded over 0.2–0.4 s only, the left lifted (10 N) after.
+        let plate_t: Vec<f64> = (0..=100).map(|k| k as f64 * 0.01).collect();
+        let load = |t: f64, side: usize| {
+            if side == 0 || (0.2..0.4).contains(&t) {
+                300.0
+            } else {
+                10.0
+            }
+        };
+        let plate_f = [0, 1].map(|s| {
+            plate_t
+                .iter()
+                .map(|&t| Vector3::new(0.0, load(t, s), 0.0))
+                .collect::<Vec<_>>()
+        });
+        let plate_p = [0.5, 0.0].map(|x| vec![Vector3::new(x, 0.0, 0.0); plate_t.len()]);
+        // Predicted at 250 Hz over 0.1–0.9 s, on a floor 1 m further on: the trailing (left)
+        // foot 10 %BW light with its COP 5 cm behind, the leading foot 10 %BW heavy, COP 2 cm
+        // ahead. Whole-body COP: plates (300·0.5)/600 = 0.25; predicted
+        // (370·1.52 + 230·0.95)/600 = 1.30167, i.e. 1.05167 on the plates' floor.
+        let pred_t: Vec<f64> = (25..=225).map(|k| k as f64 * 0.004).collect();
+        let pred: Vec<[(Vector3<f64>, Vector3<f64>); 2]> = pred_t
+            .iter()
+            .map(|_| {
+                [
+                    (Vector3::new(0.0, 370.0, 0.0), Vector3::new(1.52, 0.0, 0.0)),
+                    (Vector3::new(0.0, 230.0, 0.0), Vector3::new(0.95, 0.0, 0.0)),
+                ]
+            })
+            .collect();
+        let s = double_support_split(&plate_t, &plate_f, &plate_p, &pred_t, &pred, bw);
+        assert_eq!(s.samples, 20);
+        assert!((s.vertical[0].0 + 10.0).abs() < 1e-9 && (s.vertical[0].1 - 10.0).abs() < 1e-9);
+        assert!((s.vertical[1].0 - 10.0).abs() < 1e-9);
+        let shift = (370.0 * 1.52 + 230.0 * 0.95) / 600.0 - 0.25;
+        assert!(
+            (s.cop_ap[0] - (-0.05 - (shift - 1.0))).abs() < 1e-12,
+            "{s:?}"
+        );
+        assert!(
+            (s.cop_ap[1] - (0.02 - (shift - 1.0))).abs() < 1e-12,
+            "{s:?}"
+        );
+        // No prediction: nothing compared.
+        let none = double_support_split(&plate_t, &plate_f, &plate_p, &[], &[], bw);
+        assert_eq!(none.samples, 0);
+    }
 }

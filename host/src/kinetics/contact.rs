@@ -52,6 +52,10 @@ pub struct ContactParams {
     /// (the seed: one criterion for all). 2 makes a foot's contact term the elastic energy of
     /// a sole of linear springs (`Σ f² / k`) rather than a muscle-like effort.
     pub exponent: Option<u32>,
+    /// Weight A of the four friction-pyramid edge actuators relative to the normal one's 1
+    /// (the seed: 1). Below 1 tangential force (and normal force through the edges) is
+    /// cheaper than through the normal actuator.
+    pub edge_weight: f64,
 }
 
 /// How a foot's contact strength is shared among its points.
@@ -177,6 +181,7 @@ impl Default for ContactParams {
             floor: FloorLevel::Trial,
             share: StrengthShare::Point,
             exponent: None,
+            edge_weight: 1.0,
         }
     }
 }
@@ -393,12 +398,20 @@ mod tests {
         assert_eq!(strength_factors(StrengthShare::Point, &points, &act), act);
         let f = strength_factors(StrengthShare::Foot, &points, &act);
         // Right foot on one point: that point carries the whole foot's three shares.
-        assert!((f[0] - 3.0).abs() < 1e-12 && f[1] == 0.0 && f[2] == 0.0, "{f:?}");
+        assert!(
+            (f[0] - 3.0).abs() < 1e-12 && f[1] == 0.0 && f[2] == 0.0,
+            "{f:?}"
+        );
         // Left foot: 2.5 activations share three points' strength in proportion.
         for (got, want) in f[3..].iter().zip([1.2, 1.2, 0.6]) {
             assert!((got - want).abs() < 1e-12, "{f:?}");
         }
-        let per_foot = |foot| -> f64 { (0..6).filter(|&k| points[k].foot == foot).map(|k| f[k]).sum() };
+        let per_foot = |foot| -> f64 {
+            (0..6)
+                .filter(|&k| points[k].foot == foot)
+                .map(|k| f[k])
+                .sum()
+        };
         assert!((per_foot(0) - 3.0).abs() < 1e-12 && (per_foot(1) - 3.0).abs() < 1e-12);
         // A foot in the air stays off.
         assert!(strength_factors(StrengthShare::Foot, &points, &[0.0; 6])

@@ -563,6 +563,8 @@ pub struct Kinetics {
     pub criterion: Vec<[f64; 3]>,
     /// Per frame: the pelvis residuals' force and moment magnitudes, N and N·m.
     pub residual_magnitudes: Vec<[f64; 2]>,
+    /// The residual actuators' names, in the order of `residuals`' rows.
+    pub residual_names: Vec<String>,
     /// Frames whose recruitment needed residuals beyond their limits or muscles beyond their
     /// strength, or failed.
     pub failures: Vec<(f64, String)>,
@@ -771,9 +773,12 @@ pub fn predict(
         opts.cone,
         warnings,
     );
-    for a in prob.layout.actuators.iter_mut() {
+    let nm_na = prob.n_muscles + prob.acts.len();
+    for (i, a) in prob.layout.actuators.iter_mut().enumerate() {
         if a.name.starts_with("residual_") {
             a.weight = opts.residual_weight;
+        } else if i >= nm_na && (i - nm_na) % 5 != 0 {
+            a.weight = opts.contact.edge_weight;
         }
     }
     let joints = reaction::reported_joints(model);
@@ -783,6 +788,12 @@ pub fn predict(
     all_coords.sort_unstable();
     all_coords.dedup();
     let mut out = empty_kinetics(model, &joints);
+    out.residual_names = prob
+        .acts
+        .iter()
+        .filter(|a| a.name.starts_with("residual_"))
+        .map(|a| a.name.clone())
+        .collect();
     let mut gw = GeometryWork::default();
     let mut idw = IdWork::default();
     let mut poses = Vec::new();
@@ -904,6 +915,7 @@ fn empty_kinetics(model: &Model, joints: &[ReportedJoint]) -> Kinetics {
         residuals: Vec::new(),
         criterion: Vec::new(),
         residual_magnitudes: Vec::new(),
+        residual_names: Vec::new(),
         failures: Vec::new(),
         stage: Stages::default(),
         dual_frames: 0,
@@ -1086,6 +1098,12 @@ pub fn measured(
     let joints = reaction::reported_joints(model);
     let feet = contact::foot_geometry(model, opts.ankle_height).map_err(KineticsError::Input)?;
     let mut out = empty_kinetics(model, &joints);
+    out.residual_names = prob
+        .acts
+        .iter()
+        .filter(|a| a.name.starts_with("residual_"))
+        .map(|a| a.name.clone())
+        .collect();
     let mut gw = GeometryWork::default();
     let mut idw = IdWork::default();
     let mut poses = Vec::new();

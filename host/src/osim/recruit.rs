@@ -131,7 +131,12 @@ impl Instance {
             quadratic.push(match a.exponent_in(layout.exponent) {
                 3 => false,
                 2 => true,
-                e => return Err(format!("{}: exponent {e}: only 2 and 3 are supported", a.name)),
+                e => {
+                    return Err(format!(
+                        "{}: exponent {e}: only 2 and 3 are supported",
+                        a.name
+                    ))
+                }
             });
         }
         // Variables: a_i, then per actuator the epigraph helpers.
@@ -446,7 +451,10 @@ impl Recruiter {
         for a in &layout.actuators {
             let e = a.exponent_in(layout.exponent);
             if !matches!(e, 2 | 3) {
-                return Err(format!("{}: exponent {e}: only 2 and 3 are supported", a.name));
+                return Err(format!(
+                    "{}: exponent {e}: only 2 and 3 are supported",
+                    a.name
+                ));
             }
         }
         let mut blocks = Vec::new();
@@ -644,7 +652,10 @@ mod tests {
             lay.actuators[0].exponent = Some(3);
             lay.actuators[1].exponent = Some(2);
             for cone in [ConeForm::Power, ConeForm::Soc] {
-                let lay = Layout { cone, ..lay.clone() };
+                let lay = Layout {
+                    cone,
+                    ..lay.clone()
+                };
                 let mut r = Recruiter::new(lay, &coeff, &[100.0]).unwrap();
                 let s = r.solve(&coeff, &[100.0]).unwrap();
                 assert!(s.ok, "{}", s.status);
@@ -657,7 +668,11 @@ mod tests {
             }
             let d = DualRecruiter::new(lay.clone()).solve(&coeff, &[100.0]);
             assert!(d.converged);
-            assert!((d.activations[0] - a_opt).abs() < 1e-6, "{:?}", d.activations);
+            assert!(
+                (d.activations[0] - a_opt).abs() < 1e-6,
+                "{:?}",
+                d.activations
+            );
         }
         // An exponent the cones cannot write is refused, naming the actuator.
         let mut lay = layout(3);
