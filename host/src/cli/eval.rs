@@ -85,6 +85,12 @@ pub struct KineticsArgs {
     /// `point` — or `ground`, ground's plane Y = 0 (the seed).
     #[arg(long, value_enum, default_value_t = ContactFloor::Trial)]
     pub contact_floor: ContactFloor,
+    /// Contact activation height above the floor, m (the seed: 0.03).
+    #[arg(long, default_value_t = 0.03)]
+    pub contact_height: f64,
+    /// Contact activation speed, m/s (the seed: 1.2).
+    #[arg(long, default_value_t = 1.2)]
+    pub contact_speed: f64,
     /// Strength of each contact actuator as a fraction of body weight.
     #[arg(long, default_value_t = 0.3)]
     pub contact_strength: f64,
@@ -259,6 +265,18 @@ fn kinetics(a: KineticsArgs) -> Result<(), CliError> {
         )));
     }
     opts.contact.strength_bw = a.contact_strength;
+    for (name, v) in [
+        ("--contact-height", a.contact_height),
+        ("--contact-speed", a.contact_speed),
+    ] {
+        if !(v.is_finite() && v > 0.0) {
+            return Err(CliError::InvalidData(format!(
+                "{name} {v}: a threshold > 0"
+            )));
+        }
+    }
+    opts.contact.height = a.contact_height;
+    opts.contact.speed = a.contact_speed;
     opts.contact.share = match a.contact_share {
         ContactShare::Point => crate::kinetics::contact::StrengthShare::Point,
         ContactShare::Foot => crate::kinetics::contact::StrengthShare::Foot,

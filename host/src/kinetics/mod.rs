@@ -1222,3 +1222,85 @@ mod tests {
         }
     }
 }
+
+#[cfg(test)]
+mod criterion_tests {
+    use super::*;
+    use crate::builtin_model::{lower_limb, Subject};
+
+    /// The built-in model standing still in its default pose: both soles on the floor.
+    fn standing(opts: &KineticsOptions) -> Kinetics {
+        let model = lower_limb(&Subject::new(1.75, 70.0));
+        let q = model.default_q();
+        let zero = vec![0.0; q.len()];
+        let n = 3;
+        let motion = Motion {
+            times: (0..n).map(|k| k as f64 * 0.01).collect(),
+            q: vec![q; n],
+            u: vec![zero.clone(); n],
+            a: vec![zero; n],
+        };
+        let mass: f64 = model.bodies.iter().map(|b| b.mass).sum();
+        let mut warnings = Vec::new();
+        predict(&model, &motion, mass, opts, &mut warnings).expect("standing frame")
+    }
+
+    #[test]
+    fn the_contact_criterion_options_reach_the_recruitment_and_keep_the_balance() {
+        let model = lower_limb(&Subject::new(1.75, 70.0));
+        let weight: f64 = model.bodies.iter().map(|b| b.mass).sum::<f64>() * model.gravity.norm();
+        let seed = KineticsOptions::default();
+        let quadratic = KineticsOptions {
+            contact: ContactParams {
+                exponent: Some(2),
+                ..ContactParams::default()
+            },
+            ..KineticsOptions::default()
+        };
+        let per_foot = KineticsOptions {
+            contact: ContactParams {
+                share: contact::StrengthShare::Foot,
+                ..ContactParams::default()
+            },
+            ..KineticsOptions::default()
+        };
+        let heavy_residuals = KineticsOptions {
+            residual_weight: 1e3,
+            ..KineticsOptions::default()
+        };
+        let runs = [&seed, &quadratic, &per_foot, &heavy_residuals].map(standing);
+        for k in &runs {
+            let f = &k.feet[1];
+            let total = f[0].force.y + f[1].force.y;
+            // The floor carries the body (the residuals hold at most 10 N).
+            assert!((total - weight).abs() < 10.5, "{total} vs {weight}");
+            // Standing square: each foot about half.
+            assert!((f[0].force.y - f[1].force.y).abs() < 0.1 * weight, "{f:?}");
+            // The criterion's terms are recorded and positive where used.
+            assert!(k.criterion[1][0] > 0.0 && k.criterion[1][1] > 0.0);
+        }
+        let share = |k: &Kinetics| k.criterion[1][1] / k.criterion[1].iter().sum::<f64>();
+        // Contact activations are far below 1: the quadratic term weighs them more than the
+        // cubic one, so their share of the criterion grows.
+        assert!(
+            share(&runs[1]) > 2.0 * share(&runs[0]),
+            "{} vs {}",
+            share(&runs[1]),
+            share(&runs[0])
+        );
+        // With every point down, sharing the strength per foot changes nothing.
+        for (a, b) in runs[0].feet[1].iter().zip(&runs[2].feet[1]) {
+            assert!((a.force - b.force).norm() < 1e-6 * weight, "{a:?} {b:?}");
+        }
+        // Heavier residuals are used less: the legs and the floor take over what the seed's
+        // weight left to them (a standing frame needs none).
+        let used = |k: &Kinetics| k.residual_magnitudes[1][0] + k.residual_magnitudes[1][1];
+        assert!(used(&runs[0]) > 0.0);
+        assert!(
+            used(&runs[3]) < 0.1 * used(&runs[0]),
+            "{} vs {}",
+            used(&runs[3]),
+            used(&runs[0])
+        );
+    }
+}
