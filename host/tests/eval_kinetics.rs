@@ -140,3 +140,28 @@ fn a_trial_without_an_optical_reference_is_refused_naming_the_file() {
         "{err}"
     );
 }
+
+#[test]
+fn contact_criterion_options_out_of_range_are_refused_naming_the_option() {
+    for (args, want) in [
+        (&["--contact-exponent", "4"][..], "--contact-exponent 4"),
+        (&["--contact-strength", "0"][..], "--contact-strength 0"),
+        (&["--residual-weight=-1"][..], "--residual-weight -1"),
+        (
+            &["--friction-edge-weight", "inf"][..],
+            "--friction-edge-weight inf",
+        ),
+        (&["--contact-speed", "0"][..], "--contact-speed 0"),
+    ] {
+        let out = std::process::Command::new(env!("CARGO_BIN_EXE_stride"))
+            .args(["eval", "kinetics", "--trial", "no_such_trial.toml"])
+            .args(args)
+            .output()
+            .expect("runs stride");
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(
+            !out.status.success() && err.contains(want),
+            "{args:?}: {err}"
+        );
+    }
+}

@@ -83,6 +83,10 @@ pub struct DoubleSupportSplit {
     pub vertical: [(f64, f64); 2],
     /// [trailing, leading]: mean COP error along ground's X, m.
     pub cop_ap: [f64; 2],
+    /// In single support (one plate over 20 N, the other under): the mean vertical force the
+    /// prediction puts on the foot the plates see in the air, %BW, and the samples.
+    pub swing_load: f64,
+    pub single_samples: usize,
 }
 
 /// [`DoubleSupportSplit`] from the plates (`plate_t`, per foot force and COP) and the prediction
@@ -102,20 +106,27 @@ pub fn double_support_split(
     }
     let dt = (pred_t[pred_t.len() - 1] - pred_t[0]) / (pred_t.len() - 1) as f64;
     let mut sums = [[0.0f64; 3]; 2];
+    let mut swing = 0.0;
     for (i, &t) in plate_t.iter().enumerate() {
         if t < pred_t[0] - 0.5 * dt || t > pred_t[pred_t.len() - 1] + 0.5 * dt {
             continue;
         }
         let (f0, f1) = (plate_f[0][i], plate_f[1][i]);
-        if f0.y <= 20.0 || f1.y <= 20.0 {
-            continue;
-        }
         let k = pred_t.partition_point(|x| *x < t).min(pred_t.len() - 1);
         let k = if k > 0 && (t - pred_t[k - 1]).abs() < (pred_t[k] - t).abs() {
             k - 1
         } else {
             k
         };
+        if (f0.y > 20.0) != (f1.y > 20.0) {
+            let air = usize::from(f0.y > 20.0);
+            swing += pred[k][air].0.y / bw * 100.0;
+            out.single_samples += 1;
+            continue;
+        }
+        if f0.y <= 20.0 {
+            continue;
+        }
         let trailing = usize::from(plate_p[1][i].x < plate_p[0][i].x);
         let whole = |f: [f64; 2], x: [f64; 2]| (f[0] * x[0] + f[1] * x[1]) / (f[0] + f[1]);
         let plate_cop = whole([f0.y, f1.y], [plate_p[0][i].x, plate_p[1][i].x]);
@@ -136,10 +147,11 @@ pub fn double_support_split(
     }
     if out.samples > 0 {
         let n = out.samples as f64;
-        for role in 0..2 {
-            out.vertical[role] = (sums[role][0] / n, (sums[role][1] / n).sqrt());
-            out.cop_ap[role] = sums[role][2] / n;
-        }
+        out.vertical = sums.map(|r| (r[0] / n, (r[1] / n).sqrt()));
+        out.cop_ap = sums.map(|r| r[2] / n);
+    }
+    if out.single_samples > 0 {
+        out.swing_load = swing / out.single_samples as f64;
     }
     out
 }
@@ -868,14 +880,16 @@ pub fn table(r: &KineticsReport) -> String {
     let ds = &r.double_support;
     s += &format!(
         "double support ({} plate samples), predicted − plates: trailing foot vertical {:+.1} %BW \
-         mean / {:.1} RMS, COP {:+.1} cm; leading foot {:+.1} / {:.1} %BW, COP {:+.1} cm\n",
+         mean / {:.1} RMS, COP {:+.1} cm; leading foot {:+.1} / {:.1} %BW, COP {:+.1} cm; \
+         single support: {:.1} %BW on the foot in the air\n",
         ds.samples,
         ds.vertical[0].0,
         ds.vertical[0].1,
         ds.cop_ap[0] * 100.0,
         ds.vertical[1].0,
         ds.vertical[1].1,
-        ds.cop_ap[1] * 100.0
+        ds.cop_ap[1] * 100.0,
+        ds.swing_load
     );
     let header = format!(
         "{:<30} {:>7} {:>9} {:>8} {:>8} {:>8}   {:>13}\n",
@@ -992,6 +1006,10 @@ mod tests {
             .collect();
         let s = double_support_split(&plate_t, &plate_f, &plate_p, &pred_t, &pred, bw);
         assert_eq!(s.samples, 20);
+        // Single support over 0.1–0.2 and 0.4–0.9 s (within the prediction): the left foot,
+        // in the air on the plates, carries 230 N in the prediction.
+        assert_eq!(s.single_samples, 61);
+        assert!((s.swing_load - 230.0 / bw * 100.0).abs() < 1e-9, "{s:?}");
         assert!((s.vertical[0].0 + 10.0).abs() < 1e-9 && (s.vertical[0].1 - 10.0).abs() < 1e-9);
         assert!((s.vertical[1].0 - 10.0).abs() < 1e-9);
         let shift = (370.0 * 1.52 + 230.0 * 0.95) / 600.0 - 0.25;

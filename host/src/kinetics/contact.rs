@@ -50,7 +50,11 @@ pub struct ContactParams {
     pub share: StrengthShare,
     /// The contact actuators' exponent in the criterion `Σ A (f/N)^p`; None: the muscles'
     /// (the seed: one criterion for all). 2 makes a foot's contact term the elastic energy of
-    /// a sole of linear springs (`Σ f² / k`) rather than a muscle-like effort.
+    /// a sole of linear springs (`Σ f² / k`) rather than a muscle-like effort: the contacts'
+    /// share of the criterion on subject01 walk1 rises 17 → 38 %, and with ramps
+    /// (`ramp_start` 0.25) every ground and joint figure improves on gait2392 and the built-in
+    /// model (hip PD 0.856 → 0.874, built-in 0.835 → 0.905), an option since hip PD stays
+    /// under its goal.
     pub exponent: Option<u32>,
     /// Weight A of the four friction-pyramid edge actuators relative to the normal one's 1
     /// (the seed: 1). Below 1 tangential force (and normal force through the edges) is

@@ -777,7 +777,7 @@ pub fn predict(
     for (i, a) in prob.layout.actuators.iter_mut().enumerate() {
         if a.name.starts_with("residual_") {
             a.weight = opts.residual_weight;
-        } else if i >= nm_na && (i - nm_na) % 5 != 0 {
+        } else if i >= nm_na && !(i - nm_na).is_multiple_of(5) {
             a.weight = opts.contact.edge_weight;
         }
     }
