@@ -52,6 +52,9 @@ pub struct KineticsOptions {
     /// Pelvis residual actuators' limits (the seed: 10 N and 10 N·m).
     pub residual_force: f64,
     pub residual_moment: f64,
+    /// The residuals' weight A in the criterion, relative to the muscles' and contacts' 1 (the
+    /// seed's criterion: 1, residuals recruited like any actuator of their strength).
+    pub residual_weight: f64,
     pub exponent: u32,
     pub cone: ConeForm,
     pub ik: IkSettings,
@@ -99,6 +102,7 @@ impl Default for KineticsOptions {
             ankle_height: contact::ANKLE_HEIGHT,
             residual_force: 10.0,
             residual_moment: 10.0,
+            residual_weight: 1.0,
             exponent: 3,
             // The contact actuators make one block of pelvis and both legs whose interior-point
             // solve stalls in the power-cone form on some frames; the SOC form does not.
@@ -554,6 +558,13 @@ pub struct Kinetics {
     pub muscle_forces: Vec<Vec<f64>>,
     /// Per frame: the pelvis residuals (forces then moments, N and N·m, as actuated).
     pub residuals: Vec<Vec<f64>>,
+    /// Per frame: the recruitment criterion's terms `Σ A |a|^p` summed over the muscles, the
+    /// contact actuators and the other (residual) actuators — how the optimum trades them.
+    pub criterion: Vec<[f64; 3]>,
+    /// Per frame: the pelvis residuals' force and moment magnitudes, N and N·m.
+    pub residual_magnitudes: Vec<[f64; 2]>,
+    /// The residual actuators' names, in the order of `residuals`' rows.
+    pub residual_names: Vec<String>,
     /// Frames whose recruitment needed residuals beyond their limits or muscles beyond their
     /// strength, or failed.
     pub failures: Vec<(f64, String)>,
@@ -643,6 +654,7 @@ impl<'a> Problem<'a> {
         points: &[ContactPoint],
         residuals: Vec<CoordinateActuator>,
         exponent: u32,
+        contact_exponent: Option<u32>,
         cone: ConeForm,
         warnings: &mut Vec<String>,
     ) -> Self {
@@ -669,6 +681,7 @@ impl<'a> Problem<'a> {
                     lower: 0.0,
                     upper: 1.0,
                     weight: 1.0,
+                    exponent: contact_exponent,
                 });
                 contacts.push((*p, d, coords.clone()));
             }
@@ -756,9 +769,18 @@ pub fn predict(
         &points,
         residuals.clone(),
         opts.exponent,
+        opts.contact.exponent,
         opts.cone,
         warnings,
     );
+    let nm_na = prob.n_muscles + prob.acts.len();
+    for (i, a) in prob.layout.actuators.iter_mut().enumerate() {
+        if a.name.starts_with("residual_") {
+            a.weight = opts.residual_weight;
+        } else if i >= nm_na && !(i - nm_na).is_multiple_of(5) {
+            a.weight = opts.contact.edge_weight;
+        }
+    }
     let joints = reaction::reported_joints(model);
     let strength = opts.contact.strength_bw * mass_kg * model.gravity.norm();
     let dirs = directions(opts.contact.friction);
@@ -766,6 +788,12 @@ pub fn predict(
     all_coords.sort_unstable();
     all_coords.dedup();
     let mut out = empty_kinetics(model, &joints);
+    out.residual_names = prob
+        .acts
+        .iter()
+        .filter(|a| a.name.starts_with("residual_"))
+        .map(|a| a.name.clone())
+        .collect();
     let mut gw = GeometryWork::default();
     let mut idw = IdWork::default();
     let mut poses = Vec::new();
@@ -814,6 +842,7 @@ pub fn predict(
             let v: Vector3<f64> = all_coords.iter().map(|&c| pk.jac[k][c] * u[c]).sum();
             act[k] = activation(&opts.contact, pk.pos[k].y - floor[k], v.norm());
         }
+        let act = contact::strength_factors(opts.contact.share, &points, &act);
         fill_muscles_and_actuators(&mut prob, &g, &tau);
         let nm = prob.n_muscles;
         let na = prob.acts.len();
@@ -884,6 +913,9 @@ fn empty_kinetics(model: &Model, joints: &[ReportedJoint]) -> Kinetics {
         muscle_names: model.muscles.iter().map(|m| m.name.clone()).collect(),
         muscle_forces: Vec::new(),
         residuals: Vec::new(),
+        criterion: Vec::new(),
+        residual_magnitudes: Vec::new(),
+        residual_names: Vec::new(),
         failures: Vec::new(),
         stage: Stages::default(),
         dual_frames: 0,
@@ -915,6 +947,28 @@ fn record(
             .map(|(j, a)| x[nm + j] * a.optimal_force)
             .collect(),
     );
+    let mut terms = [0.0; 3];
+    let na = prob.acts.len();
+    for (i, (a, x)) in prob.layout.actuators.iter().zip(x).enumerate() {
+        let kind = if i < nm {
+            0
+        } else if i < nm + na {
+            2
+        } else {
+            1
+        };
+        terms[kind] += a.weight * x.abs().powi(a.exponent_in(prob.layout.exponent) as i32);
+    }
+    out.criterion.push(terms);
+    let mut mag = [0.0f64; 2];
+    for (j, a) in prob.acts.iter().enumerate() {
+        if a.name.starts_with("residual_") {
+            let translational = prob.model.coordinates[a.coord].motion
+                == crate::osim::model::MotionType::Translational;
+            mag[usize::from(!translational)] += (x[nm + j] * a.optimal_force).powi(2);
+        }
+    }
+    out.residual_magnitudes.push(mag.map(f64::sqrt));
     if let Some(f) = failure {
         out.failures.push((t, f));
     }
@@ -1037,12 +1091,19 @@ pub fn measured(
         &[],
         residuals.clone(),
         opts.exponent,
+        None,
         opts.cone,
         warnings,
     );
     let joints = reaction::reported_joints(model);
     let feet = contact::foot_geometry(model, opts.ankle_height).map_err(KineticsError::Input)?;
     let mut out = empty_kinetics(model, &joints);
+    out.residual_names = prob
+        .acts
+        .iter()
+        .filter(|a| a.name.starts_with("residual_"))
+        .map(|a| a.name.clone())
+        .collect();
     let mut gw = GeometryWork::default();
     let mut idw = IdWork::default();
     let mut poses = Vec::new();
@@ -1159,5 +1220,87 @@ mod tests {
             assert!((v.y - 1.0).abs() < 1e-12);
             assert!(((v.x * v.x + v.z * v.z).sqrt() - 0.5).abs() < 1e-12);
         }
+    }
+}
+
+#[cfg(test)]
+mod criterion_tests {
+    use super::*;
+    use crate::builtin_model::{lower_limb, Subject};
+
+    /// The built-in model standing still in its default pose: both soles on the floor.
+    fn standing(opts: &KineticsOptions) -> Kinetics {
+        let model = lower_limb(&Subject::new(1.75, 70.0));
+        let q = model.default_q();
+        let zero = vec![0.0; q.len()];
+        let n = 3;
+        let motion = Motion {
+            times: (0..n).map(|k| k as f64 * 0.01).collect(),
+            q: vec![q; n],
+            u: vec![zero.clone(); n],
+            a: vec![zero; n],
+        };
+        let mass: f64 = model.bodies.iter().map(|b| b.mass).sum();
+        let mut warnings = Vec::new();
+        predict(&model, &motion, mass, opts, &mut warnings).expect("standing frame")
+    }
+
+    #[test]
+    fn the_contact_criterion_options_reach_the_recruitment_and_keep_the_balance() {
+        let model = lower_limb(&Subject::new(1.75, 70.0));
+        let weight: f64 = model.bodies.iter().map(|b| b.mass).sum::<f64>() * model.gravity.norm();
+        let seed = KineticsOptions::default();
+        let quadratic = KineticsOptions {
+            contact: ContactParams {
+                exponent: Some(2),
+                ..ContactParams::default()
+            },
+            ..KineticsOptions::default()
+        };
+        let per_foot = KineticsOptions {
+            contact: ContactParams {
+                share: contact::StrengthShare::Foot,
+                ..ContactParams::default()
+            },
+            ..KineticsOptions::default()
+        };
+        let heavy_residuals = KineticsOptions {
+            residual_weight: 1e3,
+            ..KineticsOptions::default()
+        };
+        let runs = [&seed, &quadratic, &per_foot, &heavy_residuals].map(standing);
+        for k in &runs {
+            let f = &k.feet[1];
+            let total = f[0].force.y + f[1].force.y;
+            // The floor carries the body (the residuals hold at most 10 N).
+            assert!((total - weight).abs() < 10.5, "{total} vs {weight}");
+            // Standing square: each foot about half.
+            assert!((f[0].force.y - f[1].force.y).abs() < 0.1 * weight, "{f:?}");
+            // The criterion's terms are recorded and positive where used.
+            assert!(k.criterion[1][0] > 0.0 && k.criterion[1][1] > 0.0);
+        }
+        let share = |k: &Kinetics| k.criterion[1][1] / k.criterion[1].iter().sum::<f64>();
+        // Contact activations are far below 1: the quadratic term weighs them more than the
+        // cubic one, so their share of the criterion grows.
+        assert!(
+            share(&runs[1]) > 2.0 * share(&runs[0]),
+            "{} vs {}",
+            share(&runs[1]),
+            share(&runs[0])
+        );
+        // With every point down, sharing the strength per foot changes nothing.
+        for (a, b) in runs[0].feet[1].iter().zip(&runs[2].feet[1]) {
+            assert!((a.force - b.force).norm() < 1e-6 * weight, "{a:?} {b:?}");
+        }
+        // Heavier residuals are used less: the legs and the floor take over what the seed's
+        // weight left to them (a standing frame needs none).
+        let used = |k: &Kinetics| k.residual_magnitudes[1][0] + k.residual_magnitudes[1][1];
+        assert!(used(&runs[0]) > 0.0);
+        assert!(
+            used(&runs[3]) < 0.1 * used(&runs[0]),
+            "{} vs {}",
+            used(&runs[3]),
+            used(&runs[0])
+        );
     }
 }
