@@ -506,11 +506,7 @@ pub fn evaluate(
     for (joint, fnames, mnames) in JOINTS {
         let mut curves: Vec<Vec<(Vec<f64>, Vec<f64>)>> = vec![Vec::new(); 6];
         for &(side, t0, t1) in &stance {
-            let jname = format!("{joint}_{}", if side == 0 { "r" } else { "l" });
-            let (Some(jp), Some(jr)) = (
-                predicted.joints.iter().position(|n| *n == jname),
-                reference.joints.iter().position(|n| *n == jname),
-            ) else {
+            let Some((jp, jr)) = joint_pair(&predicted, &reference, joint, side) else {
                 continue;
             };
             let series = |k: &Kinetics, j: usize, c: usize| -> Vec<f64> {
@@ -550,11 +546,7 @@ pub fn evaluate(
         for (joint, fnames, _) in JOINTS {
             let mut curve = Vec::new();
             for &(side, t0, t1) in &stance {
-                let jname = format!("{joint}_{}", if side == 0 { "r" } else { "l" });
-                let (Some(jc), Some(jr)) = (
-                    ck.joints.iter().position(|n| *n == jname),
-                    reference.joints.iter().position(|n| *n == jname),
-                ) else {
+                let Some((jc, jr)) = joint_pair(ck, &reference, joint, side) else {
                     continue;
                 };
                 let pd = |k: &Kinetics, j: usize| -> Vec<f64> {
@@ -577,11 +569,7 @@ pub fn evaluate(
         let mut terms: [Vec<(Vec<f64>, Vec<f64>)>; 3] = Default::default();
         let (mut sq_double, mut n_double, mut sq_single, mut n_single) = (0.0, 0usize, 0.0, 0usize);
         for &(side, t0, t1) in &stance {
-            let jname = format!("{joint}_{}", if side == 0 { "r" } else { "l" });
-            let (Some(jp), Some(jr)) = (
-                predicted.joints.iter().position(|n| *n == jname),
-                reference.joints.iter().position(|n| *n == jname),
-            ) else {
+            let Some((jp, jr)) = joint_pair(&predicted, &reference, joint, side) else {
                 continue;
             };
             let term = |k: &Kinetics, j: usize, which: Option<usize>| -> Vec<f64> {
@@ -964,6 +952,13 @@ pub fn table(r: &KineticsReport) -> String {
             .join(", ")
     );
     s
+}
+
+/// Joint `joint` on `side` (0 right) in both runs: its index in each.
+fn joint_pair(a: &Kinetics, b: &Kinetics, joint: &str, side: usize) -> Option<(usize, usize)> {
+    let name = format!("{joint}_{}", if side == 0 { "r" } else { "l" });
+    let find = |k: &Kinetics| k.joints.iter().position(|n| *n == name);
+    Some((find(a)?, find(b)?))
 }
 
 #[cfg(test)]

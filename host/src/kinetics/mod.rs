@@ -788,12 +788,7 @@ pub fn predict(
     all_coords.sort_unstable();
     all_coords.dedup();
     let mut out = empty_kinetics(model, &joints);
-    out.residual_names = prob
-        .acts
-        .iter()
-        .filter(|a| a.name.starts_with("residual_"))
-        .map(|a| a.name.clone())
-        .collect();
+    out.residual_names = residual_names(&prob);
     let mut gw = GeometryWork::default();
     let mut idw = IdWork::default();
     let mut poses = Vec::new();
@@ -902,6 +897,15 @@ pub fn predict(
         out.stage.reactions += (c5 - c4).as_secs_f64();
     }
     Ok(out)
+}
+
+/// The residual actuators' names, in the problem's order.
+fn residual_names(prob: &Problem) -> Vec<String> {
+    prob.acts
+        .iter()
+        .filter(|a| a.name.starts_with("residual_"))
+        .map(|a| a.name.clone())
+        .collect()
 }
 
 fn empty_kinetics(model: &Model, joints: &[ReportedJoint]) -> Kinetics {
@@ -1098,12 +1102,7 @@ pub fn measured(
     let joints = reaction::reported_joints(model);
     let feet = contact::foot_geometry(model, opts.ankle_height).map_err(KineticsError::Input)?;
     let mut out = empty_kinetics(model, &joints);
-    out.residual_names = prob
-        .acts
-        .iter()
-        .filter(|a| a.name.starts_with("residual_"))
-        .map(|a| a.name.clone())
-        .collect();
+    out.residual_names = residual_names(&prob);
     let mut gw = GeometryWork::default();
     let mut idw = IdWork::default();
     let mut poses = Vec::new();
