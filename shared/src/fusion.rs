@@ -32,7 +32,9 @@
 //! `Copy`. All arithmetic is `f32`, every transcendental through `libm`.
 
 use crate::imu::{ImuSample, STANDARD_GRAVITY};
-use crate::math::{clamp, max, min, sin_cos, sqrt, Earth, Quat, Rotation, Sensor, Vec3, Vector};
+use crate::math::{
+    clamp, max, min, sin_cos, sqrt, Earth, Mat3, Quat, Rotation, Sensor, Vec3, Vector,
+};
 
 const DEG: f32 = core::f32::consts::PI / 180.0;
 
@@ -725,7 +727,7 @@ impl OrientationFilter {
         // Inclination: low-pass the specific force in I, turn it vertical.
         if !acc_sat {
             // R_IS once; its columns are the sensor axes in I.
-            let [r0, r1, r2] = self.q_gyr.matrix().map(Vec3::from_array);
+            let [r0, r1, r2] = Mat3::from_quat(self.q_gyr).rows;
             let a_i = Vec3::new(r0.dot(acc), r1.dot(acc), r2.dot(acc));
             let cols = [
                 Vec3::new(r0.x, r1.x, r2.x),

@@ -345,6 +345,31 @@ impl Quat {
     }
 }
 
+/// A rotation as a matrix (rows): a quaternion applied to a vector costs about twice the
+/// matrix's nine products, so for a rotation used several times the matrix is cheaper.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Mat3 {
+    pub rows: [Vec3; 3],
+}
+
+impl Mat3 {
+    pub fn from_quat(q: Quat) -> Mat3 {
+        Mat3 {
+            rows: q.matrix().map(Vec3::from_array),
+        }
+    }
+    /// `M v`: as `q.rotate(v)`.
+    pub fn rotate(&self, v: Vec3) -> Vec3 {
+        let [r0, r1, r2] = self.rows;
+        Vec3::new(r0.dot(v), r1.dot(v), r2.dot(v))
+    }
+    /// `Mᵀ v`: as `q.conj().rotate(v)`.
+    pub fn rotate_back(&self, v: Vec3) -> Vec3 {
+        let [r0, r1, r2] = self.rows;
+        r0.scale(v.x) + r1.scale(v.y) + r2.scale(v.z)
+    }
+}
+
 impl Mul for Quat {
     type Output = Quat;
     fn mul(self, o: Quat) -> Quat {
@@ -564,6 +589,23 @@ mod tests {
             for (got, want) in q.to_array().into_iter().zip(want) {
                 assert!(libm::fabs(got as f64 - want) < 2e-7, "{angle}: {q:?}");
             }
+        }
+    }
+
+    #[test]
+    fn the_matrix_rotates_as_the_quaternion_both_ways() {
+        for k in 0..50 {
+            let a = k as f32 * 0.37;
+            let q = Quat::from_axis_angle(
+                Vec3::new(libm::sinf(a), 0.3, libm::cosf(2.0 * a))
+                    .normalized()
+                    .unwrap_or(Vec3::new(0.0, 0.0, 1.0)),
+                a,
+            );
+            let m = Mat3::from_quat(q);
+            let v = Vec3::new(1.5, -0.25, 2.0 - a);
+            assert!((m.rotate(v) - q.rotate(v)).norm() < 1e-5, "{k}");
+            assert!((m.rotate_back(v) - q.conj().rotate(v)).norm() < 1e-5, "{k}");
         }
     }
 

@@ -12,7 +12,7 @@
 use crate::body::{BodyModel, Segment, Side, SEGMENT_COUNT};
 use crate::imu::STANDARD_GRAVITY;
 use crate::math::Vector;
-use crate::math::{Quat, Vec3};
+use crate::math::{Mat3, Quat, Vec3};
 use crate::protocol::{Contact, FootLoad};
 use crate::time::Instant;
 
@@ -83,7 +83,8 @@ pub fn newton_euler(
         if inertia.mass <= 0.0 {
             continue;
         }
-        let q = s.orientation[i];
+        // Five rotations by the segment's orientation: as a matrix.
+        let q = Mat3::from_quat(s.orientation[i]);
         let w = q.rotate(s.angular_velocity[i]);
         let r = q.rotate(inertia.com - model.dims.sensor_offset(seg));
         let a = s.sensor_acceleration[i] + alpha[i].cross(r) + w.cross(w.cross(r));
@@ -94,7 +95,7 @@ pub fn newton_euler(
         let j = inertia.inertia;
         let mul = |v: Vec3| Vec3::new(j.x * v.x, j.y * v.y, j.z * v.z);
         let w_s = s.angular_velocity[i];
-        let a_s = q.conj().rotate(alpha[i]);
+        let a_s = q.rotate_back(alpha[i]);
         let local = mul(a_s) + w_s.cross(mul(w_s));
         moment += (c - point).cross(f) + q.rotate(local);
     }
