@@ -650,24 +650,28 @@ fn live_check_run(stride: &Path, firmware: Option<&Path>, seconds: &str) -> Exit
 /// Runs the firmware binary `bin` under QEMU mps2-an386 with `-icount shift=0` (one retired
 /// instruction per nanosecond of virtual time): its output lines.
 fn run_counted(root: &Path, bin: &str) -> (bool, Vec<String>) {
+    run(&format!("{bin} under QEMU"), &mut counted_qemu(root, bin))
+}
+
+/// QEMU running firmware binary `bin` (release) with one instruction per nanosecond of virtual
+/// time and semihosting for its output and exit code.
+fn counted_qemu(root: &Path, bin: &str) -> Command {
     let elf = root
         .join("firmware/target")
         .join(THUMB)
         .join("release")
         .join(bin);
-    run(
-        &format!("{bin} under QEMU"),
-        Command::new("qemu-system-arm")
-            .args(["-machine", "mps2-an386", "-cpu", "cortex-m4", "-nographic"])
-            .args([
-                "-monitor",
-                "none",
-                "-semihosting-config",
-                "enable=on,target=native",
-            ])
-            .args(["-icount", "shift=0", "-kernel"])
-            .arg(&elf),
-    )
+    let mut cmd = Command::new("qemu-system-arm");
+    cmd.args(["-machine", "mps2-an386", "-cpu", "cortex-m4", "-nographic"])
+        .args([
+            "-monitor",
+            "none",
+            "-semihosting-config",
+            "enable=on,target=native",
+        ])
+        .args(["-icount", "shift=0", "-kernel"])
+        .arg(&elf);
+    cmd
 }
 
 /// The whole hub loop's cost per output frame, from `bench_frame`'s lines.

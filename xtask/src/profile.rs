@@ -10,9 +10,9 @@
 
 use std::collections::HashMap;
 use std::io::{BufRead, BufReader};
-use std::process::{Command, ExitCode, Stdio};
+use std::process::{ExitCode, Stdio};
 
-use crate::{cargo, ensure_qemu, root, THUMB};
+use crate::{cargo, counted_qemu, ensure_qemu, root};
 
 pub fn profile(args: &[String]) -> ExitCode {
     let mut top = 40usize;
@@ -47,30 +47,9 @@ pub fn profile(args: &[String]) -> ExitCode {
         eprintln!("xtask profile: building {bin} failed");
         return ExitCode::FAILURE;
     }
-    let elf = root
-        .join("firmware/target")
-        .join(THUMB)
-        .join("release")
-        .join(&bin);
-    let mut child = match Command::new("qemu-system-arm")
-        .args(["-machine", "mps2-an386", "-cpu", "cortex-m4", "-nographic"])
-        .args([
-            "-monitor",
-            "none",
-            "-semihosting-config",
-            "enable=on,target=native",
-        ])
-        // The log on stderr, the program's own output (semihosting) on stdout as it is.
-        .args([
-            "-icount",
-            "shift=0",
-            "-d",
-            "exec,nochain,in_asm",
-            "-D",
-            "/dev/stderr",
-        ])
-        .arg("-kernel")
-        .arg(&elf)
+    // The log on stderr, the program's own output (semihosting) on stdout as it is.
+    let mut child = match counted_qemu(&root, &bin)
+        .args(["-d", "exec,nochain,in_asm", "-D", "/dev/stderr"])
         .stderr(Stdio::piped())
         .spawn()
     {
