@@ -42,7 +42,7 @@ pub struct PipelineConfig {
     /// The filters' corrections (inclination, rest, gyro bias, heading) run every this many
     /// frames, on the increments since; the frames between carry the state turned by the
     /// strapdown increments ([`OrientationFilter::predict`]). Their time constants are seconds,
-    /// so 80 Hz corrections lose nothing (tested against every frame), and they are most of the
+    /// so 40 Hz corrections lose nothing (tested against every frame), and they are most of the
     /// hub's filter cost.
     pub correction_every: u32,
 }
@@ -56,7 +56,7 @@ impl Default for PipelineConfig {
             sensor_timeout_us: 100_000,
             tracker: TrackerParams::default(),
             grf: GrfParams::default(),
-            correction_every: 3,
+            correction_every: 6,
         }
     }
 }
@@ -183,8 +183,8 @@ pub struct Pipeline {
     seg_q: [Quat; SEGMENT_COUNT],
     seg_w: [Vec3; SEGMENT_COUNT],
     seg_a: [Vec3; SEGMENT_COUNT],
-    /// Frames since the filters' last correction.
-    uncorrected: u32,
+    /// Counts frames modulo [`PipelineConfig::correction_every`]: which sensors correct.
+    correction_phase: u32,
     /// The filter's accelerometer and gyro range tests on counts.
     acc_range: CountRange,
     gyr_range: CountRange,
@@ -220,7 +220,7 @@ impl Pipeline {
             alpha: [Vec3::ZERO; SEGMENT_COUNT],
             failed: 0,
             frame: SegmentFrame::default(),
-            uncorrected: 0,
+            correction_phase: 0,
             seg_q: [Quat::IDENTITY; SEGMENT_COUNT],
             seg_w: [Vec3::ZERO; SEGMENT_COUNT],
             seg_a: [Vec3::ZERO; SEGMENT_COUNT],
@@ -442,15 +442,17 @@ impl Pipeline {
     /// and free acceleration are the frame's own means (the part of the increments since the
     /// last frame), free acceleration rotated with the orientation at the interval's start.
     fn update_filters(&mut self) -> [Option<Motion>; SEGMENT_COUNT] {
-        self.uncorrected += 1;
-        let correct = self.uncorrected >= self.cfg.correction_every.max(1);
-        if correct {
-            self.uncorrected = 0;
-        }
+        // Sensor i corrects at the frames whose phase is i modulo `every`: the corrections are
+        // spread over the frames, so no frame carries all seventeen.
+        let every = self.cfg.correction_every.max(1);
+        let mut turn = self.correction_phase;
+        self.correction_phase = if turn + 1 >= every { 0 } else { turn + 1 };
         let mut out = [None; SEGMENT_COUNT];
         let g = Vec3::new(0.0, 0.0, STANDARD_GRAVITY);
         for (i, o) in out.iter_mut().enumerate() {
             let (f, w) = (&mut self.filters[i], &mut self.window[i]);
+            let correct = turn == 0;
+            turn = if turn == 0 { every - 1 } else { turn - 1 };
             let (dtheta0, dv0, dt0) = w.given;
             // The frame's own part of the increments.
             let part = |inc: &Increment, bias: Vec3| {
@@ -804,7 +806,7 @@ mod tests {
     }
 
     #[test]
-    fn corrections_every_third_frame_give_the_frames_of_corrections_every_frame() {
+    fn corrections_every_few_frames_give_the_frames_of_corrections_every_frame() {
         extern crate std;
         let run = |every: u32| {
             let mut p = Pipeline::new(PipelineConfig {
@@ -820,8 +822,9 @@ mod tests {
             }
             frames
         };
-        let (each, every_third) = (run(1), run(3));
-        assert_eq!(each.len(), every_third.len());
+        let (each, every_few) = (run(1), run(PipelineConfig::default().correction_every));
+        assert!(PipelineConfig::default().correction_every > 1);
+        assert_eq!(each.len(), every_few.len());
         // Against the truth, and against each other.
         let rms_deg = |frames: &[SegmentFrame]| {
             let (mut sq, mut n) = (0.0f32, 0);
@@ -835,17 +838,17 @@ mod tests {
             }
             libm::sqrtf(sq / n as f32)
         };
-        let (rms_each, rms_third) = (rms_deg(&each), rms_deg(&every_third));
+        let (rms_each, rms_few) = (rms_deg(&each), rms_deg(&every_few));
         let (mut worst_deg, mut worst_rate, mut worst_acc) = (0.0f32, 0.0f32, 0.0f32);
-        for (a, b) in each.iter().zip(&every_third).skip(240 * 5) {
+        for (a, b) in each.iter().zip(&every_few).skip(240 * 5) {
             let (sa, sb) = (a.segments[0], b.segments[0]);
             worst_deg = worst_deg.max(sa.orientation.angle_to(sb.orientation).to_degrees());
             worst_rate = worst_rate.max((sa.angular_velocity.v - sb.angular_velocity.v).norm());
             worst_acc = worst_acc.max((sa.acceleration.v - sb.acceleration.v).norm());
         }
         assert!(
-            rms_third < 0.05 && rms_third < rms_each + 0.002,
-            "RMS error {rms_third}° against {rms_each}° with corrections at every frame"
+            rms_few < 0.05 && rms_few < rms_each + 0.002,
+            "RMS error {rms_few}° against {rms_each}° with corrections at every frame"
         );
         assert!(
             worst_deg < 0.01,
