@@ -97,8 +97,19 @@ fn scaled(c: [i16; 3], k: f32) -> Vector<Sensor> {
 
 /// An axis of `c` is at the converter's rail (full scale).
 pub fn at_rail(c: [i16; 3]) -> bool {
-    let rail = |c: i16| c == i16::MIN || c == i16::MAX;
-    rail(c[0]) || rail(c[1]) || rail(c[2])
+    // 0x7FFF and 0x8000 are the two bit patterns just below 0x7FFF + 2; without branches (the
+    // hub tests six axes a sample, and short-circuiting costs it a branch each).
+    let rail = |c: i16| (c as u16).wrapping_sub(0x7FFF) <= 1;
+    rail(c[0]) | rail(c[1]) | rail(c[2])
+}
+
+/// Every axis of `c` within half the converter's scale (|count| < 16384, and −16384): then no
+/// axis is at a rail nor at a range test of half scale or more ([`CountRange::from_half_scale`]).
+/// The hub screens each sample with this, a few instructions an axis, before the exact tests.
+pub fn within_half_scale(c: [i16; 3]) -> bool {
+    // c + 2¹⁴ is in [0, 2¹⁵) exactly for c in [−2¹⁴, 2¹⁴): no bit from 15 up in any axis.
+    let s = |c: i16| (i32::from(c) + 0x4000) as u32;
+    (s(c[0]) | s(c[1]) | s(c[2])) < 0x8000
 }
 
 /// A range test on scaled readings (|count · per_count| ≥ range on some axis) done on the counts:
@@ -135,14 +146,20 @@ impl CountRange {
         CountRange { limit: n }
     }
 
+    /// No count within half scale reaches the range ([`within_half_scale`] screens for it).
+    pub fn from_half_scale(&self) -> bool {
+        self.limit > 16_384
+    }
+
     /// Some axis of `c` reaches the range.
     pub fn reached(&self, c: [i16; 3]) -> bool {
-        if self.limit > 32_768 {
-            // Beyond every count (the usual case: the range is the converter's full scale).
-            return false;
-        }
-        let r = |c: i16| u32::from(c.unsigned_abs()) >= self.limit;
-        r(c[0]) || r(c[1]) || r(c[2])
+        // The largest magnitude against the limit: one comparison (a limit above 32768 is
+        // never reached).
+        let m = c[0]
+            .unsigned_abs()
+            .max(c[1].unsigned_abs())
+            .max(c[2].unsigned_abs());
+        u32::from(m) >= self.limit
     }
 }
 
@@ -206,10 +223,53 @@ mod tests {
             let r = CountRange::new(range, k);
             for c in i16::MIN..=i16::MAX {
                 let scaled = libm::fabsf(c as f32 * k) >= range;
+                for axis in 0..3 {
+                    // The count on one axis, a smaller one on the others.
+                    let mut v = [c / 2; 3];
+                    v[axis] = c;
+                    assert_eq!(
+                        r.reached(v),
+                        scaled,
+                        "count {c} on axis {axis}, range {range}, k {k}"
+                    );
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn the_half_scale_screen_passes_exactly_the_counts_within_half_scale() {
+        let icm = ImuScale::ICM42688_MMC5983;
+        let ranges = [
+            CountRange::new(16.0 * STANDARD_GRAVITY, icm.acc_per_count),
+            CountRange::new(8.0 * STANDARD_GRAVITY + 0.01, icm.acc_per_count),
+        ];
+        assert!(ranges.iter().all(|r| r.from_half_scale()));
+        assert!(!CountRange::new(8.0 * STANDARD_GRAVITY, icm.acc_per_count).from_half_scale());
+        for c in i16::MIN..=i16::MAX {
+            for axis in 0..3 {
+                let mut v = [-16_384, 16_383, 0];
+                v[axis] = c;
+                let inside = (-16_384..16_384).contains(&c);
+                assert_eq!(within_half_scale(v), inside, "{c} on axis {axis}");
+                if inside {
+                    // What the screen lets through is neither at a rail nor in range.
+                    assert!(!at_rail(v) && ranges.iter().all(|r| !r.reached(v)), "{c}");
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn rails_are_the_two_extreme_counts_on_any_axis() {
+        for c in i16::MIN..=i16::MAX {
+            for axis in 0..3 {
+                let mut v = [1000; 3];
+                v[axis] = c;
                 assert_eq!(
-                    r.reached([0, c, 0]),
-                    scaled,
-                    "count {c}, range {range}, k {k}"
+                    at_rail(v),
+                    c == i16::MIN || c == i16::MAX,
+                    "{c} on axis {axis}"
                 );
             }
         }

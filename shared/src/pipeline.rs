@@ -16,7 +16,8 @@ use crate::body::{BodyDimensions, BodyModel, Segment, SEGMENT_COUNT};
 use crate::fusion::{quat_from_rows, FilterParams, Increment, OrientationFilter, Strapdown};
 use crate::grf::{BodyState, GrfEstimator, GrfParams};
 use crate::imu::{
-    at_rail, CountRange, ImuSample, ImuScale, RawImuSample, SampleSet, STANDARD_GRAVITY,
+    at_rail, within_half_scale, CountRange, ImuSample, ImuScale, RawImuSample, SampleSet,
+    STANDARD_GRAVITY,
 };
 use crate::math::{Earth, Quat, Rotation, Sensor, Vec3, Vector, World};
 use crate::protocol::{FrameFlags, SegmentFrame, SegmentState, SensorStatus};
@@ -57,6 +58,29 @@ impl Default for PipelineConfig {
             tracker: TrackerParams::default(),
             grf: GrfParams::default(),
             correction_every: 6,
+        }
+    }
+}
+
+/// A sample's saturation flags from its counts, as `ImuSample::from_raw` and the filter's range
+/// tests give them.
+#[derive(Clone, Copy, Debug, Default)]
+struct Saturation {
+    /// Some axis at a converter's rail.
+    rail: bool,
+    /// The gyroscope (accelerometer) at its rail or at the filter's range.
+    gyr_in_range: bool,
+    acc_in_range: bool,
+}
+
+impl Saturation {
+    #[cold]
+    fn of(raw: &RawImuSample, acc: &CountRange, gyr: &CountRange) -> Saturation {
+        let (acc_rail, gyr_rail) = (at_rail(raw.acc), at_rail(raw.gyr));
+        Saturation {
+            rail: acc_rail || gyr_rail,
+            gyr_in_range: gyr_rail || gyr.reached(raw.gyr),
+            acc_in_range: acc_rail || acc.reached(raw.acc),
         }
     }
 }
@@ -347,6 +371,7 @@ impl Pipeline {
         // Counts times finite scales are finite: the strapdown can skip its checks.
         let sc = self.cfg.scale;
         let finite = (sc.acc_per_count * 0.0 + sc.gyr_per_count * 0.0) == 0.0;
+        let screen = self.acc_range.from_half_scale() && self.gyr_range.from_half_scale();
         for i in 0..SEGMENT_COUNT {
             let Some(raw) = set.get(i) else {
                 self.counters.sensor_errors[i] = self.counters.sensor_errors[i].saturating_add(1);
@@ -361,19 +386,25 @@ impl Pipeline {
             };
             match dt <= self.cfg.filter.max_dt {
                 true if finite && w.ready => {
-                    let (acc_rail, gyr_rail) = (at_rail(raw.acc), at_rail(raw.gyr));
+                    // Within half scale (nearly every sample) nothing is at a rail or in range.
+                    let flags =
+                        if screen && within_half_scale(raw.acc) && within_half_scale(raw.gyr) {
+                            Saturation::default()
+                        } else {
+                            Saturation::of(raw, &self.acc_range, &self.gyr_range)
+                        };
                     w.sd.integrate(
                         sc.gyr(raw.gyr).v,
                         sc.acc(raw.acc).v,
                         dt,
-                        gyr_rail || self.gyr_range.reached(raw.gyr),
-                        acc_rail || self.acc_range.reached(raw.acc),
+                        flags.gyr_in_range,
+                        flags.acc_in_range,
                     );
                     if let Some(m) = raw.mag {
                         w.set_field(sc.mag(m));
                     }
                     w.last_sample = Some(t);
-                    w.saturated |= acc_rail || gyr_rail;
+                    w.saturated |= flags.rail;
                 }
                 _ => self.ingest_other(i, raw, t),
             }

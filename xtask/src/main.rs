@@ -59,6 +59,11 @@ const BOARD_BUILD: [&str; 6] = [
 
 /// `llvm-size` from the toolchain's llvm-tools component.
 fn llvm_size() -> Result<PathBuf, String> {
+    llvm_tool("llvm-size")
+}
+
+/// A tool of the toolchain's llvm-tools component (`llvm-size`, `llvm-objdump`).
+fn llvm_tool(name: &str) -> Result<PathBuf, String> {
     let out = |args: &[&str]| {
         Command::new("rustc")
             .current_dir(root())
@@ -75,7 +80,8 @@ fn llvm_size() -> Result<PathBuf, String> {
     let path = Path::new(sysroot.trim())
         .join("lib/rustlib")
         .join(host.trim())
-        .join("bin/llvm-size");
+        .join("bin")
+        .join(name);
     if path.exists() {
         Ok(path)
     } else {

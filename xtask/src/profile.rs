@@ -1,5 +1,6 @@
-//! `cargo xtask profile [--top N] [bin]`: where a firmware binary's retired instructions go, per
-//! function, under QEMU (the `bench_frame` hub loop by default).
+//! `cargo xtask profile [--top N] [--lines] [bin]`: where a firmware binary's retired
+//! instructions go, per function (and with `--lines` per source line, inlined code at its own
+//! line), under QEMU (the `bench_frame` hub loop by default).
 //!
 //! QEMU logs every translation block it translates (`-d in_asm`: its instructions, one per line)
 //! and every block it executes (`-d exec,nochain`: its address and the symbol it lies in; `nochain`
@@ -12,10 +13,11 @@ use std::collections::HashMap;
 use std::io::{BufRead, BufReader};
 use std::process::{ExitCode, Stdio};
 
-use crate::{cargo, counted_qemu, ensure_qemu, root};
+use crate::{cargo, counted_qemu, ensure_qemu, llvm_tool, root, THUMB};
 
 pub fn profile(args: &[String]) -> ExitCode {
     let mut top = 40usize;
+    let mut lines = false;
     let mut bin = "bench_frame".to_string();
     let mut it = args.iter();
     while let Some(a) = it.next() {
@@ -27,9 +29,10 @@ pub fn profile(args: &[String]) -> ExitCode {
                     return ExitCode::from(2);
                 }
             },
+            "--lines" => lines = true,
             other if !other.starts_with('-') => bin = other.to_string(),
             other => {
-                eprintln!("xtask profile: unknown option {other}; use [--top N] [bin]");
+                eprintln!("xtask profile: unknown option {other}; use [--top N] [--lines] [bin]");
                 return ExitCode::from(2);
             }
         }
@@ -63,7 +66,7 @@ pub fn profile(args: &[String]) -> ExitCode {
         eprintln!("xtask profile: no output from QEMU");
         return ExitCode::FAILURE;
     };
-    let profile = match read_log(BufReader::with_capacity(1 << 20, out)) {
+    let profile = match read_log(BufReader::with_capacity(1 << 20, out), lines) {
         Ok(p) => p,
         Err(e) => {
             eprintln!("xtask profile: reading QEMU's log: {e}");
@@ -77,7 +80,65 @@ pub fn profile(args: &[String]) -> ExitCode {
         return ExitCode::FAILURE;
     }
     print!("{}", profile.report(top));
+    if lines {
+        let elf = root
+            .join("firmware/target")
+            .join(THUMB)
+            .join("release")
+            .join(&bin);
+        match source_lines(&elf) {
+            Ok(map) => print!("{}", profile.line_report(&map, top)),
+            Err(e) => {
+                eprintln!("xtask profile: {e}");
+                return ExitCode::FAILURE;
+            }
+        }
+    }
     ExitCode::SUCCESS
+}
+
+/// Instruction address → (source line, function), from `llvm-objdump -d -l`: the line table's
+/// innermost location, so inlined code counts at its own line.
+fn source_lines(elf: &std::path::Path) -> Result<HashMap<u32, (String, String)>, String> {
+    let tool = llvm_tool("llvm-objdump")?;
+    let out = std::process::Command::new(&tool)
+        .args(["-d", "-l", "--no-show-raw-insn"])
+        .arg(elf)
+        .output()
+        .map_err(|e| format!("cannot run {}: {e}", tool.display()))?;
+    if !out.status.success() {
+        return Err(format!("{} failed on {}", tool.display(), elf.display()));
+    }
+    Ok(parse_objdump_lines(&String::from_utf8_lossy(&out.stdout)))
+}
+
+/// See [`source_lines`].
+pub fn parse_objdump_lines(text: &str) -> HashMap<u32, (String, String)> {
+    let mut map = HashMap::new();
+    let (mut function, mut location) = (String::new(), String::from("?"));
+    for l in text.lines() {
+        let t = l.trim();
+        if let Some(rest) = t.strip_prefix("; ") {
+            if rest.contains(".rs:") {
+                // "; /path/to/src/file.rs:123": the path from its last `src/`.
+                location = match rest.rfind("/src/") {
+                    Some(i) => rest[rest[..i].rfind('/').map_or(0, |j| j + 1)..].to_string(),
+                    None => rest.to_string(),
+                };
+            }
+        } else if let Some((addr, sym)) = t.split_once(" <") {
+            // "00014d6a <symbol>:" starts a function.
+            if let (Ok(_), Some(sym)) = (u32::from_str_radix(addr, 16), sym.strip_suffix(">:")) {
+                function = demangle(sym);
+                location = String::from("?");
+            }
+        } else if let Some((addr, _)) = t.split_once(':') {
+            if let Ok(a) = u32::from_str_radix(addr, 16) {
+                map.insert(a, (location.clone(), function.clone()));
+            }
+        }
+    }
+    map
 }
 
 /// Retired instructions per function over a run.
@@ -90,6 +151,8 @@ pub struct Profile {
     pub unknown_blocks: u64,
     /// Other lines: QEMU's notes (blocks rewound for I/O, chains stopped) and messages.
     pub other_lines: u64,
+    /// Instruction address → times executed (with `--lines` only).
+    pub per_address: HashMap<u32, u64>,
 }
 
 impl Profile {
@@ -109,13 +172,37 @@ impl Profile {
         }
         s
     }
+
+    /// The `top` source lines, most instructions first, from per-address counts and `lines`
+    /// (address → line and function).
+    pub fn line_report(&self, lines: &HashMap<u32, (String, String)>, top: usize) -> String {
+        let mut per_line: HashMap<(&str, &str), u64> = HashMap::new();
+        for (a, n) in &self.per_address {
+            let (l, f) = lines
+                .get(a)
+                .map_or(("?", "?"), |(l, f)| (l.as_str(), f.as_str()));
+            *per_line.entry((l, f)).or_default() += n;
+        }
+        let mut rows: Vec<_> = per_line.into_iter().collect();
+        rows.sort_by(|a, b| b.1.cmp(&a.1).then(a.0.cmp(&b.0)));
+        let mut s = format!("profile lines={}\n", rows.len());
+        for ((line, function), n) in rows.into_iter().take(top) {
+            let share = 100.0 * n as f64 / self.total.max(1) as f64;
+            s += &format!("{n:>13} {share:6.2}%  {line}  [{function}]\n");
+        }
+        s
+    }
 }
 
 /// Reads a QEMU `-d exec,nochain,in_asm` log (with the program's output mixed in).
-pub fn read_log(mut input: impl BufRead) -> std::io::Result<Profile> {
+/// With `per_address`, each instruction's count too.
+pub fn read_log(mut input: impl BufRead, per_address: bool) -> std::io::Result<Profile> {
     let mut p = Profile::default();
     // Block start address → instructions in it (the latest translation of that address).
     let mut sizes: HashMap<u32, u64> = HashMap::new();
+    // Block start address → its instructions' addresses (with `per_address`).
+    let mut blocks: HashMap<u32, Vec<u32>> = HashMap::new();
+    let mut block: Vec<u32> = Vec::new();
     // The block being listed: its first address and size so far.
     let mut listing: Option<(Option<u32>, u64)> = None;
     let mut line = String::new();
@@ -127,16 +214,24 @@ pub fn read_log(mut input: impl BufRead) -> std::io::Result<Profile> {
         let l = line.trim_end();
         if let Some(rest) = l.strip_prefix("0x") {
             if let Some((first, n)) = listing.as_mut() {
+                let addr = rest.get(..8).and_then(|h| u32::from_str_radix(h, 16).ok());
                 if first.is_none() {
-                    *first = rest.get(..8).and_then(|h| u32::from_str_radix(h, 16).ok());
+                    *first = addr;
                 }
                 *n += 1;
+                if let (true, Some(a)) = (per_address, addr) {
+                    block.push(a);
+                }
             }
         } else if l.starts_with("IN:") {
             listing = Some((None, 0));
+            block.clear();
         } else if let Some(rest) = l.strip_prefix("Trace ") {
             if let Some((Some(first), n)) = listing.take() {
                 sizes.insert(first, n);
+                if per_address {
+                    blocks.insert(first, std::mem::take(&mut block));
+                }
             }
             // "Trace 0: 0x7f..  [00800408/00000400/00000110/ff020200] symbol"
             let Some(open) = rest.find('[') else { continue };
@@ -150,12 +245,20 @@ pub fn read_log(mut input: impl BufRead) -> std::io::Result<Profile> {
                 Some(&n) => {
                     p.total += n;
                     *p.per_symbol.entry(symbol.to_string()).or_default() += n;
+                    if let Some(addrs) = pc.and_then(|pc| blocks.get(&pc)) {
+                        for a in addrs {
+                            *p.per_address.entry(*a).or_default() += 1;
+                        }
+                    }
                 }
                 None => p.unknown_blocks += 1,
             }
         } else if l.starts_with("----") || l.is_empty() {
             if let Some((Some(first), n)) = listing.take() {
                 sizes.insert(first, n);
+                if per_address {
+                    blocks.insert(first, std::mem::take(&mut block));
+                }
             }
         } else if listing.is_none() {
             p.other_lines += 1;
@@ -230,7 +333,7 @@ cpu_io_recompile: rewound execution of TB to 00000428
 Trace 0: 0x7f7960000240 [00800408/00009ad4/00000110/ff020200] helper
 Trace 0: 0x7f7960000300 [00800408/00005000/00000110/ff020200] nowhere
 ";
-        let p = read_log(log.as_bytes()).expect("reads");
+        let p = read_log(log.as_bytes(), true).expect("reads");
         assert_eq!(p.per_symbol.get("main"), Some(&1));
         assert_eq!(p.per_symbol.get("helper"), Some(&6));
         assert_eq!(p.total, 7);
@@ -238,6 +341,35 @@ Trace 0: 0x7f7960000300 [00800408/00005000/00000110/ff020200] nowhere
         assert_eq!(p.other_lines, 1);
         assert!(p.report(1).contains("helper"));
         assert!(!p.report(1).contains("main"));
+        // Each of helper's instructions ran twice.
+        assert_eq!(p.per_address.get(&0x9ad6), Some(&2));
+        assert_eq!(p.per_address.get(&0x0400), Some(&1));
+        let lines = parse_objdump_lines(
+            "\
+00009ad4 <helper>:
+; /work/main/shared/src/fusion.rs:12
+    9ad4:      \tpush\t{r7, lr}
+; /work/main/shared/src/math.rs:40
+    9ad6:      \tmov\tr7, sp
+    9ad8:      \tpop\t{r7, pc}
+",
+        );
+        assert_eq!(
+            lines.get(&0x9ad4),
+            Some(&("shared/src/fusion.rs:12".into(), "helper".into()))
+        );
+        assert_eq!(
+            lines.get(&0x9ad8).map(|l| l.0.as_str()),
+            Some("shared/src/math.rs:40")
+        );
+        let r = p.line_report(&lines, 5);
+        assert!(r.contains("shared/src/math.rs:40  [helper]"), "{r}");
+        assert!(
+            r.lines()
+                .nth(1)
+                .is_some_and(|l| l.trim_start().starts_with('4')),
+            "{r}"
+        );
     }
 
     #[test]

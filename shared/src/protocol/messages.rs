@@ -258,53 +258,69 @@ const FRAME_VARIANT: u8 = 1;
 pub(crate) const FRAME_BODY: usize =
     1 + 8 + 1 + SEGMENT_COUNT * 18 + 3 * 4 + 2 * 13 + SEGMENT_COUNT.div_ceil(2);
 
-/// A segment frame's body in `buf`, the bytes postcard gives for `HubWireRef::Frame`, written
-/// field by field: the hub sends 240 a second, and serde's generic path costs it some 7 000
-/// instructions a frame against a few hundred.
+/// A segment frame's body in `buf`, the bytes postcard gives for `HubWireRef::Frame` (tested),
+/// quantised straight into place: the hub sends 240 a second, and serde's generic path costs it
+/// some 7 000 instructions a frame against a few hundred.
 pub(crate) fn frame_body(f: &SegmentFrame, buf: &mut [u8]) -> Result<usize, EncodeError> {
-    let w = WireFrame::from_frame(f);
     let out: &mut [u8; FRAME_BODY] = buf
         .get_mut(..FRAME_BODY)
         .and_then(|b| b.try_into().ok())
         .ok_or(EncodeError::BufferTooSmall)?;
-    let mut at = 0;
-    let mut put = |bytes: &[u8]| {
-        if let Some(dst) = out.get_mut(at..at + bytes.len()) {
-            dst.copy_from_slice(bytes);
-        }
-        at += bytes.len();
-    };
-    put(&[FRAME_VARIANT]);
-    put(&w.t_us.0.to_le_bytes());
-    put(&[w.flags]);
-    for s in &w.segments {
-        put(&s.q.0);
-        for v in s.w {
-            put(&v.0.to_le_bytes());
-        }
-        for v in s.a {
-            put(&v.0.to_le_bytes());
-        }
+    // Constant offsets into fixed-size chunks: the compiler checks them, the hub does not.
+    #[inline(always)]
+    fn put(dst: &mut [u8], at: usize, v: Fx16) {
+        dst[at..at + 2].copy_from_slice(&v.0.to_le_bytes());
     }
-    for p in &w.pelvis {
-        put(&p.0.to_le_bytes());
+    #[inline(always)]
+    fn put3(dst: &mut [u8], at: usize, v: [Fx16; 3]) {
+        put(dst, at, v[0]);
+        put(dst, at + 2, v[1]);
+        put(dst, at + 4, v[2]);
     }
-    for foot in &w.feet {
-        for v in foot.force {
-            put(&v.0.to_le_bytes());
-        }
-        for v in foot.cop {
-            put(&v.0.to_le_bytes());
-        }
-        put(&foot.free_moment.0.to_le_bytes());
-        put(&[foot.contact]);
+    let (head, rest) = out.split_at_mut(10);
+    head[0] = FRAME_VARIANT;
+    head[1..9].copy_from_slice(&f.t.micros.to_le_bytes());
+    head[9] = f.flags.0;
+    let (segments, rest) = rest.split_at_mut(SEGMENT_COUNT * 18);
+    for (d, s) in segments.as_chunks_mut::<18>().0.iter_mut().zip(&f.segments) {
+        d[0..6].copy_from_slice(&PackedQuat::pack(s.orientation.q).0);
+        put3(
+            d,
+            6,
+            q16x3(s.angular_velocity.to_array(), res::ANGULAR_VELOCITY),
+        );
+        put3(d, 12, q16x3(s.acceleration.to_array(), res::ACCELERATION));
     }
-    put(&w.sensors);
-    debug_assert_eq!(at, FRAME_BODY);
+    let (pelvis, rest) = rest.split_at_mut(12);
+    let p = f.pelvis_position.v;
+    for (d, x) in pelvis
+        .as_chunks_mut::<4>()
+        .0
+        .iter_mut()
+        .zip([p.x, p.y, p.z])
+    {
+        *d = q32(x, res::POSITION).0.to_le_bytes();
+    }
+    let (feet, sensors) = rest.split_at_mut(2 * 13);
+    for (d, foot) in feet.as_chunks_mut::<13>().0.iter_mut().zip(&f.feet) {
+        put3(d, 0, q16x3(foot.force.to_array(), res::FORCE));
+        put(d, 6, q16(foot.cop[0], res::COP));
+        put(d, 8, q16(foot.cop[1], res::COP));
+        put(d, 10, q16(foot.free_moment, res::FREE_MOMENT));
+        d[12] = foot.contact as u8;
+    }
+    for (d, pair) in sensors.iter_mut().zip(f.sensors.chunks(2)) {
+        *d = pair
+            .iter()
+            .enumerate()
+            .fold(0, |b, (k, s)| b | (s.0 & 0x0f) << (4 * k));
+    }
     Ok(FRAME_BODY)
 }
 
 impl WireFrame {
+    /// The frame's wire form, as [`frame_body`] writes it (the tests compare them).
+    #[cfg(test)]
     pub(crate) fn from_frame(f: &SegmentFrame) -> WireFrame {
         let mut w = WireFrame {
             t_us: Fxu64(f.t.micros),

@@ -160,15 +160,63 @@ impl Encoder {
 
     /// The bytes of `HubMessage::Frame(*frame)`, without moving the frame into a message.
     pub fn encode_frame(&mut self, frame: &SegmentFrame, seq: u32) -> Result<&[u8], EncodeError> {
-        let n = frame_wire(
-            HubMessage::KEY,
-            seq,
-            &mut self.payload,
-            &mut self.wire,
-            |body| messages::frame_body(frame, body),
-        )?;
-        Ok(&self.wire[..n])
+        // Built where it goes: the payload and CRC one byte into the wire buffer, then COBS in
+        // place (the general path copies it out and back only for a block of 254 non-zero bytes).
+        const LEN: usize = SEGMENT_FRAME_PAYLOAD + CRC_LEN;
+        let wire: &mut [u8; LEN + 2] = (&mut self.wire[..LEN + 2])
+            .try_into()
+            .map_err(|_| EncodeError::BufferTooSmall)?;
+        wire[1..3].copy_from_slice(&HubMessage::KEY.to_le_bytes());
+        wire[3..7].copy_from_slice(&seq.to_le_bytes());
+        messages::frame_body(frame, &mut wire[1 + HEADER..1 + SEGMENT_FRAME_PAYLOAD])?;
+        let crc = CRC32.checksum(&wire[1..1 + SEGMENT_FRAME_PAYLOAD]);
+        wire[1 + SEGMENT_FRAME_PAYLOAD..1 + LEN].copy_from_slice(&crc.to_le_bytes());
+        let n = cobs_in_place(&mut self.wire, LEN, &mut self.payload);
+        self.wire[n] = 0;
+        Ok(&self.wire[..n + 1])
     }
+}
+
+/// COBS of `buf[1..=len]` into `buf` (which holds `cobs::max_encoding_length(len)` bytes,
+/// `buf[0]` free); the encoded length. The same bytes as [`cobs_encode`] (tested). While no
+/// block is full (254 non-zero bytes in a row), each zero becomes the distance to the next and
+/// `buf[0]` the distance to the first: nothing moves, one pass of a compare a byte. A full
+/// block needs an extra code byte: the zeros are put back and the data goes through `scratch`.
+fn cobs_in_place(buf: &mut [u8], len: usize, scratch: &mut [u8]) -> usize {
+    let (Some(data), Some(copy)) = (buf.get_mut(..len + 1), scratch.get_mut(..len)) else {
+        return 0;
+    };
+    // The position of the code byte of the open block (0, or the zero that ended the last).
+    let mut code_at = 0;
+    let mut full = false;
+    for j in 1..len + 1 {
+        if data[j] == 0 {
+            let d = j - code_at;
+            if d > 254 {
+                full = true;
+                break;
+            }
+            data[code_at] = d as u8;
+            code_at = j;
+        }
+    }
+    let d = len + 1 - code_at;
+    if !full && d <= 254 {
+        data[code_at] = d as u8;
+        return len + 1;
+    }
+    // Undo: follow the codes from buf[0] to the open block, zeroing each (buf[code_at] is still
+    // the data's zero).
+    let mut at = 0;
+    while at < code_at {
+        let next = at + usize::from(data[at]);
+        if at > 0 {
+            data[at] = 0;
+        }
+        at = next;
+    }
+    copy.copy_from_slice(&data[1..]);
+    cobs_encode(copy, buf)
 }
 
 /// Header, the body `write_body` puts in, CRC, COBS and the delimiter: `payload` is scratch,

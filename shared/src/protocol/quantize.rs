@@ -36,22 +36,21 @@ fixed_le!(Fx16, i16, 2);
 fixed_le!(Fx32, i32, 4);
 fixed_le!(Fxu64, u64, 8);
 
-/// `x` (|x| < 2³¹) rounded to the nearest integer, halves away from zero: libm's `roundf`
-/// straight to an integer, without its bit manipulation (the hub quantises some 200 values a
-/// frame).
-fn round_i32(x: f32) -> i32 {
-    let t = x as i32; // toward zero
-    let frac = x - t as f32; // exact
-    t + i32::from(frac >= 0.5) - i32::from(frac <= -0.5)
+/// `x` (|x| ≤ 2²²) rounded to the nearest integer, halves to even (IEEE 754's default, libm's
+/// `rintf`): adding and taking away 1.5·2²³ leaves no fraction bits, so the FPU's own rounding
+/// does it in two additions. The hub quantises some 150 values a frame; the same f32 operations
+/// give the same integers on the host.
+fn round_even(x: f32) -> i32 {
+    const SHIFT: f32 = 12_582_912.0; // 1.5 · 2²³
+    ((x + SHIFT) - SHIFT) as i32
 }
 
 /// Quantises `x` to steps of `step`; NaN/Inf become `i16::MIN` (not available).
 pub fn q16(x: f32, step: f32) -> Fx16 {
     let r = x / step;
-    // One comparison on the usual path (NaN fails it too): round(r) is within ±32766 exactly
-    // when |r| < 32766.5.
-    if libm::fabsf(r) < 32_766.5 {
-        return Fx16(round_i32(r) as i16);
+    // One comparison on the usual path (NaN fails it too): the rounded value is within ±32767.
+    if libm::fabsf(r) <= 32_767.0 {
+        return Fx16(round_even(r) as i16);
     }
     Fx16(if !x.is_finite() {
         i16::MIN
@@ -124,33 +123,33 @@ impl PackedQuat {
             q.normalized()
         };
         let c = q.to_array();
-        let mut largest = 0;
-        for i in 1..4 {
-            if libm::fabsf(c[i]) > libm::fabsf(c[largest]) {
-                largest = i;
-            }
-        }
-        let sign = if c[largest] < 0.0 { -1.0 } else { 1.0 };
+        let a = c.map(libm::fabsf);
+        // The first of the largest, by a tournament (fewer branches than a scan).
+        let (i01, a01) = if a[1] > a[0] { (1, a[1]) } else { (0, a[0]) };
+        let (i23, a23) = if a[3] > a[2] { (3, a[3]) } else { (2, a[2]) };
+        let largest = if a23 > a01 { i23 } else { i01 };
+        // The largest made positive; the others, each within ±1/√2 of it, onto [0, QMAX]:
+        // y = (c·sign + 1/√2)/√2 · QMAX, as one multiply-add.
+        let gain = if c[largest] < 0.0 {
+            -QMAX / SQRT2
+        } else {
+            QMAX / SQRT2
+        };
+        const OTHERS: [[usize; 3]; 4] = [[1, 2, 3], [0, 2, 3], [0, 1, 3], [0, 1, 2]];
         // Bits 0–1 the index, then the three components, 15 bits each: 47 bits, in a u32 and a
         // u16 (64-bit shifts are several instructions each on the hub).
-        let mut u = [0u32; 3];
-        let mut k = 0;
-        for (i, &ci) in c.iter().enumerate() {
-            if i == largest {
-                continue;
-            }
-            let y = (ci * sign + INV_SQRT2) / SQRT2 * QMAX;
-            // Clamped to [0, QMAX] before rounding (round(y) ≤ 0 for y < 0.5, ≥ QMAX from
-            // QMAX − 0.5), then through u32: f32 → u64 is a library call on the hub.
-            u[k] = if y < 0.5 {
+        let u = OTHERS[largest].map(|i| {
+            let y = c[i] * gain + QMAX * 0.5;
+            // Clamped to [0, QMAX] (rounding error can leave it a hair outside), then through
+            // u32: f32 → u64 is a library call on the hub.
+            if y <= 0.0 {
                 0
-            } else if y >= QMAX - 0.5 {
+            } else if y >= QMAX {
                 QMAX as u32
             } else {
-                round_i32(y) as u32
-            };
-            k += 1;
-        }
+                round_even(y) as u32
+            }
+        });
         let lo = (largest as u32 | u[0] << 2 | u[1] << 17).to_le_bytes();
         let hi = (u[2] as u16).to_le_bytes();
         PackedQuat([lo[0], lo[1], lo[2], lo[3], hi[0], hi[1]])
@@ -183,12 +182,12 @@ mod tests {
     use crate::math::Vec3;
 
     #[test]
-    fn quantising_rounds_as_roundf() {
+    fn quantising_rounds_as_rintf() {
         let step = 0.1f32;
         let mut x = -3300.0f32;
         while x < 3300.0 {
             for v in [x, x + 0.05, x - 0.05, libm::nextafterf(x + 0.05, 0.0)] {
-                let r = libm::roundf(v / step);
+                let r = libm::rintf(v / step);
                 let want = r.clamp((i16::MIN + 1) as f32, i16::MAX as f32) as i16;
                 assert_eq!(q16(v, step), Fx16(want), "{v}");
             }
@@ -203,9 +202,28 @@ mod tests {
             -0.49999997,
             32_766.5,
             -32_766.5,
+            32_767.4,
+            -32_767.4,
+            32_767.5,
+            -32_767.5,
         ] {
-            let want = libm::roundf(v).clamp((i16::MIN + 1) as f32, i16::MAX as f32) as i16;
+            let want = libm::rintf(v).clamp((i16::MIN + 1) as f32, i16::MAX as f32) as i16;
             assert_eq!(q16(v, 1.0), Fx16(want), "{v}");
+        }
+    }
+
+    #[test]
+    fn rounding_is_rintf_through_the_range() {
+        // Every half and its neighbours: where the ties rule shows.
+        for k in -8_388_608i32..=8_388_608 {
+            let x = k as f32 * 0.5;
+            for v in [
+                x,
+                libm::nextafterf(x, f32::INFINITY),
+                libm::nextafterf(x, -f32::INFINITY),
+            ] {
+                assert_eq!(round_even(v), libm::rintf(v) as i32, "{v}");
+            }
         }
     }
 

@@ -202,6 +202,27 @@ fn every_single_bit_flip_is_detected() {
     }
 }
 
+#[test]
+fn a_frame_with_a_full_cobs_block_takes_the_general_path() {
+    // Every quantised value with two non-zero bytes: the segments alone are 306 bytes in a row
+    // without a zero, so COBS needs a full block and its extra code byte.
+    use super::quantize::PackedQuat;
+    let mut f = frame_from(&[0.3, -0.7, 0.9]);
+    let q = PackedQuat([0x11, 0x22, 0x33, 0x44, 0x55, 0x26]).unpack();
+    for seg in f.segments.iter_mut() {
+        seg.orientation = Rotation::from_quat_unchecked(q);
+        seg.angular_velocity = Vector::new(0x0123 as f32, 0x0456 as f32, 0x0789 as f32)
+            .scale(resolution::ANGULAR_VELOCITY);
+        seg.acceleration = Vector::new(0x0abc as f32, 0x0def as f32, 0x0321 as f32)
+            .scale(resolution::ACCELERATION);
+    }
+    let mut enc = Encoder::new();
+    let fast = enc.encode_frame(&f, 0x0102_0304).expect("encodes").to_vec();
+    assert_eq!(fast, encode_vec(&HubMessage::Frame(f), 0x0102_0304));
+    // One code byte more than the in-place form has room for.
+    assert_eq!(fast.len(), SEGMENT_FRAME_PAYLOAD + 4 + 3);
+}
+
 fn arb_frame() -> impl Strategy<Value = SegmentFrame> {
     (
         proptest::collection::vec(-1.0f32..1.0, 8..40),
@@ -237,6 +258,37 @@ proptest! {
             let m = cobs::encode(&input, &mut theirs);
             prop_assert_eq!(&ours[..n], &theirs[..m]);
         }
+    }
+
+    #[test]
+    fn cobs_in_place_gives_the_cobs_crates_bytes(
+        data in proptest::collection::vec(prop_oneof![Just(0u8), 1u8..=255, 1u8..=255], 0..1100),
+        run in 250usize..260,
+        cut in 0usize..1100,
+    ) {
+        // As above, and full blocks after some zeros (so that the undo has codes to follow).
+        let head = &data[..cut.min(data.len())];
+        for input in [
+            data.clone(),
+            std::vec![7u8; run],
+            [head, &std::vec![7u8; run][..]].concat(),
+            [head, &std::vec![7u8; run][..], &data[..]].concat(),
+        ] {
+            let mut buf = std::vec![0xAAu8; cobs::max_encoding_length(input.len()) + 1];
+            buf[1..=input.len()].copy_from_slice(&input);
+            let mut scratch = std::vec![0u8; input.len()];
+            let n = super::cobs_in_place(&mut buf, input.len(), &mut scratch);
+            let mut theirs = std::vec![0u8; cobs::max_encoding_length(input.len())];
+            let m = cobs::encode(&input, &mut theirs);
+            prop_assert_eq!(&buf[..n], &theirs[..m]);
+        }
+    }
+
+    #[test]
+    fn the_encoders_frame_is_the_general_encoding(f in arb_frame(), seq in any::<u32>()) {
+        let mut enc = Encoder::new();
+        let fast = enc.encode_frame(&f, seq).map_err(|e| TestCaseError::fail(std::format!("{e}")))?.to_vec();
+        prop_assert_eq!(fast, encode_vec(&HubMessage::Frame(f), seq));
     }
 
     #[test]
