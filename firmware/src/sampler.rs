@@ -568,15 +568,15 @@ impl<S: SensorSpi> Node<S> {
         // Timestamps: drop packets whose step is not whole periods.
         let mut newest = None;
         let mut valid = 0u32;
-        for p in &self.packets[..n] {
+        for (k, p) in self.packets.iter().enumerate().take(n) {
             if self.clock.accept(p.timestamp) {
                 valid += 1;
-                newest = Some(*p);
+                newest = Some(k);
             } else {
                 self.health.corrupt = self.health.corrupt.saturating_add(1);
             }
         }
-        let Some(p) = newest else {
+        let Some(&p) = newest.and_then(|k| self.packets.get(k)) else {
             self.silent = self.silent.saturating_add(1);
             if self.silent >= SILENT_TICKS && self.health.phase == Phase::Running {
                 self.silent = 0;

@@ -218,10 +218,10 @@ pub struct Strapdown {
     alpha: Vec3,
     beta: Vec3,
     v: Vec3,
-    /// 1 while the sums hold what came since the last fold, 0 right after a fold or a take:
-    /// the next sample then starts them afresh. Multiplying by it is free in the sample's
-    /// multiply-adds, where clearing the sums would be a library `memset` on the hub.
-    live: f32,
+    /// The sums hold what came since the last fold; false right after a fold or a take, when
+    /// the next sample starts them afresh (writing them, where clearing them would be a
+    /// library `memset` on the hub).
+    live: bool,
     /// Something was folded since the last take (else the fold is the increment itself).
     folded: bool,
 }
@@ -236,7 +236,7 @@ impl Strapdown {
             alpha: Vec3::ZERO,
             beta: Vec3::ZERO,
             v: Vec3::ZERO,
-            live: 0.0,
+            live: false,
             folded: false,
         }
     }
@@ -272,29 +272,41 @@ impl Strapdown {
     ) {
         let d_theta = gyr.scale(dt);
         let d_v = acc.scale(dt);
-        // The first sample since a fold (or take) starts the sums; `live` is 0 then and every
-        // stale sum is finite, so the products are exactly 0.
-        let k = self.live;
-        self.live = 1.0;
-        let alpha = self.alpha.scale(k);
         // The sample's specific force acts at its midpoint, turned by m from the fold's frame:
-        // exp([m×]) ΔV to second order.
-        let m = alpha + d_theta.scale(0.5);
-        let m_v = m.cross(d_v);
-        self.v = self.v.scale(k) + d_v + m_v + m.cross(m_v).scale(0.5);
-        self.beta = self.beta.scale(k) + alpha.cross(d_theta).scale(0.5);
-        self.alpha = alpha + d_theta;
+        // exp([m×]) ΔV to second order. The first sample since a fold (or take) starts the
+        // sums (alpha 0: m is half its own rotation); a branch the hub predicts well, cheaper
+        // than multiplying the sums by 0 or 1.
+        if self.live {
+            let alpha = self.alpha;
+            let m = alpha + d_theta.scale(0.5);
+            let m_v = m.cross(d_v);
+            self.v = self.v + d_v + m_v + m.cross(m_v).scale(0.5);
+            self.beta = self.beta + alpha.cross(d_theta).scale(0.5);
+            self.alpha = alpha + d_theta;
+        } else {
+            let m = d_theta.scale(0.5);
+            let m_v = m.cross(d_v);
+            self.v = d_v + m_v + m.cross(m_v).scale(0.5);
+            self.beta = Vec3::ZERO;
+            self.alpha = d_theta;
+            self.live = true;
+        }
         let a = &mut self.acc;
         // Likewise the increment's sums after a take (`samples` 0).
-        let first = a.samples == 0;
-        let k = if first { 0.0 } else { 1.0 };
-        a.dtheta = a.dtheta.scale(k) + d_theta;
-        a.dt = a.dt * k + dt;
+        if a.samples == 0 {
+            a.dtheta = d_theta;
+            a.dt = dt;
+            a.gyr_saturated = gyr_saturated;
+            a.acc_saturated = acc_saturated;
+        } else {
+            a.dtheta = a.dtheta + d_theta;
+            a.dt += dt;
+            a.gyr_saturated |= gyr_saturated;
+            a.acc_saturated |= acc_saturated;
+        }
         a.last_gyr = gyr;
         a.last_dt = dt;
         a.samples += 1;
-        a.gyr_saturated = (a.gyr_saturated && !first) || gyr_saturated;
-        a.acc_saturated = (a.acc_saturated && !first) || acc_saturated;
         if self.alpha.norm_squared() >= FOLD_RAD * FOLD_RAD {
             self.fold();
         }
@@ -313,7 +325,7 @@ impl Strapdown {
             a.dq = turn;
             self.folded = true;
         }
-        self.live = 0.0;
+        self.live = false;
     }
 
     /// Adds one sample covering `dt` s with the filter's guards: the driver's saturation flags
@@ -343,7 +355,7 @@ impl Strapdown {
         if self.acc.samples == 0 {
             return &Increment::ZERO;
         }
-        if self.live != 0.0 {
+        if self.live {
             self.fold();
         }
         &self.acc
@@ -355,14 +367,14 @@ impl Strapdown {
         if self.acc.samples == 0 {
             return use_it(&Increment::ZERO);
         }
-        if self.live != 0.0 {
+        if self.live {
             self.fold();
         }
         let r = use_it(&self.acc);
         // The next sample starts everything afresh (see `live`).
         self.acc.samples = 0;
         self.folded = false;
-        self.live = 0.0;
+        self.live = false;
         r
     }
 }

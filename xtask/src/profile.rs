@@ -1,6 +1,7 @@
-//! `cargo xtask profile [--top N] [--lines] [bin]`: where a firmware binary's retired
-//! instructions go, per function (and with `--lines` per source line, inlined code at its own
-//! line), under QEMU (the `bench_frame` hub loop by default).
+//! `cargo xtask profile [--top N] [--lines [--only TEXT]] [bin]`: where a firmware binary's
+//! retired instructions go, per function (and with `--lines` per source line, inlined code at
+//! its own line; `--only`: in functions whose name holds TEXT), under QEMU (the `bench_frame`
+//! hub loop by default).
 //!
 //! QEMU logs every translation block it translates (`-d in_asm`: its instructions, one per line)
 //! and every block it executes (`-d exec,nochain`: its address and the symbol it lies in; `nochain`
@@ -18,6 +19,7 @@ use crate::{cargo, counted_qemu, ensure_qemu, llvm_tool, root, THUMB};
 pub fn profile(args: &[String]) -> ExitCode {
     let mut top = 40usize;
     let mut lines = false;
+    let mut only = String::new();
     let mut bin = "bench_frame".to_string();
     let mut it = args.iter();
     while let Some(a) = it.next() {
@@ -30,9 +32,16 @@ pub fn profile(args: &[String]) -> ExitCode {
                 }
             },
             "--lines" => lines = true,
+            "--only" => match it.next() {
+                Some(t) => only = t.clone(),
+                None => {
+                    eprintln!("xtask profile: --only takes a text");
+                    return ExitCode::from(2);
+                }
+            },
             other if !other.starts_with('-') => bin = other.to_string(),
             other => {
-                eprintln!("xtask profile: unknown option {other}; use [--top N] [--lines] [bin]");
+                eprintln!("xtask profile: unknown option {other}; use [--top N] [--lines [--only TEXT]] [bin]");
                 return ExitCode::from(2);
             }
         }
@@ -87,7 +96,7 @@ pub fn profile(args: &[String]) -> ExitCode {
             .join("release")
             .join(&bin);
         match source_lines(&elf) {
-            Ok(map) => print!("{}", profile.line_report(&map, top)),
+            Ok(map) => print!("{}", profile.line_report(&map, &only, top)),
             Err(e) => {
                 eprintln!("xtask profile: {e}");
                 return ExitCode::FAILURE;
@@ -174,14 +183,21 @@ impl Profile {
     }
 
     /// The `top` source lines, most instructions first, from per-address counts and `lines`
-    /// (address → line and function).
-    pub fn line_report(&self, lines: &HashMap<u32, (String, String)>, top: usize) -> String {
+    /// (address → line and function), in the functions whose name contains `only`.
+    pub fn line_report(
+        &self,
+        lines: &HashMap<u32, (String, String)>,
+        only: &str,
+        top: usize,
+    ) -> String {
         let mut per_line: HashMap<(&str, &str), u64> = HashMap::new();
         for (a, n) in &self.per_address {
             let (l, f) = lines
                 .get(a)
                 .map_or(("?", "?"), |(l, f)| (l.as_str(), f.as_str()));
-            *per_line.entry((l, f)).or_default() += n;
+            if f.contains(only) {
+                *per_line.entry((l, f)).or_default() += n;
+            }
         }
         let mut rows: Vec<_> = per_line.into_iter().collect();
         rows.sort_by(|a, b| b.1.cmp(&a.1).then(a.0.cmp(&b.0)));
@@ -362,7 +378,8 @@ Trace 0: 0x7f7960000300 [00800408/00005000/00000110/ff020200] nowhere
             lines.get(&0x9ad8).map(|l| l.0.as_str()),
             Some("shared/src/math.rs:40")
         );
-        let r = p.line_report(&lines, 5);
+        let r = p.line_report(&lines, "", 5);
+        assert!(!p.line_report(&lines, "main", 5).contains("helper"));
         assert!(r.contains("shared/src/math.rs:40  [helper]"), "{r}");
         assert!(
             r.lines()

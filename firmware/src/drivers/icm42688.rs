@@ -264,11 +264,14 @@ fn fifo_packets(
     out: &mut [Packet],
     mut read: FifoRead,
 ) -> FifoRead {
-    for p in scratch[3..3 + PACKET_BYTES * waiting].chunks_exact(PACKET_BYTES) {
+    let (packets, _) = scratch[3..].as_chunks::<PACKET_BYTES>();
+    for p in packets.iter().take(waiting) {
         match parse(p) {
             Some(packet) => {
-                out[read.packets] = packet;
-                read.packets += 1;
+                if let Some(slot) = out.get_mut(read.packets) {
+                    *slot = packet;
+                    read.packets += 1;
+                }
             }
             None => read.corrupt = read.corrupt.saturating_add(1),
         }
@@ -277,17 +280,27 @@ fn fifo_packets(
 }
 
 /// A packet 3, if its header is and its data are valid.
-fn parse(p: &[u8]) -> Option<Packet> {
-    if p.len() != PACKET_BYTES || p[0] != HEADER_PACKET3 {
+fn parse(p: &[u8; PACKET_BYTES]) -> Option<Packet> {
+    if p[0] != HEADER_PACKET3 {
         return None;
     }
-    let w = |i: usize| i16::from_be_bytes([p[1 + 2 * i], p[2 + 2 * i]]);
-    let packet = Packet {
-        acc: [w(0), w(1), w(2)],
-        gyr: [w(3), w(4), w(5)],
+    // The six big-endian counts as three words: a load and a byte reverse each on the hub.
+    let word = |i: usize| u32::from_be_bytes([p[i], p[i + 1], p[i + 2], p[i + 3]]);
+    let (a, g, x) = (word(1), word(5), word(9));
+    let (hi, lo) = (|w: u32| (w >> 16) as i16, |w: u32| w as i16);
+    // −32768 (0x8000) in any count marks invalid data: a half-word that is zero once 0x8000 is
+    // taken off (the zero-lane test, no branch per count).
+    let zero_half = |w: u32| {
+        let v = w ^ 0x8000_8000;
+        v.wrapping_sub(0x0001_0001) & !v & 0x8000_8000 != 0
+    };
+    if zero_half(a) | zero_half(g) | zero_half(x) {
+        return None;
+    }
+    Some(Packet {
+        acc: [hi(a), lo(a), hi(g)],
+        gyr: [lo(g), hi(x), lo(x)],
         temp: p[13] as i8,
         timestamp: u16::from_be_bytes([p[14], p[15]]),
-    };
-    let invalid = packet.acc.iter().chain(&packet.gyr).any(|&c| c == i16::MIN);
-    (!invalid).then_some(packet)
+    })
 }

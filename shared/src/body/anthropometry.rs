@@ -189,6 +189,10 @@ pub struct SegmentInertia {
     pub com: Vec3,
     /// Principal moments of inertia about the COM along the segment axes (X, Y, Z), kg·m².
     pub inertia: Vec3,
+    /// The COM from the segment's nominal sensor mount ([`Dimensions::sensor_offset`]), segment
+    /// frame, m: the lever of the sensor's acceleration, kept so the hub need not rebuild it at
+    /// every frame.
+    pub com_from_sensor: Vec3,
 }
 
 /// Winter (2009) Table 4.1 mass fraction and COM fraction from the proximal end, and de Leva
@@ -262,6 +266,7 @@ impl BodyModel {
                 mass: m,
                 com,
                 inertia: Vec3::new(sq(t.r_x), sq(t.r_y), sq(t.r_z)),
+                com_from_sensor: com - dims.sensor_offset(s),
             };
         }
         BodyModel {

@@ -86,7 +86,7 @@ pub fn newton_euler(
         // Five rotations by the segment's orientation: as a matrix.
         let q = Mat3::from_quat(s.orientation[i]);
         let w = q.rotate(s.angular_velocity[i]);
-        let r = q.rotate(inertia.com - model.dims.sensor_offset(seg));
+        let r = q.rotate(inertia.com_from_sensor);
         let a = s.sensor_acceleration[i] + alpha[i].cross(r) + w.cross(w.cross(r));
         let c = s.origins[i] + q.rotate(inertia.com);
         let f = (a + g_up).scale(inertia.mass);
