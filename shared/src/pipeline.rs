@@ -43,7 +43,7 @@ pub struct PipelineConfig {
     /// The filters' corrections (inclination, rest, gyro bias, heading) run every this many
     /// frames, on the increments since; the frames between carry the state turned by the
     /// strapdown increments ([`OrientationFilter::predict`]). Their time constants are seconds,
-    /// so 40 Hz corrections lose nothing (tested against every frame), and they are most of the
+    /// so 20 Hz corrections lose nothing (tested against every frame), and they are most of the
     /// hub's filter cost.
     pub correction_every: u32,
 }
@@ -57,7 +57,7 @@ impl Default for PipelineConfig {
             sensor_timeout_us: 100_000,
             tracker: TrackerParams::default(),
             grf: GrfParams::default(),
-            correction_every: 6,
+            correction_every: 12,
         }
     }
 }
