@@ -281,7 +281,7 @@ impl Strapdown {
             let m = alpha + d_theta.scale(0.5);
             let m_v = m.cross(d_v);
             self.v = self.v + d_v + m_v + m.cross(m_v).scale(0.5);
-            self.beta = self.beta + alpha.cross(d_theta).scale(0.5);
+            self.beta += alpha.cross(d_theta).scale(0.5);
             self.alpha = alpha + d_theta;
         } else {
             let m = d_theta.scale(0.5);
@@ -299,7 +299,7 @@ impl Strapdown {
             a.gyr_saturated = gyr_saturated;
             a.acc_saturated = acc_saturated;
         } else {
-            a.dtheta = a.dtheta + d_theta;
+            a.dtheta += d_theta;
             a.dt += dt;
             a.gyr_saturated |= gyr_saturated;
             a.acc_saturated |= acc_saturated;

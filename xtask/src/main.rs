@@ -889,7 +889,7 @@ fn bench(args: &[String]) -> ExitCode {
             "fusion_ingest" => "fusion: per-sample strapdown (1 kHz)",
             "fusion_frame" => "fusion: filter updates + frame build",
             "body_grf" => "body kinematics + GRF",
-            _ => "frame encode (postcard, CRC, COBS)",
+            _ => "frame encode (quantise, CRC, COBS)",
         };
         println!("  {label:<48} {n:>10}");
     }
