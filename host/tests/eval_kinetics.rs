@@ -142,6 +142,65 @@ fn a_trial_without_an_optical_reference_is_refused_naming_the_file() {
 }
 
 #[test]
+fn the_ceiling_with_every_coordinate_from_the_optical_ik_is_the_reference() {
+    let Some(trial) = trial() else { return };
+    let opts = stride_host::kinetics::KineticsOptions::default();
+    // Every coordinate of gait2392 the IK moves: the ceiling run is then the optical run
+    // itself (up to the IK's resampling onto the IMU frames' times).
+    let all: Vec<String> = [
+        "pelvis_tilt",
+        "pelvis_list",
+        "pelvis_rotation",
+        "lumbar_extension",
+        "lumbar_bending",
+        "lumbar_rotation",
+    ]
+    .iter()
+    .map(|s| s.to_string())
+    .chain(["r", "l"].iter().flat_map(|side| {
+        [
+            "hip_flexion",
+            "hip_adduction",
+            "hip_rotation",
+            "knee_angle",
+            "ankle_angle",
+        ]
+        .iter()
+        .chain(["subtalar_angle"].iter())
+        .map(move |c| format!("{c}_{side}"))
+    }))
+    .collect();
+    let r = stride_host::eval::kinetics::evaluate_with(&trial, None, 1, &opts, &all)
+        .expect("evaluates");
+    assert_eq!(r.ceiling_optical, all);
+    for (name, a) in &r.ceiling {
+        assert!(a.rho > 0.999 && a.rmsd < 5.0, "{name} {a:?}");
+    }
+    // The fit's offsets to the optical IK are listed per coordinate, both runs' own.
+    let tilt = r
+        .coordinate_offsets
+        .iter()
+        .find(|c| c.name == "pelvis_tilt")
+        .expect("pelvis_tilt compared");
+    assert!(tilt.rms >= tilt.mean.abs() && tilt.rms > 0.0, "{tilt:?}");
+    assert!(r
+        .coordinate_offsets
+        .iter()
+        .all(|c| !c.name.starts_with("pelvis_t") || c.name == "pelvis_tilt"));
+    let err = match stride_host::eval::kinetics::evaluate_with(
+        &trial,
+        None,
+        1,
+        &opts,
+        &["knee_angle_x".to_string()],
+    ) {
+        Ok(_) => panic!("accepted an unknown coordinate"),
+        Err(e) => e.to_string(),
+    };
+    assert!(err.contains("knee_angle_x"), "{err}");
+}
+
+#[test]
 fn contact_criterion_options_out_of_range_are_refused_naming_the_option() {
     for (args, want) in [
         (&["--contact-exponent", "4"][..], "--contact-exponent 4"),

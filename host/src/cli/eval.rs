@@ -64,6 +64,11 @@ pub struct KineticsArgs {
     /// model's default pose for the N-pose.
     #[arg(long)]
     pub landmark_registration: bool,
+    /// Diagnostic: take these model coordinates (comma-separated) of the ceiling run (the
+    /// IMU-driven motion with the measured forces) from the optical IK, to see which
+    /// coordinates' errors limit the joint reactions.
+    #[arg(long, value_delimiter = ',')]
+    pub ceiling_optical: Vec<String>,
     /// Put the model's knee flexion axes on the functional axes estimated from the thigh and
     /// shank `orientations` or `gyroscopes` (Seel et al. 2014); `off` keeps the N-pose
     /// registration.
@@ -333,8 +338,14 @@ fn kinetics(a: KineticsArgs) -> Result<(), CliError> {
         });
     }
     opts.sensor_accelerations = !a.differentiated_accelerations;
-    let report = kinetics::evaluate(&a.trial, a.model.as_deref(), a.seed, &opts)
-        .map_err(|e| CliError::InvalidData(e.to_string()))?;
+    let report = kinetics::evaluate_with(
+        &a.trial,
+        a.model.as_deref(),
+        a.seed,
+        &opts,
+        &a.ceiling_optical,
+    )
+    .map_err(|e| CliError::InvalidData(e.to_string()))?;
     for w in &report.warnings {
         eprintln!("warning: {w}");
     }
@@ -366,6 +377,14 @@ fn kinetics(a: KineticsArgs) -> Result<(), CliError> {
                 o
             })
             .collect::<Vec<_>>());
+        json["coordinate_offsets"] = serde_json::json!(report
+            .coordinate_offsets
+            .iter()
+            .map(|c| (
+                c.name.clone(),
+                serde_json::json!({"mean_deg": c.mean, "rms_deg": c.rms, "rho": c.rho})
+            ))
+            .collect::<serde_json::Map<_, _>>());
         json["ceiling"] = serde_json::json!(report
             .ceiling
             .iter()

@@ -65,6 +65,13 @@ pub struct KineticsReport {
     /// any ground reaction prediction. Empty where the model's root does not translate along
     /// ground's axes.
     pub ceiling: Vec<(&'static str, crate::metrics::Agreement)>,
+    /// The coordinates the ceiling run took from the optical IK besides the pelvis translation
+    /// ([`evaluate_with`]).
+    pub ceiling_optical: Vec<String>,
+    /// Every rotational coordinate the IMU-driven fit moves and the optical IK has: the mean
+    /// and RMS of (IMC − OMC) and ρ over the recording, degrees. A systematic offset (a
+    /// segment's registration, the model's default pose) shows in the mean.
+    pub coordinate_offsets: Vec<CoordinateOffset>,
     /// (name, time, IMC, OMC) series for plotting.
     pub predicted: Kinetics,
     pub reference: Kinetics,
@@ -170,6 +177,62 @@ pub struct PdBreakdown {
     /// RMSD of the total, %BW, over the double-support and the single-support samples.
     pub rmsd_double: f64,
     pub rmsd_single: f64,
+}
+
+/// One coordinate of the IMU-driven fit against the optical IK over the recording, degrees.
+#[derive(Clone, Debug, PartialEq)]
+pub struct CoordinateOffset {
+    pub name: String,
+    pub mean: f64,
+    pub rms: f64,
+    pub rho: f64,
+}
+
+/// [`CoordinateOffset`] of each of `coords` (model coordinate indices) between the fitted
+/// coordinates (`times`, `q`, rad) and the optical IK table (`ik`, degrees or radians as it
+/// says), over their common time at 100 Hz; coordinates the table lacks are left out.
+pub fn coordinate_offsets(
+    model: &Model,
+    coords: &[usize],
+    times: &[f64],
+    q: &[Vec<f64>],
+    ik: &Table,
+) -> Vec<CoordinateOffset> {
+    let mut out = Vec::new();
+    if times.len() < 2 || ik.time.len() < 2 {
+        return out;
+    }
+    let t0 = ik.time[0].max(times[0]);
+    let t1 = ik.time[ik.time.len() - 1].min(times[times.len() - 1]);
+    if t1 <= t0 {
+        return out;
+    }
+    let scale = if ik.in_degrees {
+        1.0
+    } else {
+        180.0 / std::f64::consts::PI
+    };
+    let n = ((t1 - t0) * 100.0) as usize + 1;
+    for &c in coords {
+        let name = &model.coordinates[c].name;
+        let Some(col) = ik.column(name) else {
+            continue;
+        };
+        let meas: Vec<f64> = ik.column_values(col).iter().map(|v| v * scale).collect();
+        let pred: Vec<f64> = q.iter().map(|r| r[c].to_degrees()).collect();
+        let m = resample(&ik.time, &meas, t0, t1, n);
+        let p = resample(times, &pred, t0, t1, n);
+        let d: Vec<f64> = p.iter().zip(&m).map(|(a, b)| a - b).collect();
+        let mean = d.iter().sum::<f64>() / n as f64;
+        let rms = (d.iter().map(|e| e * e).sum::<f64>() / n as f64).sqrt();
+        out.push(CoordinateOffset {
+            name: name.clone(),
+            mean,
+            rms,
+            rho: crate::metrics::pearson(&m, &p),
+        });
+    }
+    out
 }
 
 /// The seed's IMC-PGRF figures (Karatsidis et al., Tables 2 and 3): ρ and RMSD.
@@ -302,6 +365,21 @@ pub fn evaluate(
     seed_value: u64,
     opts: &KineticsOptions,
 ) -> Result<KineticsReport, GrfEvalError> {
+    evaluate_with(spec_path, model_path, seed_value, opts, &[])
+}
+
+/// [`evaluate`], with the named coordinates of the ceiling run (the IMU-driven motion with the
+/// measured forces) taken from the optical IK instead: which coordinates' errors hold the
+/// joint reactions back, measured rather than guessed (on subject01 walk1 with gait2392,
+/// `pelvis_tilt`, `hip_flexion_r` and `hip_flexion_l` alone raise the hip PD ceiling 0.924 →
+/// 0.991). A name the model does not have is an error.
+pub fn evaluate_with(
+    spec_path: &Path,
+    model_path: Option<&Path>,
+    seed_value: u64,
+    opts: &KineticsOptions,
+    ceiling_optical: &[String],
+) -> Result<KineticsReport, GrfEvalError> {
     let spec = TrialSpec::load(spec_path).map_err(input)?;
     // The model: --model (a file, or `builtin`), else the trial's, else stride's built-in
     // lower-limb model scaled to the subject.
@@ -340,6 +418,16 @@ pub fn evaluate(
         ))
     })?;
     let loads = ExternalLoads::from_file(&loads_path, &model).map_err(input)?;
+    let swap: Vec<usize> = ceiling_optical
+        .iter()
+        .map(|n| {
+            model.coordinate_index(n).ok_or_else(|| {
+                GrfEvalError::Input(format!(
+                    "--ceiling-optical {n}: model {model_name} has no such coordinate"
+                ))
+            })
+        })
+        .collect::<Result<_, _>>()?;
     let forces = read_forces(&spec)?;
     let mass = spec.subject.mass_kg;
     let bw = mass * 9.80665;
@@ -373,14 +461,14 @@ pub fn evaluate(
     let imc = kinematics_from_frames(&model, &mapping, &frames, &to_trial, opts, &mut warnings)
         .map_err(input)?;
     let fit_s = clock.elapsed().as_secs_f64();
-    let predicted = predict(&model, &imc.motion, mass, opts, &mut warnings).map_err(input)?;
-    let wall = clock.elapsed().as_secs_f64();
-
-    // OMC-MGRF.
     let ik = Table::read(&ik_path).map_err(input)?;
     let omc_motion =
         coordinates_motion(&model, &ik, &ik_path, Some(6.0), None, None, &mut warnings)
             .map_err(input)?;
+    let predicted = predict(&model, &imc.motion, mass, opts, &mut warnings).map_err(input)?;
+    let wall = clock.elapsed().as_secs_f64();
+
+    // OMC-MGRF.
     let reference =
         measured(&model, &omc_motion, &loads, 1000.0, opts, &mut warnings).map_err(input)?;
 
@@ -407,7 +495,7 @@ pub fn evaluate(
                     imc.motion.u[k].clone(),
                     imc.motion.a[k].clone(),
                 );
-                for c in axes {
+                for c in axes.iter().copied().chain(swap.iter().copied()) {
                     q[c] = interp_scalar(&omc_motion.times, &omc_motion.q, c, t);
                     u[c] = interp_scalar(&omc_motion.times, &omc_motion.u, c, t);
                     a[c] = interp_scalar(&omc_motion.times, &omc_motion.a, c, t);
@@ -682,6 +770,9 @@ pub fn evaluate(
         });
     }
 
+    let coordinate_offsets =
+        coordinate_offsets(&model, &imc.fitted, &imc.motion.times, &imc.motion.q, &ik);
+
     // Gait events: the plates' against the predicted force's and the foot kinematics'.
     let mut events = Vec::new();
     {
@@ -825,6 +916,8 @@ pub fn evaluate(
         events,
         pd_breakdown,
         ceiling,
+        ceiling_optical: ceiling_optical.to_vec(),
+        coordinate_offsets,
         predicted,
         reference,
     })
@@ -904,6 +997,16 @@ pub fn table(r: &KineticsReport) -> String {
     for c in rep.components.iter().filter(|c| c.unit == "deg") {
         s += &row(c);
     }
+    if !r.coordinate_offsets.is_empty() {
+        s += "fitted coordinates − optical IK (mean / RMS / ρ, deg): ";
+        s += &r
+            .coordinate_offsets
+            .iter()
+            .map(|c| format!("{} {:+.1} / {:.1} / {:.2}", c.name, c.mean, c.rms, c.rho))
+            .collect::<Vec<_>>()
+            .join(", ");
+        s += "\n";
+    }
     s += "\nGround reaction forces and moments (over stance)\n";
     s += &header;
     for c in rep.components.iter().filter(|c| c.name.starts_with("gr")) {
@@ -933,7 +1036,11 @@ pub fn table(r: &KineticsReport) -> String {
         }
     }
     if !r.ceiling.is_empty() {
-        s += "\nCeiling set by the motion (IMU-driven model, optical pelvis translation, measured forces): ";
+        s += "\nCeiling set by the motion (IMU-driven model, optical pelvis translation";
+        if !r.ceiling_optical.is_empty() {
+            s += &format!(" and optical {}", r.ceiling_optical.join(", "));
+        }
+        s += ", measured forces): ";
         s += &r
             .ceiling
             .iter()
@@ -964,6 +1071,61 @@ fn joint_pair(a: &Kinetics, b: &Kinetics, joint: &str, side: usize) -> Option<(u
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn coordinate_offsets_give_the_fits_mean_error_rms_and_correlation() {
+        let model =
+            crate::builtin_model::lower_limb(&crate::builtin_model::Subject::new(1.8, 75.0));
+        let hip = model.coordinate_index("hip_flexion_r").expect("hip");
+        let knee = model.coordinate_index("knee_angle_r").expect("knee");
+        let ankle = model.coordinate_index("ankle_angle_r").expect("ankle");
+        // Fitted at 200 Hz over 0–2 s: the hip 3° above the IK's throughout, the knee equal,
+        // the ankle's sign reversed.
+        let times: Vec<f64> = (0..=400).map(|k| k as f64 * 0.005).collect();
+        let wave = |t: f64| 20.0 * (2.0 * std::f64::consts::PI * t).sin();
+        let q: Vec<Vec<f64>> = times
+            .iter()
+            .map(|&t| {
+                let mut row = model.default_q();
+                row[hip] = (wave(t) + 3.0).to_radians();
+                row[knee] = wave(t).to_radians();
+                row[ankle] = -wave(t).to_radians();
+                row
+            })
+            .collect();
+        // The IK at 60 Hz over 0.5–1.5 s, without the ankle's column, in degrees or radians.
+        for in_degrees in [true, false] {
+            let scale = if in_degrees { 1.0 } else { 1f64.to_radians() };
+            let ik_t: Vec<f64> = (0..=60).map(|k| 0.5 + k as f64 / 60.0).collect();
+            let ik = Table {
+                name: "ik".into(),
+                in_degrees,
+                labels: vec!["hip_flexion_r".into(), "knee_angle_r".into()],
+                rows: ik_t
+                    .iter()
+                    .map(|&t| vec![wave(t) * scale, wave(t) * scale])
+                    .collect(),
+                time: ik_t,
+            };
+            let out = coordinate_offsets(&model, &[hip, knee, ankle], &times, &q, &ik);
+            assert_eq!(out.len(), 2, "{out:?}");
+            assert_eq!(out[0].name, "hip_flexion_r");
+            // Linear resampling of a 1 Hz wave at 100 Hz: within 0.05° of the exact offsets.
+            assert!((out[0].mean - 3.0).abs() < 0.05, "{out:?}");
+            assert!((out[0].rms - 3.0).abs() < 0.05, "{out:?}");
+            assert!(out[0].rho > 0.999, "{out:?}");
+            assert!(out[1].mean.abs() < 0.05 && out[1].rms < 0.05, "{out:?}");
+        }
+        // No overlap in time: nothing compared.
+        let late = Table {
+            name: "ik".into(),
+            in_degrees: true,
+            labels: vec!["hip_flexion_r".into()],
+            rows: vec![vec![0.0], vec![0.0]],
+            time: vec![5.0, 6.0],
+        };
+        assert!(coordinate_offsets(&model, &[hip], &times, &q, &late).is_empty());
+    }
 
     #[test]
     fn double_support_split_compares_each_foot_in_its_role() {
