@@ -173,6 +173,8 @@ fn the_ceiling_with_every_coordinate_from_the_optical_ik_is_the_reference() {
     let r = stride_host::eval::kinetics::evaluate_with(&trial, None, 1, &opts, &all)
         .expect("evaluates");
     assert_eq!(r.ceiling_optical, all);
+    // The loads carried by the IMU-driven feet: every joint compared.
+    assert_eq!(r.ceiling_carried.len(), 3, "{:?}", r.ceiling_carried);
     for (name, a) in &r.ceiling {
         assert!(a.rho > 0.999 && a.rmsd < 5.0, "{name} {a:?}");
     }
@@ -223,4 +225,102 @@ fn contact_criterion_options_out_of_range_are_refused_naming_the_option() {
             "{args:?}: {err}"
         );
     }
+}
+
+#[test]
+fn loads_carried_by_the_feet_follow_a_moved_body_and_loads_in_ground_do_not() {
+    let Some(trial) = trial() else { return };
+    use stride_host::kinetics::{measured, measured_carried, KineticsOptions};
+    let spec = stride_sim::trial::TrialSpec::load(&trial).expect("trial");
+    let model = stride_host::osim::model::Model::from_file(spec.model_path().expect("model"))
+        .expect("model");
+    let loads = stride_host::osim::external::ExternalLoads::from_file(
+        spec.external_loads_path().expect("loads"),
+        &model,
+    )
+    .expect("loads");
+    let ik_path = spec.ik_path().expect("ik");
+    let ik = stride_host::osim::storage::Table::read(&ik_path).expect("ik");
+    let mut warnings = Vec::new();
+    let full = stride_host::osim::analyze::coordinates_motion(
+        &model,
+        &ik,
+        &ik_path,
+        Some(6.0),
+        None,
+        None,
+        &mut warnings,
+    )
+    .expect("motion");
+    // Mid-stance of the right foot and the double support after it (0.9–1.3 s).
+    let keep: Vec<usize> = (0..full.times.len())
+        .filter(|&k| (0.9..=1.3).contains(&full.times[k]))
+        .collect();
+    let pick = |v: &Vec<Vec<f64>>| keep.iter().map(|&k| v[k].clone()).collect::<Vec<_>>();
+    let motion = stride_host::osim::analyze::Motion {
+        times: keep.iter().map(|&k| full.times[k]).collect(),
+        q: pick(&full.q),
+        u: pick(&full.u),
+        a: pick(&full.a),
+    };
+    // The whole body 0.4 m further forward and 0.1 m higher.
+    let mut moved = motion.clone();
+    let tx = model.coordinate_index("pelvis_tx").expect("tx");
+    let ty = model.coordinate_index("pelvis_ty").expect("ty");
+    for q in &mut moved.q {
+        q[tx] += 0.4;
+        q[ty] += 0.1;
+    }
+    let opts = KineticsOptions::default();
+    let hip_pd = |k: &stride_host::kinetics::Kinetics| -> Vec<f64> {
+        let j = k.joints.iter().position(|n| n == "hip_r").expect("hip_r");
+        k.reactions.iter().map(|r| r[j].force[1]).collect()
+    };
+    let base =
+        hip_pd(&measured(&model, &motion, &loads, 1000.0, &opts, &mut warnings).expect("runs"));
+    let same = hip_pd(
+        &measured_carried(
+            &model,
+            &motion,
+            &loads,
+            Some(&motion),
+            1000.0,
+            &opts,
+            &mut warnings,
+        )
+        .expect("runs"),
+    );
+    let carried = hip_pd(
+        &measured_carried(
+            &model,
+            &moved,
+            &loads,
+            Some(&motion),
+            1000.0,
+            &opts,
+            &mut warnings,
+        )
+        .expect("runs"),
+    );
+    let in_ground =
+        hip_pd(&measured(&model, &moved, &loads, 1000.0, &opts, &mut warnings).expect("runs"));
+    let worst = |a: &[f64], b: &[f64]| {
+        a.iter()
+            .zip(b)
+            .map(|(x, y)| (x - y).abs())
+            .fold(0.0f64, f64::max)
+    };
+    let bw = 72.6 * 9.80665;
+    assert!(worst(&base, &same) < 1e-6 * bw, "{}", worst(&base, &same));
+    assert!(
+        worst(&base, &carried) < 0.01 * bw,
+        "{}",
+        worst(&base, &carried)
+    );
+    // Left in ground, the plates' forces act 0.4 m behind the moved feet.
+    assert!(
+        worst(&base, &in_ground) > 0.5 * bw,
+        "{}",
+        worst(&base, &in_ground)
+    );
 }

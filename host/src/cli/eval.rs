@@ -385,6 +385,14 @@ fn kinetics(a: KineticsArgs) -> Result<(), CliError> {
                 serde_json::json!({"mean_deg": c.mean, "rms_deg": c.rms, "rho": c.rho})
             ))
             .collect::<serde_json::Map<_, _>>());
+        json["ceiling_carried"] = serde_json::json!(report
+            .ceiling_carried
+            .iter()
+            .map(|(name, a)| (
+                name.to_string(),
+                serde_json::json!({"rho": a.rho, "rmsd": a.rmsd})
+            ))
+            .collect::<serde_json::Map<_, _>>());
         json["ceiling"] = serde_json::json!(report
             .ceiling
             .iter()

@@ -68,6 +68,11 @@ pub struct KineticsReport {
     /// The coordinates the ceiling run took from the optical IK besides the pelvis translation
     /// ([`evaluate_with`]).
     pub ceiling_optical: Vec<String>,
+    /// Each joint's proximodistal force from the IMU-driven motion (its own pelvis
+    /// translation) with the plates' loads carried by the feet from the optical motion
+    /// ([`crate::kinetics::measured_carried`]) against OMC-MGRF: what the motion allows a
+    /// prediction whose ground reaction were exact on the model's own feet.
+    pub ceiling_carried: Vec<(&'static str, crate::metrics::Agreement)>,
     /// Every rotational coordinate the IMU-driven fit moves and the optical IK has: the mean
     /// and RMS of (IMC − OMC) and ρ over the recording, degrees. A systematic offset (a
     /// segment's registration, the model's default pose) shows in the mean.
@@ -629,8 +634,9 @@ pub fn evaluate_with(
             });
         }
     }
-    let mut ceiling = Vec::new();
-    if let Some(ck) = &ceiling_kinetics {
+    // Each joint's proximodistal force of a ceiling run against OMC-MGRF over the stances.
+    let ceiling_of = |ck: &Kinetics| {
+        let mut out = Vec::new();
         for (joint, fnames, _) in JOINTS {
             let mut curve = Vec::new();
             for &(side, t0, t1) in &stance {
@@ -648,10 +654,56 @@ pub fn evaluate_with(
                 curve.push((pd(&reference, jr), pd(ck, jc)));
             }
             if !curve.is_empty() {
-                ceiling.push((fnames[1], agreement(&curve)));
+                out.push((fnames[1], agreement(&curve)));
             }
         }
-    }
+        out
+    };
+    let ceiling = ceiling_kinetics
+        .as_ref()
+        .map(ceiling_of)
+        .unwrap_or_default();
+    // The same with the IMU-driven motion's own pelvis translation and the plates' loads
+    // carried by the feet from the optical motion: the motion's effect on the joint reactions
+    // given the right ground reaction on the model's own feet (as a prediction has it).
+    let carried_kinetics = {
+        let (t0, t1) = (
+            omc_motion.times.first().copied().unwrap_or(f64::INFINITY),
+            omc_motion
+                .times
+                .last()
+                .copied()
+                .unwrap_or(f64::NEG_INFINITY),
+        );
+        let keep: Vec<usize> = (0..imc.motion.times.len())
+            .filter(|&k| imc.motion.times[k] >= t0 && imc.motion.times[k] <= t1)
+            .collect();
+        let m = crate::osim::analyze::Motion {
+            times: keep.iter().map(|&k| imc.motion.times[k]).collect(),
+            q: keep.iter().map(|&k| imc.motion.q[k].clone()).collect(),
+            u: keep.iter().map(|&k| imc.motion.u[k].clone()).collect(),
+            a: keep.iter().map(|&k| imc.motion.a[k].clone()).collect(),
+        };
+        let mut quiet = Vec::new();
+        (m.times.len() >= 2)
+            .then(|| {
+                crate::kinetics::measured_carried(
+                    &model,
+                    &m,
+                    &loads,
+                    Some(&omc_motion),
+                    1000.0,
+                    opts,
+                    &mut quiet,
+                )
+                .ok()
+            })
+            .flatten()
+    };
+    let ceiling_carried = carried_kinetics
+        .as_ref()
+        .map(ceiling_of)
+        .unwrap_or_default();
     let mut pd_breakdown = Vec::new();
     for (joint, _, _) in JOINTS {
         let mut terms: [Vec<(Vec<f64>, Vec<f64>)>; 3] = Default::default();
@@ -917,6 +969,7 @@ pub fn evaluate_with(
         pd_breakdown,
         ceiling,
         ceiling_optical: ceiling_optical.to_vec(),
+        ceiling_carried,
         coordinate_offsets,
         predicted,
         reference,
@@ -1043,6 +1096,16 @@ pub fn table(r: &KineticsReport) -> String {
         s += ", measured forces): ";
         s += &r
             .ceiling
+            .iter()
+            .map(|(n, a)| format!("{n} {:.3} / {:.1} %BW", a.rho, a.rmsd))
+            .collect::<Vec<_>>()
+            .join(", ");
+        s += "\n";
+    }
+    if !r.ceiling_carried.is_empty() {
+        s += "Ceiling with the plates' loads carried by the IMU-driven feet (own pelvis translation): ";
+        s += &r
+            .ceiling_carried
             .iter()
             .map(|(n, a)| format!("{n} {:.3} / {:.1} %BW", a.rho, a.rmsd))
             .collect::<Vec<_>>()

@@ -1089,6 +1089,56 @@ pub fn measured(
     opts: &KineticsOptions,
     warnings: &mut Vec<String>,
 ) -> Result<Kinetics, KineticsError> {
+    measured_carried(
+        model,
+        motion,
+        loads,
+        None,
+        residual_strength,
+        opts,
+        warnings,
+    )
+}
+
+/// The coordinates of `motion` at time `t`, linear between its frames (clamped at the ends).
+fn coordinates_at(motion: &Motion, t: f64, out: &mut Vec<f64>) {
+    let times = &motion.times;
+    out.clear();
+    let i = times.partition_point(|&x| x < t);
+    if i == 0 || i >= times.len() {
+        let k = if i == 0 { 0 } else { times.len() - 1 };
+        out.extend_from_slice(&motion.q[k]);
+        return;
+    }
+    let (ta, tb) = (times[i - 1], times[i]);
+    let w = if tb > ta { (t - ta) / (tb - ta) } else { 0.0 };
+    out.extend(
+        motion.q[i - 1]
+            .iter()
+            .zip(&motion.q[i])
+            .map(|(a, b)| a * (1.0 - w) + b * w),
+    );
+}
+
+/// [`measured`], with each external load carried by its body from `carrier` (the motion the
+/// loads were measured with, e.g. the optical IK) onto `motion`: its point keeps its place in
+/// the body's frame, its force and torque their direction in ground (gravity's, which the
+/// floor's reaction follows, not a misregistered foot's). With `motion` driven by IMUs this
+/// applies the plates' forces where they act on the IMU-driven feet, so the joint reactions
+/// that follow show the motion's effect alone, not the feet's misplacement against the
+/// plates (which a prediction, whose forces act on the model's own feet, does not have).
+/// `None`: the loads as measured, in ground.
+pub fn measured_carried(
+    model: &Model,
+    motion: &Motion,
+    loads: &ExternalLoads,
+    carrier: Option<&Motion>,
+    residual_strength: f64,
+    opts: &KineticsOptions,
+    warnings: &mut Vec<String>,
+) -> Result<Kinetics, KineticsError> {
+    let mut carrier_q = Vec::new();
+    let mut carrier_poses = Vec::new();
     let residuals = residual_actuators(model, residual_strength, residual_strength, f64::INFINITY);
     let mut prob = Problem::new(
         model,
@@ -1113,7 +1163,18 @@ pub fn measured(
         let mut g = Geometry::default();
         geometry(model, q, &mut gw, &mut g);
         body_poses(model, q, &mut poses);
-        loads.at(motion.times[f], &poses, &mut body_loads);
+        match carrier {
+            None => loads.at(motion.times[f], &poses, &mut body_loads),
+            Some(c) => {
+                coordinates_at(c, motion.times[f], &mut carrier_q);
+                body_poses(model, &carrier_q, &mut carrier_poses);
+                loads.at(motion.times[f], &carrier_poses, &mut body_loads);
+                for l in body_loads.iter_mut() {
+                    let (from, to) = (&carrier_poses[l.body], &poses[l.body]);
+                    l.point = to.apply(&from.inverse().apply(&l.point));
+                }
+            }
+        }
         inverse_dynamics(model, q, u, a, &body_loads, &mut idw, &mut tau);
         fill_muscles_and_actuators(&mut prob, &g, &tau);
         let (x, failure) = solve_frame(&mut prob)?;
