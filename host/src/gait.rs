@@ -54,32 +54,60 @@ pub fn stances_from_kinematics(
     stances(t, &c)
 }
 
+/// Each reference stance with the predicted stance overlapping it most (if any overlaps).
+fn partners<'a>(reference: &'a [Stance], predicted: &'a [Stance]) -> Vec<(&'a Stance, &'a Stance)> {
+    reference
+        .iter()
+        .filter_map(|r| {
+            predicted
+                .iter()
+                .map(|p| {
+                    (
+                        r.toe_off.min(p.toe_off) - r.heel_strike.max(p.heel_strike),
+                        p,
+                    )
+                })
+                .filter(|o| o.0 > 0.0)
+                .max_by(|a, b| a.0.total_cmp(&b.0))
+                .map(|(_, p)| (r, p))
+        })
+        .collect()
+}
+
 /// Timing of predicted events against reference ones: for each reference stance, the predicted
 /// stance overlapping it most; the mean absolute heel-strike and toe-off differences, s, and how
 /// many reference stances found a partner.
 pub fn event_timing(reference: &[Stance], predicted: &[Stance]) -> (f64, f64, usize) {
-    let (mut hs, mut to, mut n) = (0.0, 0.0, 0);
-    for r in reference {
-        let best = predicted
-            .iter()
-            .map(|p| {
-                (
-                    r.toe_off.min(p.toe_off) - r.heel_strike.max(p.heel_strike),
-                    p,
-                )
-            })
-            .filter(|o| o.0 > 0.0)
-            .max_by(|a, b| a.0.total_cmp(&b.0));
-        if let Some((_, p)) = best {
-            hs += (p.heel_strike - r.heel_strike).abs();
-            to += (p.toe_off - r.toe_off).abs();
-            n += 1;
-        }
-    }
-    if n == 0 {
+    let (hs, to, n) = event_differences(reference, predicted, f64::abs);
+    (hs, to, n)
+}
+
+/// As [`event_timing`], the mean *signed* differences (predicted − reference, s): negative
+/// heel strikes are early, positive toe-offs late — whether a prediction hands the load over
+/// too soon or too late, which the absolute means cannot tell.
+pub fn event_bias(reference: &[Stance], predicted: &[Stance]) -> (f64, f64, usize) {
+    event_differences(reference, predicted, |d| d)
+}
+
+fn event_differences(
+    reference: &[Stance],
+    predicted: &[Stance],
+    measure: impl Fn(f64) -> f64,
+) -> (f64, f64, usize) {
+    let pairs = partners(reference, predicted);
+    if pairs.is_empty() {
         return (f64::NAN, f64::NAN, 0);
     }
-    (hs / n as f64, to / n as f64, n)
+    let n = pairs.len() as f64;
+    let hs: f64 = pairs
+        .iter()
+        .map(|(r, p)| measure(p.heel_strike - r.heel_strike))
+        .sum();
+    let to: f64 = pairs
+        .iter()
+        .map(|(r, p)| measure(p.toe_off - r.toe_off))
+        .sum();
+    (hs / n, to / n, pairs.len())
 }
 
 /// Gait cycles (heel strike to the next heel strike of the same foot).
@@ -194,6 +222,14 @@ mod tests {
             (hs - 0.02).abs() < 1e-6 && (to - 0.03).abs() < 1e-6,
             "{hs} {to}"
         );
+        // Signed: down 20 ms late (+), up 30 ms early (−).
+        let (hs, to, _) = event_bias(&plates, &kin);
+        assert!(
+            (hs - 0.02).abs() < 1e-6 && (to + 0.03).abs() < 1e-6,
+            "{hs} {to}"
+        );
+        assert!((event_bias(&kin, &plates).0 + 0.02).abs() < 1e-6);
+        assert!(event_bias(&plates, &[]).0.is_nan());
         // A fast foot is not down however low.
         let fast = vec![2.0; t.len()];
         assert!(stances_from_kinematics(&t, &h, &fast, 0.03, 1.2).is_empty());

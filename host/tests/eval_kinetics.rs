@@ -51,6 +51,20 @@ fn imu_driven_kinetics_on_subject01_walk1_meet_the_goals_reached_so_far() {
         let a = get(name);
         assert!(a.rho >= 0.95 && a.rmsd <= limit, "{name} {a:?}");
     }
+    // With the seed's on/off activation the predicted load reaches the landing heel before
+    // the plates see it (the heel is slower than 1.2 m/s some 20 ms before contact, on the
+    // markers too), and leaves the trailing toes after; the signed means say which way.
+    let by_force = r
+        .events
+        .iter()
+        .find(|e| e.source == "predicted force")
+        .expect("events from the predicted force");
+    assert_eq!(by_force.stances, 2);
+    assert!(
+        by_force.heel_strike_bias_ms < -5.0 && by_force.toe_off_bias_ms > 0.0,
+        "{by_force:?}"
+    );
+    assert!(by_force.heel_strike_bias_ms.abs() <= by_force.heel_strike_ms + 1e-9);
     // The bounded residuals balance most of the trial; the rest is reported, not hidden.
     assert!(
         r.residual_frames < r.trial_frames / 10,
@@ -78,6 +92,16 @@ fn imu_driven_kinetics_on_subject01_walk1_meet_the_goals_reached_so_far() {
             b.rmsd_double.is_finite() && b.rmsd_single.is_finite(),
             "{b:?}"
         );
+        // The reference in place of the prediction over any one phase brings the joint closer
+        // to it: each phase carries part of the error.
+        let own = get(&format!("{}_force_pd", b.joint));
+        for (phase, a) in &b.with_reference {
+            assert!(
+                a.rho > own.rho && a.rmsd < own.rmsd,
+                "{} {phase}: {a:?} vs {own:?}",
+                b.joint
+            );
+        }
     }
 }
 

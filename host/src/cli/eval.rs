@@ -360,7 +360,7 @@ fn kinetics(a: KineticsArgs) -> Result<(), CliError> {
         json["events"] = serde_json::json!(report
             .events
             .iter()
-            .map(|(name, hs, to, n)| serde_json::json!({"source": name, "heel_strike_ms": hs, "toe_off_ms": to, "stances": n}))
+            .map(|e| serde_json::json!({"source": e.source, "heel_strike_ms": e.heel_strike_ms, "toe_off_ms": e.toe_off_ms, "heel_strike_bias_ms": e.heel_strike_bias_ms, "toe_off_bias_ms": e.toe_off_bias_ms, "stances": e.stances}))
             .collect::<Vec<_>>());
         json["pd_breakdown"] = serde_json::json!(report
             .pd_breakdown
@@ -374,6 +374,14 @@ fn kinetics(a: KineticsArgs) -> Result<(), CliError> {
                 for (name, a) in &b.sources {
                     o[*name] = serde_json::json!({"rho": a.rho, "rmsd": a.rmsd});
                 }
+                o["with_reference"] = serde_json::json!(b
+                    .with_reference
+                    .iter()
+                    .map(|(phase, a)| (
+                        phase.replace(' ', "_"),
+                        serde_json::json!({"rho": a.rho, "rmsd": a.rmsd})
+                    ))
+                    .collect::<serde_json::Map<_, _>>());
                 o
             })
             .collect::<Vec<_>>());

@@ -55,9 +55,8 @@ pub struct KineticsReport {
     pub ms_per_frame: f64,
     pub stage_ms: [(&'static str, f64); 6],
     pub warnings: Vec<String>,
-    /// Gait events against the plates' (20 N): (source, mean |Δ heel strike| ms, mean |Δ toe
-    /// off| ms, stances matched).
-    pub events: Vec<(&'static str, f64, f64, usize)>,
+    /// Gait events against the plates' (20 N).
+    pub events: Vec<EventTiming>,
     /// Per joint: its proximodistal reaction force taken apart by source.
     pub pd_breakdown: Vec<PdBreakdown>,
     /// The joints' proximodistal forces from the IMU-driven motion (with the optical pelvis
@@ -80,6 +79,18 @@ pub struct KineticsReport {
     /// (name, time, IMC, OMC) series for plotting.
     pub predicted: Kinetics,
     pub reference: Kinetics,
+}
+
+/// One source's gait events against the plates' (20 N), ms: mean |Δ| and mean Δ (source −
+/// plates; a negative heel strike is early) of heel strike and toe off, over the stances matched.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct EventTiming {
+    pub source: &'static str,
+    pub heel_strike_ms: f64,
+    pub toe_off_ms: f64,
+    pub heel_strike_bias_ms: f64,
+    pub toe_off_bias_ms: f64,
+    pub stances: usize,
 }
 
 /// How the predicted load is split between the feet in double support (both plates over
@@ -182,6 +193,57 @@ pub struct PdBreakdown {
     /// RMSD of the total, %BW, over the double-support and the single-support samples.
     pub rmsd_double: f64,
     pub rmsd_single: f64,
+    /// The total's agreement with the reference (OMC-MGRF) put in place of the prediction over
+    /// one phase at a time ([`PHASES`]): how much of the joint's ρ each phase costs, measured
+    /// rather than read off the curves.
+    pub with_reference: [(&'static str, crate::metrics::Agreement); 3],
+}
+
+/// The phases of [`PdBreakdown::with_reference`]: initial double support (the other foot over
+/// 20 N on the plates in the first half of stance, the leading foot's hand-over), terminal
+/// double support (the same in the second half, the trailing foot's), single support.
+pub const PHASES: [&str; 3] = [
+    "initial double support",
+    "terminal double support",
+    "single support",
+];
+
+/// Each stance's phase ([`PHASES`] index) per sample, from the other foot's vertical force on
+/// the plates resampled onto the stance (`other`, N).
+pub fn stance_phases(other: &[f64]) -> Vec<usize> {
+    let n = other.len();
+    other
+        .iter()
+        .enumerate()
+        .map(|(i, &f)| match (f > 20.0, 2 * i < n) {
+            (true, true) => 0,
+            (true, false) => 1,
+            (false, _) => 2,
+        })
+        .collect()
+}
+
+/// The agreement of `curves` (per stance: measured, predicted) with the prediction replaced by
+/// the measured curve wherever `phases` (per stance, per sample) equals `phase`.
+pub fn with_reference_over(
+    curves: &[(Vec<f64>, Vec<f64>)],
+    phases: &[Vec<usize>],
+    phase: usize,
+) -> crate::metrics::Agreement {
+    let swapped: Vec<(Vec<f64>, Vec<f64>)> = curves
+        .iter()
+        .zip(phases)
+        .map(|((m, p), ph)| {
+            let q = m
+                .iter()
+                .zip(p)
+                .zip(ph)
+                .map(|((m, p), &k)| if k == phase { *m } else { *p })
+                .collect();
+            (m.clone(), q)
+        })
+        .collect();
+    agreement(&swapped)
 }
 
 /// One coordinate of the IMU-driven fit against the optical IK over the recording, degrees.
@@ -708,6 +770,7 @@ pub fn evaluate_with(
     for (joint, _, _) in JOINTS {
         let mut terms: [Vec<(Vec<f64>, Vec<f64>)>; 3] = Default::default();
         let (mut sq_double, mut n_double, mut sq_single, mut n_single) = (0.0, 0usize, 0.0, 0usize);
+        let (mut totals, mut phases) = (Vec::new(), Vec::new());
         for &(side, t0, t1) in &stance {
             let Some((jp, jr)) = joint_pair(&predicted, &reference, joint, side) else {
                 continue;
@@ -735,6 +798,8 @@ pub fn evaluate_with(
             let (m, p) = (term(&reference, jr, None), term(&predicted, jp, None));
             let other: Vec<f64> = forces.f[1 - side].iter().map(|v| v.y).collect();
             let other = resample(&forces.t, &other, t0, t1, 101);
+            phases.push(stance_phases(&other));
+            totals.push((m.clone(), p.clone()));
             for i in 0..101 {
                 let e2 = (p[i] - m[i]).powi(2);
                 if other[i] > 20.0 {
@@ -766,6 +831,8 @@ pub fn evaluate_with(
             ],
             rmsd_double: rms(sq_double, n_double),
             rmsd_single: rms(sq_single, n_single),
+            with_reference: [0, 1, 2]
+                .map(|k| (PHASES[k], with_reference_over(&totals, &phases, k))),
         });
     }
     let order = joint_order();
@@ -828,7 +895,7 @@ pub fn evaluate_with(
     // Gait events: the plates' against the predicted force's and the foot kinematics'.
     let mut events = Vec::new();
     {
-        use crate::gait::{event_timing, stances_from_force, stances_from_kinematics};
+        use crate::gait::{event_bias, event_timing, stances_from_force, stances_from_kinematics};
         let feet = crate::kinetics::contact::foot_geometry(&model, opts.ankle_height)
             .map_err(GrfEvalError::Input)?;
         let pts =
@@ -876,7 +943,15 @@ pub fn evaluate_with(
         }
         for (name, pred) in [("predicted force", by_force), ("foot kinematics", by_kin)] {
             let (hs, to, n) = event_timing(&plates, &pred);
-            events.push((name, hs * 1e3, to * 1e3, n));
+            let (hs_bias, to_bias, _) = event_bias(&plates, &pred);
+            events.push(EventTiming {
+                source: name,
+                heel_strike_ms: hs * 1e3,
+                toe_off_ms: to * 1e3,
+                heel_strike_bias_ms: hs_bias * 1e3,
+                toe_off_bias_ms: to_bias * 1e3,
+                stances: n,
+            });
         }
     }
 
@@ -1040,9 +1115,10 @@ pub fn table(r: &KineticsReport) -> String {
             c.name, a.rho, a.rmsd, c.unit, a.rrmsd, a.magnitude, a.phase, seed
         )
     };
-    for (name, hs, to, n) in &r.events {
+    for e in &r.events {
         s += &format!(
-            "gait events from {name}: heel strike ±{hs:.0} ms, toe off ±{to:.0} ms vs the plates ({n} stances)\n"
+            "gait events from {}: heel strike ±{:.0} ms (mean {:+.0}), toe off ±{:.0} ms (mean {:+.0}) vs the plates ({} stances)\n",
+            e.source, e.heel_strike_ms, e.heel_strike_bias_ms, e.toe_off_ms, e.toe_off_bias_ms, e.stances
         );
     }
     s += "\nJoint angles (model coordinates, over the recording)\n";
@@ -1087,6 +1163,19 @@ pub fn table(r: &KineticsReport) -> String {
             }
             s += &format!(" {:>8.1} / {:>5.1}\n", b.rmsd_double, b.rmsd_single);
         }
+        s += "ρ with the reference in place of the prediction over one phase (";
+        s += &PHASES.join(" / ");
+        s += "): ";
+        s += &r
+            .pd_breakdown
+            .iter()
+            .map(|b| {
+                let w = b.with_reference.map(|(_, a)| format!("{:.3}", a.rho));
+                format!("{} {}", b.joint, w.join(" / "))
+            })
+            .collect::<Vec<_>>()
+            .join(", ");
+        s += "\n";
     }
     if !r.ceiling.is_empty() {
         s += "\nCeiling set by the motion (IMU-driven model, optical pelvis translation";
@@ -1188,6 +1277,49 @@ mod tests {
             time: vec![5.0, 6.0],
         };
         assert!(coordinate_offsets(&model, &[hip], &times, &q, &late).is_empty());
+    }
+
+    #[test]
+    fn each_phase_is_charged_with_its_own_error() {
+        // The other foot loaded over the first and last 20 samples of 101.
+        let other: Vec<f64> = (0..101)
+            .map(|i| if !(20..=80).contains(&i) { 300.0 } else { 0.0 })
+            .collect();
+        let ph = stance_phases(&other);
+        assert_eq!(
+            (ph[0], ph[19], ph[20], ph[80], ph[81], ph[100]),
+            (0, 0, 2, 2, 1, 1)
+        );
+        // Light at the other foot's threshold counts as single support.
+        assert_eq!(stance_phases(&[20.0, 21.0]), vec![2, 1]);
+        // A prediction off only in terminal double support: the reference there makes it exact,
+        // anywhere else changes nothing.
+        let m: Vec<f64> = (0..101).map(|i| (i as f64 * 0.06).sin() * 100.0).collect();
+        let p: Vec<f64> = m
+            .iter()
+            .enumerate()
+            .map(|(i, v)| {
+                if i > 80 {
+                    v + 5.0 * (i - 80) as f64
+                } else {
+                    *v
+                }
+            })
+            .collect();
+        let curves = vec![(m.clone(), p.clone()), (m.clone(), p.clone())];
+        let phases = vec![ph.clone(), ph.clone()];
+        let base = agreement(&curves);
+        assert!(base.rho < 0.999 && base.rmsd > 10.0, "{base:?}");
+        let terminal = with_reference_over(&curves, &phases, 1);
+        // Fisher averaging clamps a perfect ρ just under 1.
+        assert!(
+            terminal.rho > 0.9999 && terminal.rmsd < 1e-12,
+            "{terminal:?}"
+        );
+        for k in [0, 2] {
+            let other = with_reference_over(&curves, &phases, k);
+            assert!((other.rho - base.rho).abs() < 1e-12, "{k}: {other:?}");
+        }
     }
 
     #[test]
