@@ -65,6 +65,18 @@ fn imu_driven_kinetics_on_subject01_walk1_meet_the_goals_reached_so_far() {
         "{by_force:?}"
     );
     assert!(by_force.heel_strike_bias_ms.abs() <= by_force.heel_strike_ms + 1e-9);
+    // On the model's own feet the trailing foot's predicted centre of pressure lies behind the
+    // plates' (pulled back towards its ankle), the leading foot's in front.
+    let cop = r.cop_carried.expect("the carried plates' run");
+    assert!(cop.frames.iter().all(|&n| n > 50), "{cop:?}");
+    assert!(
+        cop.phases[1][0] < -0.02 && cop.phases[2][0] > 0.0,
+        "{cop:?}"
+    );
+    assert!(
+        cop.phases.iter().all(|p| p[1] < 0.1 && p[3] < 0.1),
+        "{cop:?}"
+    );
     // The bounded residuals balance most of the trial; the rest is reported, not hidden.
     assert!(
         r.residual_frames < r.trial_frames / 10,

@@ -393,6 +393,16 @@ fn kinetics(a: KineticsArgs) -> Result<(), CliError> {
                 serde_json::json!({"mean_deg": c.mean, "rms_deg": c.rms, "rho": c.rho})
             ))
             .collect::<serde_json::Map<_, _>>());
+        if let Some(c) = &report.cop_carried {
+            json["cop_against_carried"] = serde_json::json!(kinetics::COP_PHASES
+                .iter()
+                .zip(c.phases.iter().zip(&c.frames))
+                .map(|(name, (p, n))| (
+                    name.replace(' ', "_"),
+                    serde_json::json!({"forward_mean_m": p[0], "forward_rms_m": p[1], "lateral_mean_m": p[2], "lateral_rms_m": p[3], "frames": n})
+                ))
+                .collect::<serde_json::Map<_, _>>());
+        }
         json["ceiling_carried"] = serde_json::json!(report
             .ceiling_carried
             .iter()

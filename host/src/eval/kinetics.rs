@@ -72,6 +72,8 @@ pub struct KineticsReport {
     /// ([`crate::kinetics::measured_carried`]) against OMC-MGRF: what the motion allows a
     /// prediction whose ground reaction were exact on the model's own feet.
     pub ceiling_carried: Vec<(&'static str, crate::metrics::Agreement)>,
+    /// The predicted centres of pressure against the carried plates' (None without that run).
+    pub cop_carried: Option<CopAgainstCarried>,
     /// Every rotational coordinate the IMU-driven fit moves and the optical IK has: the mean
     /// and RMS of (IMC − OMC) and ρ over the recording, degrees. A systematic offset (a
     /// segment's registration, the model's default pose) shows in the mean.
@@ -175,6 +177,84 @@ pub fn double_support_split(
     }
     if out.single_samples > 0 {
         out.swing_load = swing / out.single_samples as f64;
+    }
+    out
+}
+
+/// The predicted centres of pressure against the plates' carried onto the model's own feet
+/// ([`crate::kinetics::measured_carried`]): both in the IMU-driven world, so the model's place
+/// on the floor does not enter. Per phase — [single support (the one loaded foot), the trailing
+/// foot in double support, the leading foot] — mean and RMS of (predicted − carried) along the
+/// walk (ground's X, positive: in front) and across it (positive: lateral), m, and the frames.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct CopAgainstCarried {
+    /// Per phase: [mean AP, RMS AP, mean lateral, RMS lateral].
+    pub phases: [[f64; 4]; 3],
+    pub frames: [usize; 3],
+}
+
+/// The phases of [`CopAgainstCarried`].
+pub const COP_PHASES: [&str; 3] = ["single support", "trailing foot", "leading foot"];
+
+/// [`CopAgainstCarried`] from per-frame feet (right, left) of the prediction and of the carried
+/// plates, each carried frame matched with the predicted frame nearest in time. A foot counts
+/// as loaded over 20 N on the plates; frames where the prediction leaves it unloaded (no
+/// centre of pressure) are left out.
+pub fn cop_against_carried(
+    pred_t: &[f64],
+    pred: &[[crate::kinetics::FootReaction; 2]],
+    carried_t: &[f64],
+    carried: &[[crate::kinetics::FootReaction; 2]],
+) -> CopAgainstCarried {
+    let mut sums = [[0.0f64; 4]; 3];
+    let mut n = [0usize; 3];
+    if pred_t.is_empty() {
+        return CopAgainstCarried::default();
+    }
+    for (&t, c) in carried_t.iter().zip(carried) {
+        let k = pred_t.partition_point(|x| *x < t).min(pred_t.len() - 1);
+        let k = if k > 0 && (t - pred_t[k - 1]).abs() < (pred_t[k] - t).abs() {
+            k - 1
+        } else {
+            k
+        };
+        let loaded = [c[0].force.y > 20.0, c[1].force.y > 20.0];
+        let roles: Vec<(usize, usize)> = match loaded {
+            [true, true] => {
+                let trailing = usize::from(c[1].cop.x < c[0].cop.x);
+                vec![(1, trailing), (2, 1 - trailing)]
+            }
+            [true, false] => vec![(0, 0)],
+            [false, true] => vec![(0, 1)],
+            [false, false] => Vec::new(),
+        };
+        for (phase, side) in roles {
+            let (p, m) = (pred[k][side].cop, c[side].cop);
+            if !(p.x.is_finite() && m.x.is_finite()) {
+                continue;
+            }
+            let ap = p.x - m.x;
+            // Ground's Z points right: lateral is +Z for the right foot, −Z for the left.
+            let lateral = (p.z - m.z) * if side == 0 { 1.0 } else { -1.0 };
+            let s = &mut sums[phase];
+            s[0] += ap;
+            s[1] += ap * ap;
+            s[2] += lateral;
+            s[3] += lateral * lateral;
+            n[phase] += 1;
+        }
+    }
+    let mut out = CopAgainstCarried {
+        frames: n,
+        ..Default::default()
+    };
+    for (o, (s, &n)) in out.phases.iter_mut().zip(sums.iter().zip(&n)) {
+        if n > 0 {
+            let n = n as f64;
+            *o = [s[0] / n, (s[1] / n).sqrt(), s[2] / n, (s[3] / n).sqrt()];
+        } else {
+            *o = [f64::NAN; 4];
+        }
     }
     out
 }
@@ -766,6 +846,9 @@ pub fn evaluate_with(
         .as_ref()
         .map(ceiling_of)
         .unwrap_or_default();
+    let cop_carried = carried_kinetics
+        .as_ref()
+        .map(|c| cop_against_carried(&predicted.times, &predicted.feet, &c.times, &c.feet));
     let mut pd_breakdown = Vec::new();
     for (joint, _, _) in JOINTS {
         let mut terms: [Vec<(Vec<f64>, Vec<f64>)>; 3] = Default::default();
@@ -1045,6 +1128,7 @@ pub fn evaluate_with(
         ceiling,
         ceiling_optical: ceiling_optical.to_vec(),
         ceiling_carried,
+        cop_carried,
         coordinate_offsets,
         predicted,
         reference,
@@ -1201,6 +1285,24 @@ pub fn table(r: &KineticsReport) -> String {
             .join(", ");
         s += "\n";
     }
+    if let Some(c) = &r.cop_carried {
+        s += "predicted COP − the carried plates' (both on the model's feet; mean / RMS, cm, forward and lateral): ";
+        s += &COP_PHASES
+            .iter()
+            .zip(c.phases.iter().zip(&c.frames))
+            .map(|(name, (p, n))| {
+                format!(
+                    "{name} {:+.1} / {:.1} forward, {:+.1} / {:.1} lateral ({n} frames)",
+                    p[0] * 100.0,
+                    p[1] * 100.0,
+                    p[2] * 100.0,
+                    p[3] * 100.0
+                )
+            })
+            .collect::<Vec<_>>()
+            .join("; ");
+        s += "\n";
+    }
     s += &format!(
         "\nhost pipeline {:.2} ms per frame ({})\n",
         r.ms_per_frame,
@@ -1277,6 +1379,53 @@ mod tests {
             time: vec![5.0, 6.0],
         };
         assert!(coordinate_offsets(&model, &[hip], &times, &q, &late).is_empty());
+    }
+
+    #[test]
+    fn centres_of_pressure_are_compared_per_foot_in_its_role() {
+        use crate::kinetics::FootReaction;
+        let foot = |fy: f64, x: f64, z: f64| FootReaction {
+            force: Vector3::new(0.0, fy, 0.0),
+            cop: if fy > 1.0 {
+                Vector3::new(x, 0.0, z)
+            } else {
+                Vector3::new(f64::NAN, 0.0, f64::NAN)
+            },
+            free_moment: 0.0,
+        };
+        let t = [0.0, 0.01, 0.02];
+        // Frame 0: right foot alone; frames 1–2: both, the left in front.
+        let carried = [
+            [foot(700.0, 0.10, 0.10), foot(0.0, 0.0, 0.0)],
+            [foot(400.0, 0.20, 0.10), foot(300.0, 0.60, -0.10)],
+            [foot(200.0, 0.22, 0.10), foot(500.0, 0.62, -0.10)],
+        ];
+        // Predicted: right 2 cm ahead and 1 cm lateral in single support; in double support the
+        // trailing (right) 3 cm behind, the leading (left) 1 cm lateral (−Z); the last frame's
+        // leading foot unloaded, so left out.
+        let pred = [
+            [foot(690.0, 0.12, 0.11), foot(0.0, 0.0, 0.0)],
+            [foot(450.0, 0.17, 0.10), foot(250.0, 0.60, -0.11)],
+            [foot(700.0, 0.19, 0.10), foot(0.0, 0.0, 0.0)],
+        ];
+        // Shifted by a quarter frame: still matched to the nearest.
+        let pt: Vec<f64> = t.iter().map(|x| x + 0.0025).collect();
+        let c = cop_against_carried(&pt, &pred, &t, &carried);
+        assert_eq!(c.frames, [1, 2, 1]);
+        let close = |a: f64, b: f64| (a - b).abs() < 1e-9;
+        assert!(
+            close(c.phases[0][0], 0.02) && close(c.phases[0][2], 0.01),
+            "{c:?}"
+        );
+        assert!(
+            close(c.phases[1][0], -0.03) && close(c.phases[1][1], 0.03),
+            "{c:?}"
+        );
+        assert!(
+            close(c.phases[2][0], 0.0) && close(c.phases[2][2], 0.01),
+            "{c:?}"
+        );
+        assert!(cop_against_carried(&[], &[], &t, &carried).phases[0][0] == 0.0);
     }
 
     #[test]
