@@ -51,6 +51,32 @@ fn imu_driven_kinetics_on_subject01_walk1_meet_the_goals_reached_so_far() {
         let a = get(name);
         assert!(a.rho >= 0.95 && a.rmsd <= limit, "{name} {a:?}");
     }
+    // With the seed's on/off activation the predicted load reaches the landing heel before
+    // the plates see it (the heel is slower than 1.2 m/s some 20 ms before contact, on the
+    // markers too), and leaves the trailing toes after; the signed means say which way.
+    let by_force = r
+        .events
+        .iter()
+        .find(|e| e.source == "predicted force")
+        .expect("events from the predicted force");
+    assert_eq!(by_force.stances, 2);
+    assert!(
+        by_force.heel_strike_bias_ms < -5.0 && by_force.toe_off_bias_ms > 0.0,
+        "{by_force:?}"
+    );
+    assert!(by_force.heel_strike_bias_ms.abs() <= by_force.heel_strike_ms + 1e-9);
+    // On the model's own feet the trailing foot's predicted centre of pressure lies behind the
+    // plates' (pulled back towards its ankle), the leading foot's in front.
+    let cop = r.cop_carried.expect("the carried plates' run");
+    assert!(cop.frames.iter().all(|&n| n > 50), "{cop:?}");
+    assert!(
+        cop.phases[1][0] < -0.02 && cop.phases[2][0] > 0.0,
+        "{cop:?}"
+    );
+    assert!(
+        cop.phases.iter().all(|p| p[1] < 0.1 && p[3] < 0.1),
+        "{cop:?}"
+    );
     // The bounded residuals balance most of the trial; the rest is reported, not hidden.
     assert!(
         r.residual_frames < r.trial_frames / 10,
@@ -78,6 +104,16 @@ fn imu_driven_kinetics_on_subject01_walk1_meet_the_goals_reached_so_far() {
             b.rmsd_double.is_finite() && b.rmsd_single.is_finite(),
             "{b:?}"
         );
+        // The reference in place of the prediction over any one phase brings the joint closer
+        // to it: each phase carries part of the error.
+        let own = get(&format!("{}_force_pd", b.joint));
+        for (phase, a) in &b.with_reference {
+            assert!(
+                a.rho > own.rho && a.rmsd < own.rmsd,
+                "{} {phase}: {a:?} vs {own:?}",
+                b.joint
+            );
+        }
     }
 }
 
@@ -142,6 +178,67 @@ fn a_trial_without_an_optical_reference_is_refused_naming_the_file() {
 }
 
 #[test]
+fn the_ceiling_with_every_coordinate_from_the_optical_ik_is_the_reference() {
+    let Some(trial) = trial() else { return };
+    let opts = stride_host::kinetics::KineticsOptions::default();
+    // Every coordinate of gait2392 the IK moves: the ceiling run is then the optical run
+    // itself (up to the IK's resampling onto the IMU frames' times).
+    let all: Vec<String> = [
+        "pelvis_tilt",
+        "pelvis_list",
+        "pelvis_rotation",
+        "lumbar_extension",
+        "lumbar_bending",
+        "lumbar_rotation",
+    ]
+    .iter()
+    .map(|s| s.to_string())
+    .chain(["r", "l"].iter().flat_map(|side| {
+        [
+            "hip_flexion",
+            "hip_adduction",
+            "hip_rotation",
+            "knee_angle",
+            "ankle_angle",
+        ]
+        .iter()
+        .chain(["subtalar_angle"].iter())
+        .map(move |c| format!("{c}_{side}"))
+    }))
+    .collect();
+    let r = stride_host::eval::kinetics::evaluate_with(&trial, None, 1, &opts, &all)
+        .expect("evaluates");
+    assert_eq!(r.ceiling_optical, all);
+    // The loads carried by the IMU-driven feet: every joint compared.
+    assert_eq!(r.ceiling_carried.len(), 3, "{:?}", r.ceiling_carried);
+    for (name, a) in &r.ceiling {
+        assert!(a.rho > 0.999 && a.rmsd < 5.0, "{name} {a:?}");
+    }
+    // The fit's offsets to the optical IK are listed per coordinate, both runs' own.
+    let tilt = r
+        .coordinate_offsets
+        .iter()
+        .find(|c| c.name == "pelvis_tilt")
+        .expect("pelvis_tilt compared");
+    assert!(tilt.rms >= tilt.mean.abs() && tilt.rms > 0.0, "{tilt:?}");
+    assert!(r
+        .coordinate_offsets
+        .iter()
+        .all(|c| !c.name.starts_with("pelvis_t") || c.name == "pelvis_tilt"));
+    let err = match stride_host::eval::kinetics::evaluate_with(
+        &trial,
+        None,
+        1,
+        &opts,
+        &["knee_angle_x".to_string()],
+    ) {
+        Ok(_) => panic!("accepted an unknown coordinate"),
+        Err(e) => e.to_string(),
+    };
+    assert!(err.contains("knee_angle_x"), "{err}");
+}
+
+#[test]
 fn contact_criterion_options_out_of_range_are_refused_naming_the_option() {
     for (args, want) in [
         (&["--contact-exponent", "4"][..], "--contact-exponent 4"),
@@ -164,4 +261,102 @@ fn contact_criterion_options_out_of_range_are_refused_naming_the_option() {
             "{args:?}: {err}"
         );
     }
+}
+
+#[test]
+fn loads_carried_by_the_feet_follow_a_moved_body_and_loads_in_ground_do_not() {
+    let Some(trial) = trial() else { return };
+    use stride_host::kinetics::{measured, measured_carried, KineticsOptions};
+    let spec = stride_sim::trial::TrialSpec::load(&trial).expect("trial");
+    let model = stride_host::osim::model::Model::from_file(spec.model_path().expect("model"))
+        .expect("model");
+    let loads = stride_host::osim::external::ExternalLoads::from_file(
+        spec.external_loads_path().expect("loads"),
+        &model,
+    )
+    .expect("loads");
+    let ik_path = spec.ik_path().expect("ik");
+    let ik = stride_host::osim::storage::Table::read(&ik_path).expect("ik");
+    let mut warnings = Vec::new();
+    let full = stride_host::osim::analyze::coordinates_motion(
+        &model,
+        &ik,
+        &ik_path,
+        Some(6.0),
+        None,
+        None,
+        &mut warnings,
+    )
+    .expect("motion");
+    // Mid-stance of the right foot and the double support after it (0.9–1.3 s).
+    let keep: Vec<usize> = (0..full.times.len())
+        .filter(|&k| (0.9..=1.3).contains(&full.times[k]))
+        .collect();
+    let pick = |v: &Vec<Vec<f64>>| keep.iter().map(|&k| v[k].clone()).collect::<Vec<_>>();
+    let motion = stride_host::osim::analyze::Motion {
+        times: keep.iter().map(|&k| full.times[k]).collect(),
+        q: pick(&full.q),
+        u: pick(&full.u),
+        a: pick(&full.a),
+    };
+    // The whole body 0.4 m further forward and 0.1 m higher.
+    let mut moved = motion.clone();
+    let tx = model.coordinate_index("pelvis_tx").expect("tx");
+    let ty = model.coordinate_index("pelvis_ty").expect("ty");
+    for q in &mut moved.q {
+        q[tx] += 0.4;
+        q[ty] += 0.1;
+    }
+    let opts = KineticsOptions::default();
+    let hip_pd = |k: &stride_host::kinetics::Kinetics| -> Vec<f64> {
+        let j = k.joints.iter().position(|n| n == "hip_r").expect("hip_r");
+        k.reactions.iter().map(|r| r[j].force[1]).collect()
+    };
+    let base =
+        hip_pd(&measured(&model, &motion, &loads, 1000.0, &opts, &mut warnings).expect("runs"));
+    let same = hip_pd(
+        &measured_carried(
+            &model,
+            &motion,
+            &loads,
+            Some(&motion),
+            1000.0,
+            &opts,
+            &mut warnings,
+        )
+        .expect("runs"),
+    );
+    let carried = hip_pd(
+        &measured_carried(
+            &model,
+            &moved,
+            &loads,
+            Some(&motion),
+            1000.0,
+            &opts,
+            &mut warnings,
+        )
+        .expect("runs"),
+    );
+    let in_ground =
+        hip_pd(&measured(&model, &moved, &loads, 1000.0, &opts, &mut warnings).expect("runs"));
+    let worst = |a: &[f64], b: &[f64]| {
+        a.iter()
+            .zip(b)
+            .map(|(x, y)| (x - y).abs())
+            .fold(0.0f64, f64::max)
+    };
+    let bw = 72.6 * 9.80665;
+    assert!(worst(&base, &same) < 1e-6 * bw, "{}", worst(&base, &same));
+    assert!(
+        worst(&base, &carried) < 0.01 * bw,
+        "{}",
+        worst(&base, &carried)
+    );
+    // Left in ground, the plates' forces act 0.4 m behind the moved feet.
+    assert!(
+        worst(&base, &in_ground) > 0.5 * bw,
+        "{}",
+        worst(&base, &in_ground)
+    );
 }

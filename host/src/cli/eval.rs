@@ -64,6 +64,11 @@ pub struct KineticsArgs {
     /// model's default pose for the N-pose.
     #[arg(long)]
     pub landmark_registration: bool,
+    /// Diagnostic: take these model coordinates (comma-separated) of the ceiling run (the
+    /// IMU-driven motion with the measured forces) from the optical IK, to see which
+    /// coordinates' errors limit the joint reactions.
+    #[arg(long, value_delimiter = ',')]
+    pub ceiling_optical: Vec<String>,
     /// Put the model's knee flexion axes on the functional axes estimated from the thigh and
     /// shank `orientations` or `gyroscopes` (Seel et al. 2014); `off` keeps the N-pose
     /// registration.
@@ -333,8 +338,14 @@ fn kinetics(a: KineticsArgs) -> Result<(), CliError> {
         });
     }
     opts.sensor_accelerations = !a.differentiated_accelerations;
-    let report = kinetics::evaluate(&a.trial, a.model.as_deref(), a.seed, &opts)
-        .map_err(|e| CliError::InvalidData(e.to_string()))?;
+    let report = kinetics::evaluate_with(
+        &a.trial,
+        a.model.as_deref(),
+        a.seed,
+        &opts,
+        &a.ceiling_optical,
+    )
+    .map_err(|e| CliError::InvalidData(e.to_string()))?;
     for w in &report.warnings {
         eprintln!("warning: {w}");
     }
@@ -349,7 +360,7 @@ fn kinetics(a: KineticsArgs) -> Result<(), CliError> {
         json["events"] = serde_json::json!(report
             .events
             .iter()
-            .map(|(name, hs, to, n)| serde_json::json!({"source": name, "heel_strike_ms": hs, "toe_off_ms": to, "stances": n}))
+            .map(|e| serde_json::json!({"source": e.source, "heel_strike_ms": e.heel_strike_ms, "toe_off_ms": e.toe_off_ms, "heel_strike_bias_ms": e.heel_strike_bias_ms, "toe_off_bias_ms": e.toe_off_bias_ms, "stances": e.stances}))
             .collect::<Vec<_>>());
         json["pd_breakdown"] = serde_json::json!(report
             .pd_breakdown
@@ -363,9 +374,43 @@ fn kinetics(a: KineticsArgs) -> Result<(), CliError> {
                 for (name, a) in &b.sources {
                     o[*name] = serde_json::json!({"rho": a.rho, "rmsd": a.rmsd});
                 }
+                o["with_reference"] = serde_json::json!(b
+                    .with_reference
+                    .iter()
+                    .map(|(phase, a)| (
+                        phase.replace(' ', "_"),
+                        serde_json::json!({"rho": a.rho, "rmsd": a.rmsd})
+                    ))
+                    .collect::<serde_json::Map<_, _>>());
                 o
             })
             .collect::<Vec<_>>());
+        json["coordinate_offsets"] = serde_json::json!(report
+            .coordinate_offsets
+            .iter()
+            .map(|c| (
+                c.name.clone(),
+                serde_json::json!({"mean_deg": c.mean, "rms_deg": c.rms, "rho": c.rho})
+            ))
+            .collect::<serde_json::Map<_, _>>());
+        if let Some(c) = &report.cop_carried {
+            json["cop_against_carried"] = serde_json::json!(kinetics::COP_PHASES
+                .iter()
+                .zip(c.phases.iter().zip(&c.frames))
+                .map(|(name, (p, n))| (
+                    name.replace(' ', "_"),
+                    serde_json::json!({"forward_mean_m": p[0], "forward_rms_m": p[1], "lateral_mean_m": p[2], "lateral_rms_m": p[3], "frames": n})
+                ))
+                .collect::<serde_json::Map<_, _>>());
+        }
+        json["ceiling_carried"] = serde_json::json!(report
+            .ceiling_carried
+            .iter()
+            .map(|(name, a)| (
+                name.to_string(),
+                serde_json::json!({"rho": a.rho, "rmsd": a.rmsd})
+            ))
+            .collect::<serde_json::Map<_, _>>());
         json["ceiling"] = serde_json::json!(report
             .ceiling
             .iter()

@@ -55,9 +55,8 @@ pub struct KineticsReport {
     pub ms_per_frame: f64,
     pub stage_ms: [(&'static str, f64); 6],
     pub warnings: Vec<String>,
-    /// Gait events against the plates' (20 N): (source, mean |Δ heel strike| ms, mean |Δ toe
-    /// off| ms, stances matched).
-    pub events: Vec<(&'static str, f64, f64, usize)>,
+    /// Gait events against the plates' (20 N).
+    pub events: Vec<EventTiming>,
     /// Per joint: its proximodistal reaction force taken apart by source.
     pub pd_breakdown: Vec<PdBreakdown>,
     /// The joints' proximodistal forces from the IMU-driven motion (with the optical pelvis
@@ -65,9 +64,35 @@ pub struct KineticsReport {
     /// any ground reaction prediction. Empty where the model's root does not translate along
     /// ground's axes.
     pub ceiling: Vec<(&'static str, crate::metrics::Agreement)>,
+    /// The coordinates the ceiling run took from the optical IK besides the pelvis translation
+    /// ([`evaluate_with`]).
+    pub ceiling_optical: Vec<String>,
+    /// Each joint's proximodistal force from the IMU-driven motion (its own pelvis
+    /// translation) with the plates' loads carried by the feet from the optical motion
+    /// ([`crate::kinetics::measured_carried`]) against OMC-MGRF: what the motion allows a
+    /// prediction whose ground reaction were exact on the model's own feet.
+    pub ceiling_carried: Vec<(&'static str, crate::metrics::Agreement)>,
+    /// The predicted centres of pressure against the carried plates' (None without that run).
+    pub cop_carried: Option<CopAgainstCarried>,
+    /// Every rotational coordinate the IMU-driven fit moves and the optical IK has: the mean
+    /// and RMS of (IMC − OMC) and ρ over the recording, degrees. A systematic offset (a
+    /// segment's registration, the model's default pose) shows in the mean.
+    pub coordinate_offsets: Vec<CoordinateOffset>,
     /// (name, time, IMC, OMC) series for plotting.
     pub predicted: Kinetics,
     pub reference: Kinetics,
+}
+
+/// One source's gait events against the plates' (20 N), ms: mean |Δ| and mean Δ (source −
+/// plates; a negative heel strike is early) of heel strike and toe off, over the stances matched.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct EventTiming {
+    pub source: &'static str,
+    pub heel_strike_ms: f64,
+    pub toe_off_ms: f64,
+    pub heel_strike_bias_ms: f64,
+    pub toe_off_bias_ms: f64,
+    pub stances: usize,
 }
 
 /// How the predicted load is split between the feet in double support (both plates over
@@ -156,6 +181,84 @@ pub fn double_support_split(
     out
 }
 
+/// The predicted centres of pressure against the plates' carried onto the model's own feet
+/// ([`crate::kinetics::measured_carried`]): both in the IMU-driven world, so the model's place
+/// on the floor does not enter. Per phase — [single support (the one loaded foot), the trailing
+/// foot in double support, the leading foot] — mean and RMS of (predicted − carried) along the
+/// walk (ground's X, positive: in front) and across it (positive: lateral), m, and the frames.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct CopAgainstCarried {
+    /// Per phase: [mean AP, RMS AP, mean lateral, RMS lateral].
+    pub phases: [[f64; 4]; 3],
+    pub frames: [usize; 3],
+}
+
+/// The phases of [`CopAgainstCarried`].
+pub const COP_PHASES: [&str; 3] = ["single support", "trailing foot", "leading foot"];
+
+/// [`CopAgainstCarried`] from per-frame feet (right, left) of the prediction and of the carried
+/// plates, each carried frame matched with the predicted frame nearest in time. A foot counts
+/// as loaded over 20 N on the plates; frames where the prediction leaves it unloaded (no
+/// centre of pressure) are left out.
+pub fn cop_against_carried(
+    pred_t: &[f64],
+    pred: &[[crate::kinetics::FootReaction; 2]],
+    carried_t: &[f64],
+    carried: &[[crate::kinetics::FootReaction; 2]],
+) -> CopAgainstCarried {
+    let mut sums = [[0.0f64; 4]; 3];
+    let mut n = [0usize; 3];
+    if pred_t.is_empty() {
+        return CopAgainstCarried::default();
+    }
+    for (&t, c) in carried_t.iter().zip(carried) {
+        let k = pred_t.partition_point(|x| *x < t).min(pred_t.len() - 1);
+        let k = if k > 0 && (t - pred_t[k - 1]).abs() < (pred_t[k] - t).abs() {
+            k - 1
+        } else {
+            k
+        };
+        let loaded = [c[0].force.y > 20.0, c[1].force.y > 20.0];
+        let roles: Vec<(usize, usize)> = match loaded {
+            [true, true] => {
+                let trailing = usize::from(c[1].cop.x < c[0].cop.x);
+                vec![(1, trailing), (2, 1 - trailing)]
+            }
+            [true, false] => vec![(0, 0)],
+            [false, true] => vec![(0, 1)],
+            [false, false] => Vec::new(),
+        };
+        for (phase, side) in roles {
+            let (p, m) = (pred[k][side].cop, c[side].cop);
+            if !(p.x.is_finite() && m.x.is_finite()) {
+                continue;
+            }
+            let ap = p.x - m.x;
+            // Ground's Z points right: lateral is +Z for the right foot, −Z for the left.
+            let lateral = (p.z - m.z) * if side == 0 { 1.0 } else { -1.0 };
+            let s = &mut sums[phase];
+            s[0] += ap;
+            s[1] += ap * ap;
+            s[2] += lateral;
+            s[3] += lateral * lateral;
+            n[phase] += 1;
+        }
+    }
+    let mut out = CopAgainstCarried {
+        frames: n,
+        ..Default::default()
+    };
+    for (o, (s, &n)) in out.phases.iter_mut().zip(sums.iter().zip(&n)) {
+        if n > 0 {
+            let n = n as f64;
+            *o = [s[0] / n, (s[1] / n).sqrt(), s[2] / n, (s[3] / n).sqrt()];
+        } else {
+            *o = [f64::NAN; 4];
+        }
+    }
+    out
+}
+
 /// A joint's proximodistal reaction force (IMC-PGRF against OMC-MGRF, over the stances of its
 /// side) taken apart: each source's term ([`crate::kinetics::reaction::ForceSources`]: the
 /// subtree's inertia and weight, the ground reaction, the muscles) compared on its own, and the
@@ -170,6 +273,113 @@ pub struct PdBreakdown {
     /// RMSD of the total, %BW, over the double-support and the single-support samples.
     pub rmsd_double: f64,
     pub rmsd_single: f64,
+    /// The total's agreement with the reference (OMC-MGRF) put in place of the prediction over
+    /// one phase at a time ([`PHASES`]): how much of the joint's ρ each phase costs, measured
+    /// rather than read off the curves.
+    pub with_reference: [(&'static str, crate::metrics::Agreement); 3],
+}
+
+/// The phases of [`PdBreakdown::with_reference`]: initial double support (the other foot over
+/// 20 N on the plates in the first half of stance, the leading foot's hand-over), terminal
+/// double support (the same in the second half, the trailing foot's), single support.
+pub const PHASES: [&str; 3] = [
+    "initial double support",
+    "terminal double support",
+    "single support",
+];
+
+/// Each stance's phase ([`PHASES`] index) per sample, from the other foot's vertical force on
+/// the plates resampled onto the stance (`other`, N).
+pub fn stance_phases(other: &[f64]) -> Vec<usize> {
+    let n = other.len();
+    other
+        .iter()
+        .enumerate()
+        .map(|(i, &f)| match (f > 20.0, 2 * i < n) {
+            (true, true) => 0,
+            (true, false) => 1,
+            (false, _) => 2,
+        })
+        .collect()
+}
+
+/// The agreement of `curves` (per stance: measured, predicted) with the prediction replaced by
+/// the measured curve wherever `phases` (per stance, per sample) equals `phase`.
+pub fn with_reference_over(
+    curves: &[(Vec<f64>, Vec<f64>)],
+    phases: &[Vec<usize>],
+    phase: usize,
+) -> crate::metrics::Agreement {
+    let swapped: Vec<(Vec<f64>, Vec<f64>)> = curves
+        .iter()
+        .zip(phases)
+        .map(|((m, p), ph)| {
+            let q = m
+                .iter()
+                .zip(p)
+                .zip(ph)
+                .map(|((m, p), &k)| if k == phase { *m } else { *p })
+                .collect();
+            (m.clone(), q)
+        })
+        .collect();
+    agreement(&swapped)
+}
+
+/// One coordinate of the IMU-driven fit against the optical IK over the recording, degrees.
+#[derive(Clone, Debug, PartialEq)]
+pub struct CoordinateOffset {
+    pub name: String,
+    pub mean: f64,
+    pub rms: f64,
+    pub rho: f64,
+}
+
+/// [`CoordinateOffset`] of each of `coords` (model coordinate indices) between the fitted
+/// coordinates (`times`, `q`, rad) and the optical IK table (`ik`, degrees or radians as it
+/// says), over their common time at 100 Hz; coordinates the table lacks are left out.
+pub fn coordinate_offsets(
+    model: &Model,
+    coords: &[usize],
+    times: &[f64],
+    q: &[Vec<f64>],
+    ik: &Table,
+) -> Vec<CoordinateOffset> {
+    let mut out = Vec::new();
+    if times.len() < 2 || ik.time.len() < 2 {
+        return out;
+    }
+    let t0 = ik.time[0].max(times[0]);
+    let t1 = ik.time[ik.time.len() - 1].min(times[times.len() - 1]);
+    if t1 <= t0 {
+        return out;
+    }
+    let scale = if ik.in_degrees {
+        1.0
+    } else {
+        180.0 / std::f64::consts::PI
+    };
+    let n = ((t1 - t0) * 100.0) as usize + 1;
+    for &c in coords {
+        let name = &model.coordinates[c].name;
+        let Some(col) = ik.column(name) else {
+            continue;
+        };
+        let meas: Vec<f64> = ik.column_values(col).iter().map(|v| v * scale).collect();
+        let pred: Vec<f64> = q.iter().map(|r| r[c].to_degrees()).collect();
+        let m = resample(&ik.time, &meas, t0, t1, n);
+        let p = resample(times, &pred, t0, t1, n);
+        let d: Vec<f64> = p.iter().zip(&m).map(|(a, b)| a - b).collect();
+        let mean = d.iter().sum::<f64>() / n as f64;
+        let rms = (d.iter().map(|e| e * e).sum::<f64>() / n as f64).sqrt();
+        out.push(CoordinateOffset {
+            name: name.clone(),
+            mean,
+            rms,
+            rho: crate::metrics::pearson(&m, &p),
+        });
+    }
+    out
 }
 
 /// The seed's IMC-PGRF figures (Karatsidis et al., Tables 2 and 3): ρ and RMSD.
@@ -302,6 +512,21 @@ pub fn evaluate(
     seed_value: u64,
     opts: &KineticsOptions,
 ) -> Result<KineticsReport, GrfEvalError> {
+    evaluate_with(spec_path, model_path, seed_value, opts, &[])
+}
+
+/// [`evaluate`], with the named coordinates of the ceiling run (the IMU-driven motion with the
+/// measured forces) taken from the optical IK instead: which coordinates' errors hold the
+/// joint reactions back, measured rather than guessed (on subject01 walk1 with gait2392,
+/// `pelvis_tilt`, `hip_flexion_r` and `hip_flexion_l` alone raise the hip PD ceiling 0.924 →
+/// 0.991). A name the model does not have is an error.
+pub fn evaluate_with(
+    spec_path: &Path,
+    model_path: Option<&Path>,
+    seed_value: u64,
+    opts: &KineticsOptions,
+    ceiling_optical: &[String],
+) -> Result<KineticsReport, GrfEvalError> {
     let spec = TrialSpec::load(spec_path).map_err(input)?;
     // The model: --model (a file, or `builtin`), else the trial's, else stride's built-in
     // lower-limb model scaled to the subject.
@@ -340,6 +565,16 @@ pub fn evaluate(
         ))
     })?;
     let loads = ExternalLoads::from_file(&loads_path, &model).map_err(input)?;
+    let swap: Vec<usize> = ceiling_optical
+        .iter()
+        .map(|n| {
+            model.coordinate_index(n).ok_or_else(|| {
+                GrfEvalError::Input(format!(
+                    "--ceiling-optical {n}: model {model_name} has no such coordinate"
+                ))
+            })
+        })
+        .collect::<Result<_, _>>()?;
     let forces = read_forces(&spec)?;
     let mass = spec.subject.mass_kg;
     let bw = mass * 9.80665;
@@ -373,14 +608,14 @@ pub fn evaluate(
     let imc = kinematics_from_frames(&model, &mapping, &frames, &to_trial, opts, &mut warnings)
         .map_err(input)?;
     let fit_s = clock.elapsed().as_secs_f64();
-    let predicted = predict(&model, &imc.motion, mass, opts, &mut warnings).map_err(input)?;
-    let wall = clock.elapsed().as_secs_f64();
-
-    // OMC-MGRF.
     let ik = Table::read(&ik_path).map_err(input)?;
     let omc_motion =
         coordinates_motion(&model, &ik, &ik_path, Some(6.0), None, None, &mut warnings)
             .map_err(input)?;
+    let predicted = predict(&model, &imc.motion, mass, opts, &mut warnings).map_err(input)?;
+    let wall = clock.elapsed().as_secs_f64();
+
+    // OMC-MGRF.
     let reference =
         measured(&model, &omc_motion, &loads, 1000.0, opts, &mut warnings).map_err(input)?;
 
@@ -407,7 +642,7 @@ pub fn evaluate(
                     imc.motion.u[k].clone(),
                     imc.motion.a[k].clone(),
                 );
-                for c in axes {
+                for c in axes.iter().copied().chain(swap.iter().copied()) {
                     q[c] = interp_scalar(&omc_motion.times, &omc_motion.q, c, t);
                     u[c] = interp_scalar(&omc_motion.times, &omc_motion.u, c, t);
                     a[c] = interp_scalar(&omc_motion.times, &omc_motion.a, c, t);
@@ -541,8 +776,9 @@ pub fn evaluate(
             });
         }
     }
-    let mut ceiling = Vec::new();
-    if let Some(ck) = &ceiling_kinetics {
+    // Each joint's proximodistal force of a ceiling run against OMC-MGRF over the stances.
+    let ceiling_of = |ck: &Kinetics| {
+        let mut out = Vec::new();
         for (joint, fnames, _) in JOINTS {
             let mut curve = Vec::new();
             for &(side, t0, t1) in &stance {
@@ -560,14 +796,64 @@ pub fn evaluate(
                 curve.push((pd(&reference, jr), pd(ck, jc)));
             }
             if !curve.is_empty() {
-                ceiling.push((fnames[1], agreement(&curve)));
+                out.push((fnames[1], agreement(&curve)));
             }
         }
-    }
+        out
+    };
+    let ceiling = ceiling_kinetics
+        .as_ref()
+        .map(ceiling_of)
+        .unwrap_or_default();
+    // The same with the IMU-driven motion's own pelvis translation and the plates' loads
+    // carried by the feet from the optical motion: the motion's effect on the joint reactions
+    // given the right ground reaction on the model's own feet (as a prediction has it).
+    let carried_kinetics = {
+        let (t0, t1) = (
+            omc_motion.times.first().copied().unwrap_or(f64::INFINITY),
+            omc_motion
+                .times
+                .last()
+                .copied()
+                .unwrap_or(f64::NEG_INFINITY),
+        );
+        let keep: Vec<usize> = (0..imc.motion.times.len())
+            .filter(|&k| imc.motion.times[k] >= t0 && imc.motion.times[k] <= t1)
+            .collect();
+        let m = crate::osim::analyze::Motion {
+            times: keep.iter().map(|&k| imc.motion.times[k]).collect(),
+            q: keep.iter().map(|&k| imc.motion.q[k].clone()).collect(),
+            u: keep.iter().map(|&k| imc.motion.u[k].clone()).collect(),
+            a: keep.iter().map(|&k| imc.motion.a[k].clone()).collect(),
+        };
+        let mut quiet = Vec::new();
+        (m.times.len() >= 2)
+            .then(|| {
+                crate::kinetics::measured_carried(
+                    &model,
+                    &m,
+                    &loads,
+                    Some(&omc_motion),
+                    1000.0,
+                    opts,
+                    &mut quiet,
+                )
+                .ok()
+            })
+            .flatten()
+    };
+    let ceiling_carried = carried_kinetics
+        .as_ref()
+        .map(ceiling_of)
+        .unwrap_or_default();
+    let cop_carried = carried_kinetics
+        .as_ref()
+        .map(|c| cop_against_carried(&predicted.times, &predicted.feet, &c.times, &c.feet));
     let mut pd_breakdown = Vec::new();
     for (joint, _, _) in JOINTS {
         let mut terms: [Vec<(Vec<f64>, Vec<f64>)>; 3] = Default::default();
         let (mut sq_double, mut n_double, mut sq_single, mut n_single) = (0.0, 0usize, 0.0, 0usize);
+        let (mut totals, mut phases) = (Vec::new(), Vec::new());
         for &(side, t0, t1) in &stance {
             let Some((jp, jr)) = joint_pair(&predicted, &reference, joint, side) else {
                 continue;
@@ -595,6 +881,8 @@ pub fn evaluate(
             let (m, p) = (term(&reference, jr, None), term(&predicted, jp, None));
             let other: Vec<f64> = forces.f[1 - side].iter().map(|v| v.y).collect();
             let other = resample(&forces.t, &other, t0, t1, 101);
+            phases.push(stance_phases(&other));
+            totals.push((m.clone(), p.clone()));
             for i in 0..101 {
                 let e2 = (p[i] - m[i]).powi(2);
                 if other[i] > 20.0 {
@@ -626,6 +914,8 @@ pub fn evaluate(
             ],
             rmsd_double: rms(sq_double, n_double),
             rmsd_single: rms(sq_single, n_single),
+            with_reference: [0, 1, 2]
+                .map(|k| (PHASES[k], with_reference_over(&totals, &phases, k))),
         });
     }
     let order = joint_order();
@@ -682,10 +972,13 @@ pub fn evaluate(
         });
     }
 
+    let coordinate_offsets =
+        coordinate_offsets(&model, &imc.fitted, &imc.motion.times, &imc.motion.q, &ik);
+
     // Gait events: the plates' against the predicted force's and the foot kinematics'.
     let mut events = Vec::new();
     {
-        use crate::gait::{event_timing, stances_from_force, stances_from_kinematics};
+        use crate::gait::{event_bias, event_timing, stances_from_force, stances_from_kinematics};
         let feet = crate::kinetics::contact::foot_geometry(&model, opts.ankle_height)
             .map_err(GrfEvalError::Input)?;
         let pts =
@@ -733,7 +1026,15 @@ pub fn evaluate(
         }
         for (name, pred) in [("predicted force", by_force), ("foot kinematics", by_kin)] {
             let (hs, to, n) = event_timing(&plates, &pred);
-            events.push((name, hs * 1e3, to * 1e3, n));
+            let (hs_bias, to_bias, _) = event_bias(&plates, &pred);
+            events.push(EventTiming {
+                source: name,
+                heel_strike_ms: hs * 1e3,
+                toe_off_ms: to * 1e3,
+                heel_strike_bias_ms: hs_bias * 1e3,
+                toe_off_bias_ms: to_bias * 1e3,
+                stances: n,
+            });
         }
     }
 
@@ -825,6 +1126,10 @@ pub fn evaluate(
         events,
         pd_breakdown,
         ceiling,
+        ceiling_optical: ceiling_optical.to_vec(),
+        ceiling_carried,
+        cop_carried,
+        coordinate_offsets,
         predicted,
         reference,
     })
@@ -894,15 +1199,26 @@ pub fn table(r: &KineticsReport) -> String {
             c.name, a.rho, a.rmsd, c.unit, a.rrmsd, a.magnitude, a.phase, seed
         )
     };
-    for (name, hs, to, n) in &r.events {
+    for e in &r.events {
         s += &format!(
-            "gait events from {name}: heel strike ±{hs:.0} ms, toe off ±{to:.0} ms vs the plates ({n} stances)\n"
+            "gait events from {}: heel strike ±{:.0} ms (mean {:+.0}), toe off ±{:.0} ms (mean {:+.0}) vs the plates ({} stances)\n",
+            e.source, e.heel_strike_ms, e.heel_strike_bias_ms, e.toe_off_ms, e.toe_off_bias_ms, e.stances
         );
     }
     s += "\nJoint angles (model coordinates, over the recording)\n";
     s += &header;
     for c in rep.components.iter().filter(|c| c.unit == "deg") {
         s += &row(c);
+    }
+    if !r.coordinate_offsets.is_empty() {
+        s += "fitted coordinates − optical IK (mean / RMS / ρ, deg): ";
+        s += &r
+            .coordinate_offsets
+            .iter()
+            .map(|c| format!("{} {:+.1} / {:.1} / {:.2}", c.name, c.mean, c.rms, c.rho))
+            .collect::<Vec<_>>()
+            .join(", ");
+        s += "\n";
     }
     s += "\nGround reaction forces and moments (over stance)\n";
     s += &header;
@@ -931,15 +1247,60 @@ pub fn table(r: &KineticsReport) -> String {
             }
             s += &format!(" {:>8.1} / {:>5.1}\n", b.rmsd_double, b.rmsd_single);
         }
+        s += "ρ with the reference in place of the prediction over one phase (";
+        s += &PHASES.join(" / ");
+        s += "): ";
+        s += &r
+            .pd_breakdown
+            .iter()
+            .map(|b| {
+                let w = b.with_reference.map(|(_, a)| format!("{:.3}", a.rho));
+                format!("{} {}", b.joint, w.join(" / "))
+            })
+            .collect::<Vec<_>>()
+            .join(", ");
+        s += "\n";
     }
     if !r.ceiling.is_empty() {
-        s += "\nCeiling set by the motion (IMU-driven model, optical pelvis translation, measured forces): ";
+        s += "\nCeiling set by the motion (IMU-driven model, optical pelvis translation";
+        if !r.ceiling_optical.is_empty() {
+            s += &format!(" and optical {}", r.ceiling_optical.join(", "));
+        }
+        s += ", measured forces): ";
         s += &r
             .ceiling
             .iter()
             .map(|(n, a)| format!("{n} {:.3} / {:.1} %BW", a.rho, a.rmsd))
             .collect::<Vec<_>>()
             .join(", ");
+        s += "\n";
+    }
+    if !r.ceiling_carried.is_empty() {
+        s += "Ceiling with the plates' loads carried by the IMU-driven feet (own pelvis translation): ";
+        s += &r
+            .ceiling_carried
+            .iter()
+            .map(|(n, a)| format!("{n} {:.3} / {:.1} %BW", a.rho, a.rmsd))
+            .collect::<Vec<_>>()
+            .join(", ");
+        s += "\n";
+    }
+    if let Some(c) = &r.cop_carried {
+        s += "predicted COP − the carried plates' (both on the model's feet; mean / RMS, cm, forward and lateral): ";
+        s += &COP_PHASES
+            .iter()
+            .zip(c.phases.iter().zip(&c.frames))
+            .map(|(name, (p, n))| {
+                format!(
+                    "{name} {:+.1} / {:.1} forward, {:+.1} / {:.1} lateral ({n} frames)",
+                    p[0] * 100.0,
+                    p[1] * 100.0,
+                    p[2] * 100.0,
+                    p[3] * 100.0
+                )
+            })
+            .collect::<Vec<_>>()
+            .join("; ");
         s += "\n";
     }
     s += &format!(
@@ -964,6 +1325,151 @@ fn joint_pair(a: &Kinetics, b: &Kinetics, joint: &str, side: usize) -> Option<(u
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn coordinate_offsets_give_the_fits_mean_error_rms_and_correlation() {
+        let model =
+            crate::builtin_model::lower_limb(&crate::builtin_model::Subject::new(1.8, 75.0));
+        let hip = model.coordinate_index("hip_flexion_r").expect("hip");
+        let knee = model.coordinate_index("knee_angle_r").expect("knee");
+        let ankle = model.coordinate_index("ankle_angle_r").expect("ankle");
+        // Fitted at 200 Hz over 0–2 s: the hip 3° above the IK's throughout, the knee equal,
+        // the ankle's sign reversed.
+        let times: Vec<f64> = (0..=400).map(|k| k as f64 * 0.005).collect();
+        let wave = |t: f64| 20.0 * (2.0 * std::f64::consts::PI * t).sin();
+        let q: Vec<Vec<f64>> = times
+            .iter()
+            .map(|&t| {
+                let mut row = model.default_q();
+                row[hip] = (wave(t) + 3.0).to_radians();
+                row[knee] = wave(t).to_radians();
+                row[ankle] = -wave(t).to_radians();
+                row
+            })
+            .collect();
+        // The IK at 60 Hz over 0.5–1.5 s, without the ankle's column, in degrees or radians.
+        for in_degrees in [true, false] {
+            let scale = if in_degrees { 1.0 } else { 1f64.to_radians() };
+            let ik_t: Vec<f64> = (0..=60).map(|k| 0.5 + k as f64 / 60.0).collect();
+            let ik = Table {
+                name: "ik".into(),
+                in_degrees,
+                labels: vec!["hip_flexion_r".into(), "knee_angle_r".into()],
+                rows: ik_t
+                    .iter()
+                    .map(|&t| vec![wave(t) * scale, wave(t) * scale])
+                    .collect(),
+                time: ik_t,
+            };
+            let out = coordinate_offsets(&model, &[hip, knee, ankle], &times, &q, &ik);
+            assert_eq!(out.len(), 2, "{out:?}");
+            assert_eq!(out[0].name, "hip_flexion_r");
+            // Linear resampling of a 1 Hz wave at 100 Hz: within 0.05° of the exact offsets.
+            assert!((out[0].mean - 3.0).abs() < 0.05, "{out:?}");
+            assert!((out[0].rms - 3.0).abs() < 0.05, "{out:?}");
+            assert!(out[0].rho > 0.999, "{out:?}");
+            assert!(out[1].mean.abs() < 0.05 && out[1].rms < 0.05, "{out:?}");
+        }
+        // No overlap in time: nothing compared.
+        let late = Table {
+            name: "ik".into(),
+            in_degrees: true,
+            labels: vec!["hip_flexion_r".into()],
+            rows: vec![vec![0.0], vec![0.0]],
+            time: vec![5.0, 6.0],
+        };
+        assert!(coordinate_offsets(&model, &[hip], &times, &q, &late).is_empty());
+    }
+
+    #[test]
+    fn centres_of_pressure_are_compared_per_foot_in_its_role() {
+        use crate::kinetics::FootReaction;
+        let foot = |fy: f64, x: f64, z: f64| FootReaction {
+            force: Vector3::new(0.0, fy, 0.0),
+            cop: if fy > 1.0 {
+                Vector3::new(x, 0.0, z)
+            } else {
+                Vector3::new(f64::NAN, 0.0, f64::NAN)
+            },
+            free_moment: 0.0,
+        };
+        let t = [0.0, 0.01, 0.02];
+        // Frame 0: right foot alone; frames 1–2: both, the left in front.
+        let carried = [
+            [foot(700.0, 0.10, 0.10), foot(0.0, 0.0, 0.0)],
+            [foot(400.0, 0.20, 0.10), foot(300.0, 0.60, -0.10)],
+            [foot(200.0, 0.22, 0.10), foot(500.0, 0.62, -0.10)],
+        ];
+        // Predicted: right 2 cm ahead and 1 cm lateral in single support; in double support the
+        // trailing (right) 3 cm behind, the leading (left) 1 cm lateral (−Z); the last frame's
+        // leading foot unloaded, so left out.
+        let pred = [
+            [foot(690.0, 0.12, 0.11), foot(0.0, 0.0, 0.0)],
+            [foot(450.0, 0.17, 0.10), foot(250.0, 0.60, -0.11)],
+            [foot(700.0, 0.19, 0.10), foot(0.0, 0.0, 0.0)],
+        ];
+        // Shifted by a quarter frame: still matched to the nearest.
+        let pt: Vec<f64> = t.iter().map(|x| x + 0.0025).collect();
+        let c = cop_against_carried(&pt, &pred, &t, &carried);
+        assert_eq!(c.frames, [1, 2, 1]);
+        let close = |a: f64, b: f64| (a - b).abs() < 1e-9;
+        assert!(
+            close(c.phases[0][0], 0.02) && close(c.phases[0][2], 0.01),
+            "{c:?}"
+        );
+        assert!(
+            close(c.phases[1][0], -0.03) && close(c.phases[1][1], 0.03),
+            "{c:?}"
+        );
+        assert!(
+            close(c.phases[2][0], 0.0) && close(c.phases[2][2], 0.01),
+            "{c:?}"
+        );
+        assert!(cop_against_carried(&[], &[], &t, &carried).phases[0][0] == 0.0);
+    }
+
+    #[test]
+    fn each_phase_is_charged_with_its_own_error() {
+        // The other foot loaded over the first and last 20 samples of 101.
+        let other: Vec<f64> = (0..101)
+            .map(|i| if !(20..=80).contains(&i) { 300.0 } else { 0.0 })
+            .collect();
+        let ph = stance_phases(&other);
+        assert_eq!(
+            (ph[0], ph[19], ph[20], ph[80], ph[81], ph[100]),
+            (0, 0, 2, 2, 1, 1)
+        );
+        // Light at the other foot's threshold counts as single support.
+        assert_eq!(stance_phases(&[20.0, 21.0]), vec![2, 1]);
+        // A prediction off only in terminal double support: the reference there makes it exact,
+        // anywhere else changes nothing.
+        let m: Vec<f64> = (0..101).map(|i| (i as f64 * 0.06).sin() * 100.0).collect();
+        let p: Vec<f64> = m
+            .iter()
+            .enumerate()
+            .map(|(i, v)| {
+                if i > 80 {
+                    v + 5.0 * (i - 80) as f64
+                } else {
+                    *v
+                }
+            })
+            .collect();
+        let curves = vec![(m.clone(), p.clone()), (m.clone(), p.clone())];
+        let phases = vec![ph.clone(), ph.clone()];
+        let base = agreement(&curves);
+        assert!(base.rho < 0.999 && base.rmsd > 10.0, "{base:?}");
+        let terminal = with_reference_over(&curves, &phases, 1);
+        // Fisher averaging clamps a perfect ρ just under 1.
+        assert!(
+            terminal.rho > 0.9999 && terminal.rmsd < 1e-12,
+            "{terminal:?}"
+        );
+        for k in [0, 2] {
+            let other = with_reference_over(&curves, &phases, k);
+            assert!((other.rho - base.rho).abs() < 1e-12, "{k}: {other:?}");
+        }
+    }
 
     #[test]
     fn double_support_split_compares_each_foot_in_its_role() {
