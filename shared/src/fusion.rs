@@ -166,9 +166,9 @@ pub struct Increment {
     pub dtheta: Vec3,
     /// Length of the interval, s.
     pub dt: f32,
-    /// The last sample's rate (rad/s) and time step (s): the estimate at the end of the
-    /// interval is propagated to its time stamp with them.
-    pub last_gyr: Vec3,
+    /// The last sample's rotation vector (rad) and time step (s): the estimate at the end of
+    /// the interval is propagated to its time stamp with its rate ([`Increment::last_gyr`]).
+    pub last_dtheta: Vec3,
     pub last_dt: f32,
     /// Samples integrated.
     pub samples: u32,
@@ -184,12 +184,17 @@ impl Increment {
         dv: Vec3::ZERO,
         dtheta: Vec3::ZERO,
         dt: 0.0,
-        last_gyr: Vec3::ZERO,
+        last_dtheta: Vec3::ZERO,
         last_dt: 0.0,
         samples: 0,
         gyr_saturated: false,
         acc_saturated: false,
     };
+
+    /// The last sample's rate, rad/s (not finite without samples).
+    pub fn last_gyr(&self) -> Vec3 {
+        self.last_dtheta.scale(1.0 / self.last_dt)
+    }
 }
 
 impl Default for Increment {
@@ -254,24 +259,29 @@ impl Strapdown {
         if !(gyr.is_finite() && acc.is_finite() && dt.is_finite() && dt > 0.0) {
             return false;
         }
-        self.integrate(gyr, acc, dt, gyr_saturated, acc_saturated);
+        self.integrate(
+            gyr.scale(dt),
+            acc.scale(dt),
+            dt,
+            gyr_saturated,
+            acc_saturated,
+        );
         true
     }
 
-    /// [`Strapdown::push`] for a sample the caller knows to be finite, with a finite `dt > 0`
-    /// (the hub's, from integer counts and microseconds). Inlined: the hub calls it 70 times a
+    /// [`Strapdown::push`] for a sample the caller knows to be finite, as its rotation vector
+    /// `d_theta` (rad) and velocity increment `d_v` (m/s) over a finite `dt > 0` (the hub's,
+    /// from integer counts scaled once by scale × dt). Inlined: the hub calls it 70 times a
     /// frame, and the call passes the vectors through memory.
     #[inline(always)]
     pub fn integrate(
         &mut self,
-        gyr: Vec3,
-        acc: Vec3,
+        d_theta: Vec3,
+        d_v: Vec3,
         dt: f32,
         gyr_saturated: bool,
         acc_saturated: bool,
     ) {
-        let d_theta = gyr.scale(dt);
-        let d_v = acc.scale(dt);
         // The sample's specific force acts at its midpoint, turned by m from the fold's frame:
         // exp([m×]) ΔV to second order. The first sample since a fold (or take) starts the
         // sums (alpha 0: m is half its own rotation); a branch the hub predicts well, cheaper
@@ -304,7 +314,7 @@ impl Strapdown {
             a.gyr_saturated |= gyr_saturated;
             a.acc_saturated |= acc_saturated;
         }
-        a.last_gyr = gyr;
+        a.last_dtheta = d_theta;
         a.last_dt = dt;
         a.samples += 1;
         if self.alpha.norm_squared() >= FOLD_RAD * FOLD_RAD {
@@ -566,7 +576,7 @@ impl OrientationFilter {
         let b = self.bias.scale(-0.5 * inc.dt);
         let q = self.state_quat() * (inc.dq * Quat::new(1.0, b.x, b.y, b.z));
         let lead = self.params.sensor_delay - 0.5 * inc.last_dt;
-        let h = (inc.last_gyr - self.bias).scale(0.5 * lead);
+        let h = (inc.last_gyr() - self.bias).scale(0.5 * lead);
         Rotation::from_quat_unchecked((q * Quat::new(1.0, h.x, h.y, h.z)).normalized())
     }
     pub fn state_orientation(&self) -> Rotation<Earth, Sensor> {
@@ -663,8 +673,9 @@ impl OrientationFilter {
         let acc = inc.dq.conj().rotate(acc);
         self.step(dq, gyr, acc, mag, inc.dt, gyr_sat, acc_sat);
         self.q_state = Some(self.state_quat());
-        if inc.last_gyr.is_finite() && inc.last_dt.is_finite() {
-            self.rate = inc.last_gyr - self.bias;
+        let last_gyr = inc.last_gyr();
+        if last_gyr.is_finite() && inc.last_dt.is_finite() {
+            self.rate = last_gyr - self.bias;
             self.lead = self.params.sensor_delay - 0.5 * inc.last_dt;
         }
     }

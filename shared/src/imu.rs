@@ -91,7 +91,7 @@ pub struct ImuSample {
     pub gyr_saturated: bool,
 }
 
-fn scaled(c: [i16; 3], k: f32) -> Vector<Sensor> {
+pub(crate) fn scaled(c: [i16; 3], k: f32) -> Vector<Sensor> {
     Vector::new(c[0] as f32 * k, c[1] as f32 * k, c[2] as f32 * k)
 }
 

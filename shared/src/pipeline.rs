@@ -16,7 +16,7 @@ use crate::body::{BodyDimensions, BodyModel, Segment, SEGMENT_COUNT};
 use crate::fusion::{quat_from_rows, FilterParams, Increment, OrientationFilter, Strapdown};
 use crate::grf::{BodyState, GrfEstimator, GrfParams};
 use crate::imu::{
-    at_rail, within_half_scale, CountRange, ImuSample, ImuScale, RawImuSample, SampleSet,
+    at_rail, scaled, within_half_scale, CountRange, ImuSample, ImuScale, RawImuSample, SampleSet,
     STANDARD_GRAVITY,
 };
 use crate::math::{Earth, Quat, Rotation, Sensor, Vec3, Vector, World};
@@ -393,9 +393,10 @@ impl Pipeline {
                         } else {
                             Saturation::of(raw, &self.acc_range, &self.gyr_range)
                         };
+                    // Counts times scale × dt: the increments in one product per axis.
                     w.sd.integrate(
-                        sc.gyr(raw.gyr).v,
-                        sc.acc(raw.acc).v,
+                        scaled(raw.gyr, sc.gyr_per_count * dt).v,
+                        scaled(raw.acc, sc.acc_per_count * dt).v,
                         dt,
                         flags.gyr_in_range,
                         flags.acc_in_range,
@@ -510,7 +511,7 @@ impl Pipeline {
                     orientation: f.predict(inc),
                     rate,
                     free_acc: f.state_orientation().rotate(Vector::from_vec3(dv)).v - g,
-                    last_gyr: inc.last_gyr - bias,
+                    last_gyr: inc.last_gyr() - bias,
                 });
                 w.given = (inc.dtheta, inc.dv, inc.dt);
                 continue;
@@ -538,7 +539,7 @@ impl Pipeline {
                     orientation: f.orientation(),
                     rate,
                     free_acc: q0.rotate(Vector::from_vec3(dv)).v - g,
-                    last_gyr: inc.last_gyr - bias,
+                    last_gyr: inc.last_gyr() - bias,
                 })
             });
             w.given = (Vec3::ZERO, Vec3::ZERO, 0.0);
