@@ -34,7 +34,7 @@ fn newton_euler_from_exact_kinematics_matches_the_walkers_ground_reaction() {
             q[i] = Quat::new(r.w as f32, r.i as f32, r.j as f32, r.k as f32);
             let m = imus.mounts[i].rotation;
             w[i] = v32(m * tr.sensor_rate[i]);
-            alpha[i] = q[i].rotate(v32(m * (tp.sensor_rate[i] - tm.sensor_rate[i]) / (2.0 * h)));
+            alpha[i] = v32(m * (tp.sensor_rate[i] - tm.sensor_rate[i]) / (2.0 * h));
             a[i] = v32(tr.sensor_acc_world[i]);
         }
         let pelvis = tr.segments[0].origin;

@@ -68,7 +68,8 @@ pub struct Wrench {
     pub point: Vec3,
 }
 
-/// Whole-body Newton–Euler: the ground's total force and moment about `point`.
+/// Whole-body Newton–Euler: the ground's total force and moment about `point`; `alpha` the
+/// angular accelerations in each segment's frame, rad/s².
 pub fn newton_euler(
     model: &BodyModel,
     s: &BodyState,
@@ -87,7 +88,7 @@ pub fn newton_euler(
         let q = Mat3::from_quat(s.orientation[i]);
         let w = q.rotate(s.angular_velocity[i]);
         let r = q.rotate(inertia.com_from_sensor);
-        let a = s.sensor_acceleration[i] + alpha[i].cross(r) + w.cross(w.cross(r));
+        let a = s.sensor_acceleration[i] + q.rotate(alpha[i]).cross(r) + w.cross(w.cross(r));
         let c = s.origins[i] + q.rotate(inertia.com);
         let f = (a + g_up).scale(inertia.mass);
         force += f;
@@ -95,8 +96,7 @@ pub fn newton_euler(
         let j = inertia.inertia;
         let mul = |v: Vec3| Vec3::new(j.x * v.x, j.y * v.y, j.z * v.z);
         let w_s = s.angular_velocity[i];
-        let a_s = q.rotate_back(alpha[i]);
-        let local = mul(a_s) + w_s.cross(mul(w_s));
+        let local = mul(alpha[i]) + w_s.cross(mul(w_s));
         moment += (c - point).cross(f) + q.rotate(local);
     }
     Wrench {
@@ -171,33 +171,38 @@ impl GrfEstimator {
     }
 
     pub fn update(&mut self, model: &BodyModel, s: &BodyState) -> GrfOutput {
-        // Angular accelerations: given (from the gyros), or by differencing the world angular
-        // velocities between frames.
-        let w_world: [Vec3; SEGMENT_COUNT] =
-            core::array::from_fn(|i| s.orientation[i].rotate(s.angular_velocity[i]));
+        // Angular accelerations (segment frames): given (from the gyros), or by differencing the
+        // world angular velocities between frames. Those are kept only while needed: after
+        // given ones, the first frame without has none.
         let given = s
             .angular_acceleration
             .iter()
             .any(|a| a.norm_squared() > 0.0);
-        let dt_us = self
-            .prev
-            .and_then(|(t0, _)| s.t.since(t0))
-            .filter(|&us| us > 0 && us < 100_000);
-        let alpha: [Vec3; SEGMENT_COUNT] = core::array::from_fn(|i| {
-            if given {
-                s.orientation[i].rotate(s.angular_acceleration[i])
-            } else {
-                match (self.prev, dt_us) {
-                    (Some((_, w0)), Some(us)) => (w_world[i] - w0[i]).scale(1e6 / us as f32),
-                    _ => Vec3::ZERO,
-                }
-            }
-        });
-        self.prev = Some((s.t, w_world));
+        let differenced: [Vec3; SEGMENT_COUNT];
+        let alpha = if given {
+            self.prev = None;
+            s.angular_acceleration
+        } else {
+            let w_world: [Vec3; SEGMENT_COUNT] =
+                core::array::from_fn(|i| s.orientation[i].rotate(s.angular_velocity[i]));
+            let dt_us = self
+                .prev
+                .and_then(|(t0, _)| s.t.since(t0))
+                .filter(|&us| us > 0 && us < 100_000);
+            let alpha = core::array::from_fn(|i| match (self.prev, dt_us) {
+                (Some((_, w0)), Some(us)) => s.orientation[i]
+                    .conj()
+                    .rotate((w_world[i] - w0[i]).scale(1e6 / us as f32)),
+                _ => Vec3::ZERO,
+            });
+            self.prev = Some((s.t, w_world));
+            differenced = alpha;
+            &differenced
+        };
 
         let pelvis = s.origins[Segment::Pelvis.index()];
         let point = Vec3::new(pelvis.x, 0.0, pelvis.z);
-        let total = newton_euler(model, s, &alpha, point);
+        let total = newton_euler(model, s, alpha, point);
         self.events(s.t, s.foot_contact);
         let share = self.shares(s.t);
         let ap_force = self.anteroposterior(model, s, &total, &share);
