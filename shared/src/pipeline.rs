@@ -710,7 +710,7 @@ impl Pipeline {
         let frame = &mut self.frame;
         let (q, w, a) = (&self.seg_q, &self.seg_w, &self.seg_a);
         let dims = self.body.dims;
-        let relative = kinematics::origins(&dims, q, Vec3::ZERO);
+        let relative = kinematics::origins_from(&self.body.joint_offsets, q, Vec3::ZERO);
         let feet = kinematics::foot_points_relative(&dims, q, &relative);
         let track = match self.last_body_t {
             None => {

@@ -237,6 +237,8 @@ pub struct BodyModel {
     pub dims: Dimensions,
     pub mass: f32,
     pub segments: [SegmentInertia; SEGMENT_COUNT],
+    /// Each segment's origin in its parent's frame ([`Dimensions::joint_offset`]).
+    pub joint_offsets: [Vec3; SEGMENT_COUNT],
 }
 
 impl BodyModel {
@@ -273,6 +275,7 @@ impl BodyModel {
             dims,
             mass,
             segments,
+            joint_offsets: Segment::ALL.map(|s| dims.joint_offset(s)),
         }
     }
 

@@ -12,13 +12,23 @@ pub fn origins(
     orientation: &[Quat; SEGMENT_COUNT],
     pelvis: Vec3,
 ) -> [Vec3; SEGMENT_COUNT] {
+    origins_from(&Segment::ALL.map(|s| dims.joint_offset(s)), orientation, pelvis)
+}
+
+/// [`origins`] with each segment's joint offset given ([`BodyModel::joint_offsets`], kept by the
+/// hub rather than rebuilt at every frame).
+pub fn origins_from(
+    joint_offsets: &[Vec3; SEGMENT_COUNT],
+    orientation: &[Quat; SEGMENT_COUNT],
+    pelvis: Vec3,
+) -> [Vec3; SEGMENT_COUNT] {
     let mut p = [Vec3::ZERO; SEGMENT_COUNT];
     // Segment::ALL lists parents before children.
     for s in Segment::ALL {
         p[s.index()] = match s.parent() {
             None => pelvis,
             Some(parent) => {
-                p[parent.index()] + orientation[parent.index()].rotate(dims.joint_offset(s))
+                p[parent.index()] + orientation[parent.index()].rotate(joint_offsets[s.index()])
             }
         };
     }
