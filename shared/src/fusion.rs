@@ -371,6 +371,19 @@ impl Strapdown {
         &self.acc
     }
 
+    /// The rotation so far (`settle().dq`, to rounding), without folding: the sums go on. The
+    /// hub asks for it at each magnetometer reading, ten times a frame, where a fold each time
+    /// would cost it more than the reading.
+    pub fn turn_so_far(&self) -> Quat {
+        let a = &self.acc;
+        match (a.samples, self.live, self.folded) {
+            (0, _, _) => Quat::IDENTITY,
+            (_, false, _) => a.dq,
+            (_, true, false) => Quat::from_rotation_vector(self.alpha + self.beta),
+            (_, true, true) => a.dq * Quat::from_rotation_vector(self.alpha + self.beta),
+        }
+    }
+
     /// [`Strapdown::take`] without moving the increments: `use_it` gets them in place (the hub
     /// takes 17 per frame, and each copy is a library `memcpy` there).
     pub fn take_with<R>(&mut self, use_it: impl FnOnce(&Increment) -> R) -> R {

@@ -147,7 +147,7 @@ impl FieldReading {
 impl Window {
     /// Keeps a field reading that came with the sample just integrated.
     fn set_field(&mut self, field: Vector<Sensor>) {
-        let turn = self.sd.settle().dq;
+        let turn = self.sd.turn_so_far();
         self.mag = Some(FieldReading { field, turn });
     }
 
@@ -372,6 +372,7 @@ impl Pipeline {
         let sc = self.cfg.scale;
         let finite = (sc.acc_per_count * 0.0 + sc.gyr_per_count * 0.0) == 0.0;
         let screen = self.acc_range.from_half_scale() && self.gyr_range.from_half_scale();
+        let max_dt = self.cfg.filter.max_dt;
         for i in 0..SEGMENT_COUNT {
             let Some(raw) = set.get(i) else {
                 self.counters.sensor_errors[i] = self.counters.sensor_errors[i].saturating_add(1);
@@ -384,7 +385,7 @@ impl Pipeline {
                 Some(us) if us > 0 => crate::time::seconds(us),
                 _ => f32::INFINITY,
             };
-            match dt <= self.cfg.filter.max_dt {
+            match dt <= max_dt {
                 true if finite && w.ready => {
                     // Within half scale (nearly every sample) nothing is at a rail or in range.
                     let flags =

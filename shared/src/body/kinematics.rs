@@ -12,7 +12,11 @@ pub fn origins(
     orientation: &[Quat; SEGMENT_COUNT],
     pelvis: Vec3,
 ) -> [Vec3; SEGMENT_COUNT] {
-    origins_from(&Segment::ALL.map(|s| dims.joint_offset(s)), orientation, pelvis)
+    origins_from(
+        &Segment::ALL.map(|s| dims.joint_offset(s)),
+        orientation,
+        pelvis,
+    )
 }
 
 /// [`origins`] with each segment's joint offset given ([`BodyModel::joint_offsets`], kept by the

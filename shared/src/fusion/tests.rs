@@ -255,6 +255,27 @@ fn strapdown_increments_are_exact_for_a_constant_rate() {
 }
 
 #[test]
+fn the_turn_so_far_is_the_settled_rotation_without_folding() {
+    // Before any sample, between folds, right after a fold and after a take: what `settle`
+    // would give, while the sums stay open.
+    let mut sd = Strapdown::new();
+    assert_eq!(sd.turn_so_far(), Quat::IDENTITY);
+    for k in 0..400u32 {
+        let t = k as f32 * DT;
+        let w = Vec3::new(6.0 * libm::cosf(18.0 * t), 6.0 * libm::sinf(18.0 * t), 1.5);
+        assert!(sd.push(w, Vec3::new(0.3, -0.2, G), DT, false, false));
+        let turn = sd.turn_so_far();
+        let mut settled = sd;
+        let want = settled.settle().dq;
+        assert!((turn * want.conj()).angle() < 2e-6, "sample {k}");
+        if k % 97 == 0 {
+            let inc = sd.take();
+            assert!((inc.dq * want.conj()).angle() < 2e-6, "take at {k}");
+        }
+    }
+}
+
+#[test]
 fn strapdown_increments_follow_a_coning_motion_over_short_and_long_intervals() {
     // The rate's axis turns (coning: 6 rad/s about an axis precessing at 3 Hz) while the sensor
     // feels a specific force fixed in the start frame. Reference: f64 quaternion integration
