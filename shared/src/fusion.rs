@@ -328,7 +328,8 @@ impl Strapdown {
         let turn = Quat::from_rotation_vector(self.alpha + self.beta);
         if self.folded {
             a.dv += a.dq.rotate(self.v);
-            a.dq = (a.dq * turn).normalized();
+            // Both unit: their product needs only the drift of rounding taken off.
+            a.dq = (a.dq * turn).renormalized();
         } else {
             // The usual case at a take, one fold per frame: the sums are the increment.
             a.dv = self.v;

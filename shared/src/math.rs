@@ -267,6 +267,13 @@ impl Quat {
     pub fn norm(self) -> f32 {
         sqrt(self.dot(self))
     }
+    /// Back to unit norm for a quaternion already within 10⁻³ of it (a product of unit ones):
+    /// one Newton step for 1/|q|, no square root or division; the norm's error left is 1.5
+    /// times the drift squared (2·10⁻⁶ from a drift of 10⁻³, nothing from a product's 10⁻⁷).
+    pub fn renormalized(self) -> Quat {
+        let k = 1.5 - 0.5 * self.dot(self);
+        Quat::new(self.w * k, self.x * k, self.y * k, self.z * k)
+    }
     /// Unit quaternion with non-negative w; identity if the input is degenerate.
     pub fn normalized(self) -> Quat {
         let n = self.norm();
@@ -589,6 +596,20 @@ mod tests {
             for (got, want) in q.to_array().into_iter().zip(want) {
                 assert!(libm::fabs(got as f64 - want) < 2e-7, "{angle}: {q:?}");
             }
+        }
+    }
+
+    #[test]
+    fn renormalising_takes_a_small_drift_off_exactly() {
+        let q = Quat::from_rotation_vector(Vec3::new(0.4, -0.6, 0.9));
+        for drift in [-1e-3f32, -1e-5, -1e-7, 0.0, 1e-7, 1e-5, 1e-3] {
+            let k = 1.0 + drift;
+            let p = Quat::new(q.w * k, q.x * k, q.y * k, q.z * k);
+            let r = p.renormalized();
+            // A quadratic step: the norm's error goes as the drift squared.
+            let left = (r.norm() - 1.0).abs();
+            assert!(left < 3e-7 + 1.6 * drift * drift, "drift {drift}: {left}");
+            assert!((r.normalized() * q.conj()).angle() < 1e-6, "drift {drift}");
         }
     }
 
