@@ -309,11 +309,11 @@ pub(crate) fn frame_body(f: &SegmentFrame, buf: &mut [u8]) -> Result<usize, Enco
         put(d, 10, q16(foot.free_moment, res::FREE_MOMENT));
         d[12] = foot.contact as u8;
     }
-    for (d, pair) in sensors.iter_mut().zip(f.sensors.chunks(2)) {
-        *d = pair
-            .iter()
-            .enumerate()
-            .fold(0, |b, (k, s)| b | (s.0 & 0x0f) << (4 * k));
+    // Two sensors a byte, the even one in the low nibble (the last byte: one sensor).
+    for (k, d) in sensors.iter_mut().enumerate() {
+        let lo = f.sensors[2 * k].0 & 0x0f;
+        let hi = f.sensors.get(2 * k + 1).map_or(0, |s| s.0 & 0x0f);
+        *d = lo | hi << 4;
     }
     Ok(FRAME_BODY)
 }

@@ -75,7 +75,12 @@ pub fn q32(x: f32, step: f32) -> Fx32 {
     if !x.is_finite() {
         return Fx32(i32::MIN);
     }
-    let r = libm::roundf(x / step);
+    let r = x / step;
+    if libm::fabsf(r) <= 4_194_304.0 {
+        // Within ±2²² (±419 m at 0.1 mm): the FPU's rounding, as `q16`.
+        return Fx32(round_even(r));
+    }
+    let r = libm::rintf(r);
     // f32 cannot hold i32::MAX exactly; 2^31 - 128 is the largest f32 below it.
     Fx32(if r >= 2_147_483_520.0 {
         2_147_483_520
@@ -223,6 +228,16 @@ mod tests {
                 libm::nextafterf(x, -f32::INFINITY),
             ] {
                 assert_eq!(round_even(v), libm::rintf(v) as i32, "{v}");
+            }
+        }
+    }
+
+    #[test]
+    fn positions_round_as_rintf_on_both_sides_of_the_fast_range() {
+        for base in [0.0f32, 4_194_300.0, -4_194_300.0, 9_000_000.0, -9_000_000.0] {
+            for k in -40..40 {
+                let v = base + k as f32 * 0.25;
+                assert_eq!(q32(v, 1.0), Fx32(libm::rintf(v) as i32), "{v}");
             }
         }
     }
