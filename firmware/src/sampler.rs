@@ -325,10 +325,15 @@ impl<S: SensorSpi> Sampler<S> {
             .fold(0, |m, (i, _)| m | 1 << i)
     }
 
+    /// Bit `i` set: node `i` is not running (failed, absent or starting).
+    pub fn failed(&self) -> u32 {
+        !self.running() & ((1 << SEGMENT_COUNT) - 1)
+    }
+
     /// The report the hub puts in frames and status messages.
     pub fn health(&self) -> SensorHealth {
         let mut h = SensorHealth {
-            failed: !self.running() & ((1 << SEGMENT_COUNT) - 1),
+            failed: self.failed(),
             ..SensorHealth::default()
         };
         for (i, n) in self.nodes.iter().enumerate() {

@@ -105,10 +105,12 @@ impl<S: SensorSpi> SensorApp<S> {
     ) -> Result<(), H::Error> {
         let set = self.sampler.tick(now, board);
         self.now = now;
-        // The report goes into frames (and the status messages sent with them): built only
-        // for those, not at every tick.
-        if self.hub.frame_due(now) {
+        // The report goes into frames (which sensors failed) and the status messages sent with
+        // them (all of it): built only for those, not at every tick.
+        if self.hub.status_due(now) {
             self.hub.set_sensor_health(&self.sampler.health());
+        } else if self.hub.frame_due(now) {
+            self.hub.set_failed_sensors(self.sampler.failed());
         }
         let mut out = Emitter::new(host);
         self.hub.on_samples(&set, &mut |b| out.emit(b));

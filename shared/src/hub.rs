@@ -90,6 +90,19 @@ impl Hub {
         self.pipeline.frame_due(t)
     }
 
+    /// A frame is due at `t` and a status message goes with it: the drivers' whole report is
+    /// needed then; at other frames only which sensors failed ([`Hub::set_failed_sensors`]).
+    pub fn status_due(&self, t: Instant) -> bool {
+        self.frame_due(t) && self.streaming && self.frames_since_status + 1 >= STATUS_EVERY_FRAMES
+    }
+
+    /// Which sensors failed (bit `i`: sensor `i`), flagged from the next frame on; the rest of
+    /// the report as it was.
+    pub fn set_failed_sensors(&mut self, failed: u32) {
+        self.health.failed = failed;
+        self.pipeline.set_failed(failed);
+    }
+
     /// The drivers' latest report; failed sensors are flagged from the next frame on. The hub
     /// reads it at frames and status messages only, so a caller may give it just before those
     /// ([`Hub::frame_due`], commands, the end) rather than at every tick.
@@ -227,5 +240,58 @@ impl Hub {
     pub fn on_end(&mut self, emit: &mut impl FnMut(&[u8])) {
         let status = HubMessage::Status(self.status());
         self.send(&status, emit);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    extern crate std;
+    use super::*;
+    use crate::imu::RawImuSample;
+    use crate::protocol::Decoder;
+
+    #[test]
+    fn a_status_is_due_exactly_at_the_frames_that_carry_one() {
+        let identity = HubIdentity {
+            firmware_version: "0.1.0",
+            board: "test",
+        };
+        let mut hub = Hub::new(identity, PipelineConfig::default());
+        let mut out = std::vec::Vec::new();
+        hub.on_command(HostMessage::Start, Instant::ZERO, &mut |b| {
+            out.extend_from_slice(b)
+        });
+        let mut decoder = Decoder::<HubMessage, { protocol::MAX_WIRE }>::new();
+        let (mut due_frames, mut status_frames) = (0, 0);
+        // Every sensor at rest, 1 g up, for 3 s of 1 kHz ticks.
+        let raw = RawImuSample {
+            acc: [0, 0, 2048],
+            ..Default::default()
+        };
+        for ms in 1..=3000u64 {
+            let t = Instant::from_millis(ms);
+            let set = SampleSet {
+                t_us: t.micros,
+                present: (1 << SEGMENT_COUNT) - 1,
+                raw: [raw; SEGMENT_COUNT],
+            };
+            let (frame_due, status_due) = (hub.frame_due(t), hub.status_due(t));
+            assert!(
+                frame_due || !status_due,
+                "a status without a frame at {ms} ms"
+            );
+            out.clear();
+            hub.on_samples(&set, &mut |b| out.extend_from_slice(b));
+            let statuses = out
+                .iter()
+                .filter_map(|&b| decoder.feed(b))
+                .filter(|r| matches!(r, Ok(m) if matches!(m.msg, HubMessage::Status(_))))
+                .count();
+            assert_eq!(statuses, usize::from(status_due), "at {ms} ms");
+            due_frames += usize::from(status_due);
+            status_frames += statuses;
+        }
+        // 720 frames in 3 s: a status with every 240th.
+        assert_eq!((due_frames, status_frames), (3, 3));
     }
 }
