@@ -314,30 +314,22 @@ fn loads_carried_by_the_feet_follow_a_moved_body_and_loads_in_ground_do_not() {
     };
     let base =
         hip_pd(&measured(&model, &motion, &loads, 1000.0, &opts, &mut warnings).expect("runs"));
-    let same = hip_pd(
-        &measured_carried(
-            &model,
-            &motion,
-            &loads,
-            Some(&motion),
-            1000.0,
-            &opts,
-            &mut warnings,
+    // The loads carried from the motion they were measured with onto `on`.
+    let mut carried_onto = |on| {
+        hip_pd(
+            &measured_carried(
+                &model,
+                on,
+                &loads,
+                Some(&motion),
+                1000.0,
+                &opts,
+                &mut warnings,
+            )
+            .expect("runs"),
         )
-        .expect("runs"),
-    );
-    let carried = hip_pd(
-        &measured_carried(
-            &model,
-            &moved,
-            &loads,
-            Some(&motion),
-            1000.0,
-            &opts,
-            &mut warnings,
-        )
-        .expect("runs"),
-    );
+    };
+    let (same, carried) = (carried_onto(&motion), carried_onto(&moved));
     let in_ground =
         hip_pd(&measured(&model, &moved, &loads, 1000.0, &opts, &mut warnings).expect("runs"));
     let worst = |a: &[f64], b: &[f64]| {
