@@ -403,22 +403,21 @@ fn kinetics(a: KineticsArgs) -> Result<(), CliError> {
                 ))
                 .collect::<serde_json::Map<_, _>>());
         }
-        json["ceiling_carried"] = serde_json::json!(report
-            .ceiling_carried
-            .iter()
-            .map(|(name, a)| (
-                name.to_string(),
-                serde_json::json!({"rho": a.rho, "rmsd": a.rmsd})
-            ))
-            .collect::<serde_json::Map<_, _>>());
-        json["ceiling"] = serde_json::json!(report
-            .ceiling
-            .iter()
-            .map(|(name, a)| (
-                name.to_string(),
-                serde_json::json!({"rho": a.rho, "rmsd": a.rmsd})
-            ))
-            .collect::<serde_json::Map<_, _>>());
+        // A ceiling's components as {name: {rho, rmsd}}.
+        let ceiling_json = |c: &[(&str, crate::metrics::Agreement)]| {
+            serde_json::Value::Object(
+                c.iter()
+                    .map(|(name, a)| {
+                        (
+                            name.to_string(),
+                            serde_json::json!({"rho": a.rho, "rmsd": a.rmsd}),
+                        )
+                    })
+                    .collect(),
+            )
+        };
+        json["ceiling_carried"] = ceiling_json(&report.ceiling_carried);
+        json["ceiling"] = ceiling_json(&report.ceiling);
         let text = serde_json::to_string_pretty(&json)
             .map_err(|e| CliError::Failed(format!("encoding JSON: {e}")))?;
         std::fs::write(path, text + "\n")

@@ -1267,22 +1267,12 @@ pub fn table(r: &KineticsReport) -> String {
             s += &format!(" and optical {}", r.ceiling_optical.join(", "));
         }
         s += ", measured forces): ";
-        s += &r
-            .ceiling
-            .iter()
-            .map(|(n, a)| format!("{n} {:.3} / {:.1} %BW", a.rho, a.rmsd))
-            .collect::<Vec<_>>()
-            .join(", ");
+        s += &agreements_line(&r.ceiling);
         s += "\n";
     }
     if !r.ceiling_carried.is_empty() {
         s += "Ceiling with the plates' loads carried by the IMU-driven feet (own pelvis translation): ";
-        s += &r
-            .ceiling_carried
-            .iter()
-            .map(|(n, a)| format!("{n} {:.3} / {:.1} %BW", a.rho, a.rmsd))
-            .collect::<Vec<_>>()
-            .join(", ");
+        s += &agreements_line(&r.ceiling_carried);
         s += "\n";
     }
     if let Some(c) = &r.cop_carried {
@@ -1320,6 +1310,15 @@ fn joint_pair(a: &Kinetics, b: &Kinetics, joint: &str, side: usize) -> Option<(u
     let name = format!("{joint}_{}", if side == 0 { "r" } else { "l" });
     let find = |k: &Kinetics| k.joints.iter().position(|n| *n == name);
     Some((find(a)?, find(b)?))
+}
+
+/// "name ρ / RMSD %BW, …" for a ceiling's components.
+fn agreements_line(components: &[(&str, crate::metrics::Agreement)]) -> String {
+    components
+        .iter()
+        .map(|(n, a)| format!("{n} {:.3} / {:.1} %BW", a.rho, a.rmsd))
+        .collect::<Vec<_>>()
+        .join(", ")
 }
 
 #[cfg(test)]
