@@ -77,6 +77,33 @@ fn imu_driven_kinetics_on_subject01_walk1_meet_the_goals_reached_so_far() {
         cop.phases.iter().all(|p| p[1] < 0.1 && p[3] < 0.1),
         "{cop:?}"
     );
+    // The same contact model on the optical motion (OMC-PGRF) reaches the seed's own
+    // optical-driven figures (vertical 0.99 / 5.9 %BW, AP 0.96 / 3.7 %BW) and its hip PD is
+    // closer to the reference than the IMU-driven one: the motion's share of the error.
+    let optical = |name: &str| {
+        r.optical_predicted
+            .iter()
+            .find(|(n, _)| *n == name)
+            .map(|(_, a)| *a)
+            .expect(name)
+    };
+    assert_eq!(r.optical_predicted.len(), 9, "{:?}", r.optical_predicted);
+    // subject01 walks on a treadmill: the optical stance feet ride its belt backwards, and
+    // that run takes its contact speeds against it.
+    let belt = r.optical_floor_velocity;
+    assert!(
+        belt.x < -0.9 && belt.x > -1.4 && belt.z.abs() < 0.1,
+        "{belt:?}"
+    );
+    let ov = optical("grf_vertical");
+    assert!(ov.rho >= 0.985 && ov.rmsd <= 5.9, "optical vertical {ov:?}");
+    let oap = optical("grf_ap");
+    assert!(oap.rho >= 0.96 && oap.rmsd <= 3.7, "optical AP {oap:?}");
+    assert!(
+        optical("hip_force_pd").rho > hip.rho,
+        "{:?}",
+        r.optical_predicted
+    );
     // The bounded residuals balance most of the trial; the rest is reported, not hidden.
     assert!(
         r.residual_frames < r.trial_frames / 10,

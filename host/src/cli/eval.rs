@@ -418,6 +418,7 @@ fn kinetics(a: KineticsArgs) -> Result<(), CliError> {
         };
         json["ceiling_carried"] = ceiling_json(&report.ceiling_carried);
         json["ceiling"] = ceiling_json(&report.ceiling);
+        json["optical_predicted"] = ceiling_json(&report.optical_predicted);
         let text = serde_json::to_string_pretty(&json)
             .map_err(|e| CliError::Failed(format!("encoding JSON: {e}")))?;
         std::fs::write(path, text + "\n")

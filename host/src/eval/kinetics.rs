@@ -72,6 +72,14 @@ pub struct KineticsReport {
     /// ([`crate::kinetics::measured_carried`]) against OMC-MGRF: what the motion allows a
     /// prediction whose ground reaction were exact on the model's own feet.
     pub ceiling_carried: Vec<(&'static str, crate::metrics::Agreement)>,
+    /// The contact model on the optical IK's motion (the seed's OMC-PGRF) against OMC-MGRF:
+    /// the six ground reaction components over stance, then each joint's proximodistal force.
+    /// What the prediction loses on exact kinematics, apart from what the IMU-driven motion
+    /// loses ([`Self::ceiling_carried`] is the converse: exact loads on the IMU motion).
+    pub optical_predicted: Vec<(&'static str, crate::metrics::Agreement)>,
+    /// The floor velocity that run took its contact speeds against
+    /// ([`floor_velocity_from_stances`]), m/s in ground.
+    pub optical_floor_velocity: Vector3<f64>,
     /// The predicted centres of pressure against the carried plates' (None without that run).
     pub cop_carried: Option<CopAgainstCarried>,
     /// Every rotational coordinate the IMU-driven fit moves and the optical IK has: the mean
@@ -466,6 +474,121 @@ const ANGLES: [(&str, &str, f64); 6] = [
 ];
 
 /// Row `t`'s value of column `c`, linear between the rows around `t` (clamped at the ends).
+/// The six ground reaction components (`grf_*` in %BW, `grm_*` in %BW·BH about the pelvis'
+/// ground projection) of a prediction against the plates over every stance, with the seed's
+/// figures. `reference_pelvis` is the optical motion's pelvis origin on its times (the
+/// plates' moments are taken about it); `pelvis` the prediction's, one per frame.
+fn ground_components(
+    forces: &super::grf::Force,
+    stance: &[(usize, f64, f64)],
+    (reference_times, reference_pelvis): (&[f64], &[Vector3<f64>]),
+    predicted: &Kinetics,
+    pelvis: &[Vector3<f64>],
+    bw: f64,
+    bwbh: f64,
+) -> Vec<Component> {
+    let grf_names = [
+        "grf_ap",
+        "grf_vertical",
+        "grf_ml",
+        "grm_frontal",
+        "grm_transverse",
+        "grm_sagittal",
+    ];
+    let mut curves: Vec<Vec<(Vec<f64>, Vec<f64>)>> = vec![Vec::new(); 6];
+    let normalised = |f: Vector3<f64>, m: Vector3<f64>| {
+        [
+            f.x / bw,
+            f.y / bw,
+            f.z / bw,
+            m.x / bwbh,
+            m.y / bwbh,
+            m.z / bwbh,
+        ]
+        .map(|v| v * 100.0)
+    };
+    for &(side, t0, t1) in stance {
+        let mut meas: Vec<Vec<f64>> = vec![Vec::new(); 6];
+        let mut tm = Vec::new();
+        for i in 0..forces.t.len() {
+            let t = forces.t[i];
+            if t < t0 || t > t1 {
+                continue;
+            }
+            let pel = interp(reference_times, reference_pelvis, t);
+            let reference_point = Vector3::new(pel.x, 0.0, pel.z);
+            let f = forces.f[side][i];
+            let m = (forces.p[side][i] - reference_point).cross(&f)
+                + Vector3::new(0.0, forces.ty[side][i], 0.0);
+            for (s, v) in meas.iter_mut().zip(normalised(f, m)) {
+                s.push(v);
+            }
+            tm.push(t);
+        }
+        let mut pred: Vec<Vec<f64>> = vec![Vec::new(); 6];
+        let mut tp = Vec::new();
+        for (k, &t) in predicted.times.iter().enumerate() {
+            if t < t0 - 0.02 || t > t1 + 0.02 {
+                continue;
+            }
+            let foot = predicted.feet[k][side];
+            let pel = pelvis[k];
+            let m = if foot.cop.x.is_finite() {
+                (foot.cop - Vector3::new(pel.x, 0.0, pel.z)).cross(&foot.force)
+                    + Vector3::new(0.0, foot.free_moment, 0.0)
+            } else {
+                Vector3::zeros()
+            };
+            for (s, v) in pred.iter_mut().zip(normalised(foot.force, m)) {
+                s.push(v);
+            }
+            tp.push(t);
+        }
+        push_stance_curves(&mut curves, (&tm, &meas), (&tp, &pred), (t0, t1));
+    }
+    grf_names
+        .iter()
+        .zip(curves)
+        .map(|(name, c)| Component::ground_reaction(name, c, seed(name)))
+        .collect()
+}
+
+/// The floor's velocity as the optical stance feet show it: the mean horizontal velocity of
+/// each foot's calcaneus over the middle 40 % of its plate stances (foot flat), m/s in ground,
+/// with the number of frames averaged. A treadmill's belt shows as about −1 m/s along X; a lab
+/// floor as a few cm/s. None without a model foot or a frame in any stance.
+pub fn floor_velocity_from_stances(
+    model: &Model,
+    times: &[f64],
+    q: &[Vec<f64>],
+    stance: &[(usize, f64, f64)],
+) -> Option<(Vector3<f64>, usize)> {
+    let feet = crate::kinetics::contact::foot_geometry(model, 0.257).ok()?;
+    let mut poses = Vec::new();
+    let mut at = |k: usize, body: usize| {
+        body_poses(model, &q[k], &mut poses);
+        poses[body].trans
+    };
+    let (mut sum, mut n) = (Vector3::zeros(), 0usize);
+    for &(side, t0, t1) in stance {
+        let (a, b) = (t0 + 0.3 * (t1 - t0), t0 + 0.7 * (t1 - t0));
+        let body = feet[side].calcn;
+        for k in 1..times.len() {
+            if times[k - 1] < a || times[k] > b {
+                continue;
+            }
+            let dt = times[k] - times[k - 1];
+            if dt <= 0.0 {
+                continue;
+            }
+            let v = (at(k, body) - at(k - 1, body)) / dt;
+            sum += Vector3::new(v.x, 0.0, v.z);
+            n += 1;
+        }
+    }
+    (n > 0).then(|| (sum / n as f64, n))
+}
+
 fn interp_scalar(times: &[f64], rows: &[Vec<f64>], c: usize, t: f64) -> f64 {
     let i = times.partition_point(|&x| x < t);
     if i == 0 {
@@ -672,68 +795,18 @@ pub fn evaluate_with(
     let mut components: Vec<Component> = Vec::new();
 
     // Ground: plates against contact actuators.
-    let grf_names = [
-        "grf_ap",
-        "grf_vertical",
-        "grf_ml",
-        "grm_frontal",
-        "grm_transverse",
-        "grm_sagittal",
-    ];
-    let mut curves: Vec<Vec<(Vec<f64>, Vec<f64>)>> = vec![Vec::new(); 6];
-    let normalised = |f: Vector3<f64>, m: Vector3<f64>| {
-        [
-            f.x / bw,
-            f.y / bw,
-            f.z / bw,
-            m.x / bwbh,
-            m.y / bwbh,
-            m.z / bwbh,
-        ]
-        .map(|v| v * 100.0)
+    let ground = |k: &Kinetics, pelvis: &[Vector3<f64>]| {
+        ground_components(
+            &forces,
+            &stance,
+            (&omc_motion.times, &omc_pelvis),
+            k,
+            pelvis,
+            bw,
+            bwbh,
+        )
     };
-    for &(side, t0, t1) in &stance {
-        let mut meas: Vec<Vec<f64>> = vec![Vec::new(); 6];
-        let mut tm = Vec::new();
-        for i in 0..forces.t.len() {
-            let t = forces.t[i];
-            if t < t0 || t > t1 {
-                continue;
-            }
-            let pel = interp(&omc_motion.times, &omc_pelvis, t);
-            let reference_point = Vector3::new(pel.x, 0.0, pel.z);
-            let f = forces.f[side][i];
-            let m = (forces.p[side][i] - reference_point).cross(&f)
-                + Vector3::new(0.0, forces.ty[side][i], 0.0);
-            for (s, v) in meas.iter_mut().zip(normalised(f, m)) {
-                s.push(v);
-            }
-            tm.push(t);
-        }
-        let mut pred: Vec<Vec<f64>> = vec![Vec::new(); 6];
-        let mut tp = Vec::new();
-        for (k, &t) in predicted.times.iter().enumerate() {
-            if t < t0 - 0.02 || t > t1 + 0.02 {
-                continue;
-            }
-            let foot = predicted.feet[k][side];
-            let pel = imc_pelvis[k];
-            let m = if foot.cop.x.is_finite() {
-                (foot.cop - Vector3::new(pel.x, 0.0, pel.z)).cross(&foot.force)
-                    + Vector3::new(0.0, foot.free_moment, 0.0)
-            } else {
-                Vector3::zeros()
-            };
-            for (s, v) in pred.iter_mut().zip(normalised(foot.force, m)) {
-                s.push(v);
-            }
-            tp.push(t);
-        }
-        push_stance_curves(&mut curves, (&tm, &meas), (&tp, &pred), (t0, t1));
-    }
-    for (name, c) in grf_names.iter().zip(curves) {
-        components.push(Component::ground_reaction(name, c, seed(name)));
-    }
+    components.extend(ground(&predicted, &imc_pelvis));
     components.sort_by_key(|c| super::grf::TABLE_ORDER.iter().position(|n| *n == c.name));
 
     // Joints: reactions of the stance side over its stances.
@@ -846,6 +919,36 @@ pub fn evaluate_with(
         .as_ref()
         .map(ceiling_of)
         .unwrap_or_default();
+    // OMC-PGRF: the same prediction on the optical motion.
+    let optical_predicted = {
+        let mut quiet = Vec::new();
+        // The optical motion is in the lab: on a treadmill its stance feet ride the belt, and
+        // the seed's speed threshold means slip on the surface the foot stands on.
+        let mut optical_opts = opts.clone();
+        if let Some((v, _)) =
+            floor_velocity_from_stances(&model, &omc_motion.times, &omc_motion.q, &stance)
+        {
+            optical_opts.contact.floor_velocity = v;
+        }
+        let floor_velocity = optical_opts.contact.floor_velocity;
+        match predict(&model, &omc_motion, mass, &optical_opts, &mut quiet) {
+            Ok(k) => {
+                let pelvis = pelvis_origins(&model, &omc_motion.q);
+                let mut out: Vec<(&'static str, crate::metrics::Agreement)> = ground(&k, &pelvis)
+                    .into_iter()
+                    .map(|c| (c.name, c.agreement))
+                    .collect();
+                out.sort_by_key(|(n, _)| super::grf::TABLE_ORDER.iter().position(|t| t == n));
+                out.extend(ceiling_of(&k));
+                (out, floor_velocity)
+            }
+            Err(e) => {
+                warnings.push(format!("the prediction on the optical motion failed: {e}"));
+                (Vec::new(), floor_velocity)
+            }
+        }
+    };
+    let (optical_predicted, optical_floor_velocity) = optical_predicted;
     let cop_carried = carried_kinetics
         .as_ref()
         .map(|c| cop_against_carried(&predicted.times, &predicted.feet, &c.times, &c.feet));
@@ -1128,6 +1231,8 @@ pub fn evaluate_with(
         ceiling,
         ceiling_optical: ceiling_optical.to_vec(),
         ceiling_carried,
+        optical_predicted,
+        optical_floor_velocity,
         cop_carried,
         coordinate_offsets,
         predicted,
@@ -1275,6 +1380,15 @@ pub fn table(r: &KineticsReport) -> String {
         s += &agreements_line(&r.ceiling_carried);
         s += "\n";
     }
+    if !r.optical_predicted.is_empty() {
+        let v = r.optical_floor_velocity;
+        s += &format!(
+            "The contact model on the optical IK's motion (OMC-PGRF; contact speeds against the floor's velocity from the stance feet, {:+.2} m/s forward, {:+.2} lateral; the seed's: grf_vertical 0.99 / 5.9 %BW, grf_ap 0.96 / 3.7): ",
+            v.x, v.z
+        );
+        s += &agreements_line(&r.optical_predicted);
+        s += "\n";
+    }
     if let Some(c) = &r.cop_carried {
         s += "predicted COP − the carried plates' (both on the model's feet; mean / RMS, cm, forward and lateral): ";
         s += &COP_PHASES
@@ -1312,11 +1426,18 @@ fn joint_pair(a: &Kinetics, b: &Kinetics, joint: &str, side: usize) -> Option<(u
     Some((find(a)?, find(b)?))
 }
 
-/// "name ρ / RMSD %BW, …" for a ceiling's components.
+/// "name ρ / RMSD unit, …" for a ceiling's components (moments in %BW·BH, forces in %BW).
 fn agreements_line(components: &[(&str, crate::metrics::Agreement)]) -> String {
     components
         .iter()
-        .map(|(n, a)| format!("{n} {:.3} / {:.1} %BW", a.rho, a.rmsd))
+        .map(|(n, a)| {
+            let unit = if n.starts_with("grm") {
+                "%BW·BH"
+            } else {
+                "%BW"
+            };
+            format!("{n} {:.3} / {:.1} {unit}", a.rho, a.rmsd)
+        })
         .collect::<Vec<_>>()
         .join(", ")
 }

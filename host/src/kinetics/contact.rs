@@ -60,6 +60,11 @@ pub struct ContactParams {
     /// (the seed: 1). Below 1 tangential force (and normal force through the edges) is
     /// cheaper than through the normal actuator.
     pub edge_weight: f64,
+    /// The floor's own velocity in ground, m/s: a treadmill belt's (X anterior). A point's
+    /// speed for the activation is taken relative to it, as the seed's threshold means the
+    /// foot's slip on the surface it stands on. Zero (the default) for a floor at rest, and
+    /// for IMU-driven motion, whose world is the stance foot's surface by construction.
+    pub floor_velocity: Vector3<f64>,
 }
 
 /// How a foot's contact strength is shared among its points.
@@ -186,6 +191,7 @@ impl Default for ContactParams {
             share: StrengthShare::Point,
             exponent: None,
             edge_weight: 1.0,
+            floor_velocity: Vector3::zeros(),
         }
     }
 }

@@ -835,7 +835,8 @@ pub fn predict(
         let mut act = vec![0.0; points.len()];
         for (k, _) in points.iter().enumerate() {
             let v: Vector3<f64> = all_coords.iter().map(|&c| pk.jac[k][c] * u[c]).sum();
-            act[k] = activation(&opts.contact, pk.pos[k].y - floor[k], v.norm());
+            let slip = v - opts.contact.floor_velocity;
+            act[k] = activation(&opts.contact, pk.pos[k].y - floor[k], slip.norm());
         }
         let act = contact::strength_factors(opts.contact.share, &points, &act);
         fill_muscles_and_actuators(&mut prob, &g, &tau);
@@ -1303,6 +1304,61 @@ mod criterion_tests {
         let mass: f64 = model.bodies.iter().map(|b| b.mass).sum();
         let mut warnings = Vec::new();
         predict(&model, &motion, mass, opts, &mut warnings).expect("standing frame")
+    }
+
+    #[test]
+    fn contact_speeds_are_taken_against_the_floors_own_velocity() {
+        // The built-in model standing on a belt that carries it backwards at 1.5 m/s (faster
+        // than the seed's 1.2 m/s): every sole point moves at the belt's speed in ground.
+        let model = lower_limb(&Subject::new(1.75, 70.0));
+        let weight: f64 = model.bodies.iter().map(|b| b.mass).sum::<f64>() * model.gravity.norm();
+        let [tx, _, _] = translation::root_translation_coords(&model).expect("free pelvis");
+        let belt = -1.5;
+        let n = 3;
+        let mut motion = Motion {
+            times: Vec::new(),
+            q: Vec::new(),
+            u: Vec::new(),
+            a: Vec::new(),
+        };
+        for k in 0..n {
+            let t = k as f64 * 0.01;
+            let mut q = model.default_q();
+            q[tx] += belt * t;
+            let mut u = vec![0.0; q.len()];
+            u[tx] = belt;
+            motion.times.push(t);
+            motion.q.push(q);
+            motion.u.push(u);
+            motion.a.push(vec![0.0; model.default_q().len()]);
+        }
+        let mass = weight / model.gravity.norm();
+        let run = |floor_velocity: Vector3<f64>| {
+            let opts = KineticsOptions {
+                contact: ContactParams {
+                    floor_velocity,
+                    ..ContactParams::default()
+                },
+                ..KineticsOptions::default()
+            };
+            let mut warnings = Vec::new();
+            predict(&model, &motion, mass, &opts, &mut warnings).expect("belt frames")
+        };
+        let vertical = |k: &Kinetics| k.feet[1][0].force.y + k.feet[1][1].force.y;
+        // Against the belt the feet stand still: the floor carries the body.
+        let on_belt = run(Vector3::new(belt, 0.0, 0.0));
+        assert!(
+            (vertical(&on_belt) - weight).abs() < 10.5,
+            "{}",
+            vertical(&on_belt)
+        );
+        // Against ground they slip at 1.5 m/s: no point is active and the floor carries nothing.
+        let in_ground = run(Vector3::zeros());
+        assert!(
+            vertical(&in_ground).abs() < 1e-6,
+            "{}",
+            vertical(&in_ground)
+        );
     }
 
     #[test]
