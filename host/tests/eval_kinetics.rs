@@ -90,6 +90,7 @@ fn imu_driven_kinetics_on_subject01_walk1_meet_the_goals_reached_so_far() {
     assert_eq!(r.optical_predicted.len(), 9, "{:?}", r.optical_predicted);
     // subject01 walks on a treadmill: the optical stance feet ride its belt backwards, and
     // that run takes its contact speeds against it.
+    assert!(r.ik_model, "the trial's own model");
     let belt = r.optical_floor_velocity;
     assert!(
         belt.x < -0.9 && belt.x > -1.4 && belt.z.abs() < 0.1,
@@ -152,6 +153,8 @@ fn the_built_in_model_driven_by_the_imus_beats_the_seeds_predicted_ground_reacti
     let r =
         stride_host::eval::kinetics::evaluate(&trial, Some(builtin), 1, &opts).expect("evaluates");
     assert_eq!(r.model, "built-in lower-limb model");
+    // The optical IK was solved for gait2392: the report says its motion is borrowed here.
+    assert!(!r.ik_model);
     let get = |name: &str| {
         r.report
             .components

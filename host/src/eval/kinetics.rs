@@ -80,6 +80,10 @@ pub struct KineticsReport {
     /// The floor velocity that run took its contact speeds against
     /// ([`floor_velocity_from_stances`]), m/s in ground.
     pub optical_floor_velocity: Vector3<f64>,
+    /// Whether the model is the one the trial's optical IK was solved for (its `[files]
+    /// model`). On another model the IK's coordinates, taken by name, place the feet only
+    /// approximately, which the contact prediction on that motion feels most.
+    pub ik_model: bool,
     /// The predicted centres of pressure against the carried plates' (None without that run).
     pub cop_carried: Option<CopAgainstCarried>,
     /// Every rotational coordinate the IMU-driven fit moves and the optical IK has: the mean
@@ -675,6 +679,7 @@ pub fn evaluate_with(
             (builtin(height), "built-in lower-limb model".to_string())
         }
     };
+    let ik_model = chosen.is_some() && chosen == spec.model_path();
     let ik_path = spec.ik_path().ok_or_else(|| {
         GrfEvalError::Input(format!(
             "{}: the optical reference needs [files] ik = \"….mot\"",
@@ -1233,6 +1238,7 @@ pub fn evaluate_with(
         ceiling_carried,
         optical_predicted,
         optical_floor_velocity,
+        ik_model,
         cop_carried,
         coordinate_offsets,
         predicted,
@@ -1383,8 +1389,14 @@ pub fn table(r: &KineticsReport) -> String {
     if !r.optical_predicted.is_empty() {
         let v = r.optical_floor_velocity;
         s += &format!(
-            "The contact model on the optical IK's motion (OMC-PGRF; contact speeds against the floor's velocity from the stance feet, {:+.2} m/s forward, {:+.2} lateral; the seed's: grf_vertical 0.99 / 5.9 %BW, grf_ap 0.96 / 3.7): ",
-            v.x, v.z
+            "The contact model on the optical IK's motion (OMC-PGRF; contact speeds against the floor's velocity from the stance feet, {:+.2} m/s forward, {:+.2} lateral; the seed's: grf_vertical 0.99 / 5.9 %BW, grf_ap 0.96 / 3.7{}): ",
+            v.x,
+            v.z,
+            if r.ik_model {
+                ""
+            } else {
+                "; the IK was solved for the trial's own model, so on this one its feet stand only approximately"
+            }
         );
         s += &agreements_line(&r.optical_predicted);
         s += "\n";
