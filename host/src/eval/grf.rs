@@ -74,6 +74,57 @@ pub struct GrfReport {
     pub components: Vec<Component>,
 }
 
+/// The six ground reaction components in ground's axes: forces X, Y, Z then moments X, Y, Z.
+pub(crate) const GROUND_COMPONENTS: [&str; 6] = [
+    "grf_ap",
+    "grf_vertical",
+    "grf_ml",
+    "grm_frontal",
+    "grm_transverse",
+    "grm_sagittal",
+];
+
+/// A force and moment as the six components' units: %BW and %BW·BH.
+pub(crate) fn percent_bw(f: Vector3<f64>, m: Vector3<f64>, bw: f64, bwbh: f64) -> [f64; 6] {
+    [
+        f.x / bw,
+        f.y / bw,
+        f.z / bw,
+        m.x / bwbh,
+        m.y / bwbh,
+        m.z / bwbh,
+    ]
+    .map(|v| v * 100.0)
+}
+
+/// One foot's plate samples over a stance `(side, t0, t1)`: their times and the six components
+/// ([`percent_bw`]), the moments about the floor point under `pelvis_at(t)`.
+pub(crate) fn plate_stance(
+    forces: &Force,
+    (side, t0, t1): (usize, f64, f64),
+    pelvis_at: impl Fn(f64) -> Vector3<f64>,
+    bw: f64,
+    bwbh: f64,
+) -> (Vec<f64>, Vec<Vec<f64>>) {
+    let mut series: Vec<Vec<f64>> = vec![Vec::new(); 6];
+    let mut times = Vec::new();
+    for i in 0..forces.t.len() {
+        let t = forces.t[i];
+        if t < t0 || t > t1 {
+            continue;
+        }
+        let pelvis = pelvis_at(t);
+        let f = forces.f[side][i];
+        let m = (forces.p[side][i] - Vector3::new(pelvis.x, 0.0, pelvis.z)).cross(&f)
+            + Vector3::new(0.0, forces.ty[side][i], 0.0);
+        for (s, v) in series.iter_mut().zip(percent_bw(f, m, bw, bwbh)) {
+            s.push(v);
+        }
+        times.push(t);
+    }
+    (times, series)
+}
+
 /// The GRF&M components in the seed's table order.
 pub const TABLE_ORDER: [&str; 6] = [
     "grf_ap",
@@ -256,46 +307,23 @@ pub fn evaluate(spec_path: &Path, seed: u64) -> Result<GrfReport, GrfEvalError> 
         .iter()
         .map(|f| f.t.micros as f64 * 1e-6 - motion.sim_time(0.0) + motion.trial_t0)
         .collect();
-    let reference = |pelvis: Vector3<f64>| Vector3::new(pelvis.x, 0.0, pelvis.z);
     // Force in %BW and moment in %BW·BH, appended to the six component series.
     let push_normalised = |series: &mut Vec<Vec<f64>>, f: Vector3<f64>, m: Vector3<f64>| {
-        let v = [
-            f.x / bw,
-            f.y / bw,
-            f.z / bw,
-            m.x / bwbh,
-            m.y / bwbh,
-            m.z / bwbh,
-        ];
-        for (s, v) in series.iter_mut().zip(v) {
-            s.push(v * 100.0);
+        for (s, v) in series.iter_mut().zip(percent_bw(f, m, bw, bwbh)) {
+            s.push(v);
         }
     };
-    let names = [
-        "grf_ap",
-        "grf_vertical",
-        "grf_ml",
-        "grm_frontal",
-        "grm_transverse",
-        "grm_sagittal",
-    ];
+    let names = GROUND_COMPONENTS;
     let mut curves: Vec<Vec<(Vec<f64>, Vec<f64>)>> = vec![Vec::new(); names.len()];
     for &(side, t0, t1) in &stance {
         // Measured: 6 components over the stance.
-        let mut meas: Vec<Vec<f64>> = vec![Vec::new(); 6];
-        let mut tm = Vec::new();
-        for i in 0..forces.t.len() {
-            let t = forces.t[i];
-            if t < t0 || t > t1 {
-                continue;
-            }
-            let pelvis = motion.poses(motion.sim_time(t))[0].origin;
-            let f = forces.f[side][i];
-            let m = (forces.p[side][i] - reference(pelvis)).cross(&f)
-                + Vector3::new(0.0, forces.ty[side][i], 0.0);
-            push_normalised(&mut meas, f, m);
-            tm.push(t);
-        }
+        let (tm, meas) = plate_stance(
+            &forces,
+            (side, t0, t1),
+            |t| motion.poses(motion.sim_time(t))[0].origin,
+            bw,
+            bwbh,
+        );
         let mut pred: Vec<Vec<f64>> = vec![Vec::new(); 6];
         let mut tp = Vec::new();
         for (k, fr) in frames.iter().enumerate() {

@@ -15,7 +15,8 @@
 //! both runs over the overlapping time (unfiltered optical IK against the fitted coordinates).
 
 use super::grf::{
-    push_stance_curves, read_forces, seed_figures, stances, Component, GrfEvalError, GrfReport,
+    percent_bw, plate_stance, push_stance_curves, read_forces, seed_figures, stances, Component,
+    GrfEvalError, GrfReport, GROUND_COMPONENTS,
 };
 use crate::kinetics::mapping::{Landmarks, Mapping};
 use crate::kinetics::{kinematics_from_frames, measured, predict, Kinetics, KineticsOptions};
@@ -477,7 +478,6 @@ const ANGLES: [(&str, &str, f64); 6] = [
     ("hip_flexion", "hip_flexion", 1.0),
 ];
 
-/// Row `t`'s value of column `c`, linear between the rows around `t` (clamped at the ends).
 /// The six ground reaction components (`grf_*` in %BW, `grm_*` in %BW·BH about the pelvis'
 /// ground projection) of a prediction against the plates over every stance, with the seed's
 /// figures. `reference_pelvis` is the optical motion's pelvis origin on its times (the
@@ -491,44 +491,16 @@ fn ground_components(
     bw: f64,
     bwbh: f64,
 ) -> Vec<Component> {
-    let grf_names = [
-        "grf_ap",
-        "grf_vertical",
-        "grf_ml",
-        "grm_frontal",
-        "grm_transverse",
-        "grm_sagittal",
-    ];
     let mut curves: Vec<Vec<(Vec<f64>, Vec<f64>)>> = vec![Vec::new(); 6];
-    let normalised = |f: Vector3<f64>, m: Vector3<f64>| {
-        [
-            f.x / bw,
-            f.y / bw,
-            f.z / bw,
-            m.x / bwbh,
-            m.y / bwbh,
-            m.z / bwbh,
-        ]
-        .map(|v| v * 100.0)
-    };
+    let normalised = |f: Vector3<f64>, m: Vector3<f64>| percent_bw(f, m, bw, bwbh);
     for &(side, t0, t1) in stance {
-        let mut meas: Vec<Vec<f64>> = vec![Vec::new(); 6];
-        let mut tm = Vec::new();
-        for i in 0..forces.t.len() {
-            let t = forces.t[i];
-            if t < t0 || t > t1 {
-                continue;
-            }
-            let pel = interp(reference_times, reference_pelvis, t);
-            let reference_point = Vector3::new(pel.x, 0.0, pel.z);
-            let f = forces.f[side][i];
-            let m = (forces.p[side][i] - reference_point).cross(&f)
-                + Vector3::new(0.0, forces.ty[side][i], 0.0);
-            for (s, v) in meas.iter_mut().zip(normalised(f, m)) {
-                s.push(v);
-            }
-            tm.push(t);
-        }
+        let (tm, meas) = plate_stance(
+            forces,
+            (side, t0, t1),
+            |t| interp(reference_times, reference_pelvis, t),
+            bw,
+            bwbh,
+        );
         let mut pred: Vec<Vec<f64>> = vec![Vec::new(); 6];
         let mut tp = Vec::new();
         for (k, &t) in predicted.times.iter().enumerate() {
@@ -550,7 +522,7 @@ fn ground_components(
         }
         push_stance_curves(&mut curves, (&tm, &meas), (&tp, &pred), (t0, t1));
     }
-    grf_names
+    GROUND_COMPONENTS
         .iter()
         .zip(curves)
         .map(|(name, c)| Component::ground_reaction(name, c, seed(name)))
@@ -593,6 +565,7 @@ pub fn floor_velocity_from_stances(
     (n > 0).then(|| (sum / n as f64, n))
 }
 
+/// Row `t`'s value of column `c`, linear between the rows around `t` (clamped at the ends).
 fn interp_scalar(times: &[f64], rows: &[Vec<f64>], c: usize, t: f64) -> f64 {
     let i = times.partition_point(|&x| x < t);
     if i == 0 {
