@@ -279,6 +279,7 @@ fn contact_criterion_options_out_of_range_are_refused_naming_the_option() {
             "--friction-edge-weight inf",
         ),
         (&["--contact-speed", "0"][..], "--contact-speed 0"),
+        (&["--limb-axial-weight=-1"][..], "--limb-axial-weight -1"),
     ] {
         let out = std::process::Command::new(env!("CARGO_BIN_EXE_stride"))
             .args(["eval", "kinetics", "--trial", "no_such_trial.toml"])

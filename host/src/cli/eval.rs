@@ -59,6 +59,11 @@ pub struct KineticsArgs {
     /// Drive the model's whole-body linear momentum by the hub's Newton–Euler total force.
     #[arg(long)]
     pub hub_total_force: bool,
+    /// Weight of the thighs' and shanks' orientation errors about their long axes in the
+    /// orientation fit, relative to the other axes' 1 (OpenSense: 1). Below 1 the fit trusts a
+    /// limb sensor's axial turn less, where soft tissue and registration err most.
+    #[arg(long, default_value_t = 1.0)]
+    pub limb_axial_weight: f64,
     /// Register the model's pelvis and torso to stride's segment definitions on the model's
     /// markers (those the trial's [segments] pelvis and trunk name) rather than taking the
     /// model's default pose for the N-pose.
@@ -310,6 +315,13 @@ fn kinetics(a: KineticsArgs) -> Result<(), CliError> {
     opts.contact.edge_weight = a.friction_edge_weight;
     opts.hub_total_force = a.hub_total_force;
     opts.landmark_registration = a.landmark_registration;
+    if !(a.limb_axial_weight.is_finite() && a.limb_axial_weight >= 0.0) {
+        return Err(CliError::InvalidData(format!(
+            "--limb-axial-weight {}: a weight ≥ 0",
+            a.limb_axial_weight
+        )));
+    }
+    opts.ik.limb_axial_weight = a.limb_axial_weight;
     {
         use crate::kinetics::hinge::{AnkleAlignment, AxisSource, KneeAxisAlignment};
         let alignment = match a.knee_axis_turn {

@@ -26,6 +26,14 @@ pub struct IkSettings {
     /// Weight of staying near the previous frame's solution (1/rad²-scaled like the errors):
     /// keeps coordinates the orientations do not observe well from wandering.
     pub smoothness: f64,
+    /// Weight of a thigh's or shank's orientation error about the body's long axis (towards its
+    /// distal joint), relative to the other two axes' 1 (OpenSense: 1, one weight per sensor).
+    /// A limb's rotation about its own long axis is where a skin-mounted sensor's soft-tissue
+    /// artefact and its registration are least certain — thigh and shank cluster rotations
+    /// about the long axis are several times those about the other axes (Leardini et al. 2005,
+    /// *Gait Posture* 21:212–225) — and with a one-degree-of-freedom knee a thigh's and a
+    /// shank's disagreeing long-axis turns can only be met by turning the hip.
+    pub limb_axial_weight: f64,
 }
 
 impl Default for IkSettings {
@@ -34,6 +42,7 @@ impl Default for IkSettings {
             max_iterations: 12,
             tolerance: 1e-7,
             smoothness: 1e-4,
+            limb_axial_weight: 1.0,
         }
     }
 }
@@ -44,6 +53,9 @@ pub struct OrientationIk {
     mapping: Mapping,
     /// Per target: `R_off` (segment → body).
     offsets: Vec<Matrix3<f64>>,
+    /// Per target: the body's long axis (unit, body frame) and `√limb_axial_weight − 1`, for
+    /// thighs and shanks; None for the others.
+    long_axes: Vec<Option<(nalgebra::Vector3<f64>, f64)>>,
     /// Fitted coordinate indices.
     pub fitted: Vec<usize>,
     settings: IkSettings,
@@ -78,6 +90,24 @@ pub fn rotation_vector(r: &Matrix3<f64>) -> nalgebra::Vector3<f64> {
         return Rotation3::from_matrix(r).scaled_axis();
     }
     v * (s.atan2(c) / s)
+}
+
+/// A body's long axis in its own frame: towards the farthest body jointed to it as a child, in
+/// the default pose (a femur's tibia, a tibia's foot; joints whose translation is a function
+/// of their coordinates, as gait2392's knee, included); None for a body without a child away
+/// from its origin.
+pub fn long_axis(model: &Model, body: usize) -> Option<nalgebra::Vector3<f64>> {
+    let mut poses = Vec::new();
+    body_poses(model, &model.default_q(), &mut poses);
+    let me = &poses[body];
+    model
+        .joints
+        .iter()
+        .filter(|j| j.parent_body == body)
+        .map(|j| me.rot.transpose() * (poses[j.child_body].trans - me.trans))
+        .max_by(|a, b| a.norm().total_cmp(&b.norm()))
+        .filter(|v| v.norm() > 1e-6)
+        .map(|v| v.normalize())
 }
 
 /// The rotation about `up` alone that keeps `r`'s heading (its X axis projected on the floor),
@@ -131,6 +161,21 @@ impl OrientationIk {
                 b = model.joints[j].parent_body;
             }
         }
+        let gain = settings.limb_axial_weight.max(0.0).sqrt() - 1.0;
+        let long_axes = mapping
+            .targets
+            .iter()
+            .map(|t| {
+                use stride_core::body::Segment as S;
+                let limb = matches!(
+                    t.segment,
+                    S::RightUpperLeg | S::LeftUpperLeg | S::RightLowerLeg | S::LeftLowerLeg
+                );
+                (limb && gain != 0.0)
+                    .then(|| long_axis(model, t.body).map(|a| (a, gain)))
+                    .flatten()
+            })
+            .collect();
         let fitted = (0..model.coordinates.len())
             .filter(|&c| {
                 let k = &model.coordinates[c];
@@ -140,6 +185,7 @@ impl OrientationIk {
         Self {
             mapping,
             offsets,
+            long_axes,
             fitted,
             settings,
             poses,
@@ -166,7 +212,10 @@ impl OrientationIk {
         body_poses(model, q, &mut self.poses);
         for (k, t) in self.mapping.targets.iter().enumerate() {
             let target = measured[t.segment.index()] * self.offsets[k];
-            let e = rotation_vector(&(self.poses[t.body].rot.transpose() * target));
+            let mut e = rotation_vector(&(self.poses[t.body].rot.transpose() * target));
+            if let Some((a, gain)) = &self.long_axes[k] {
+                e += a * (gain * a.dot(&e));
+            }
             let w = t.weight.sqrt();
             for i in 0..3 {
                 out[3 * k + i] = w * e[i];
@@ -224,17 +273,17 @@ impl OrientationIk {
                 break;
             }
         }
-        self.residual(model, q, measured, &mut r);
         let n = self.mapping.targets.len().max(1) as f64;
-        // Unweighted errors (the residual carries √weight).
+        // Each body's whole orientation error, unweighted (the residual carries the weights).
+        body_poses(model, q, &mut self.poses);
         let per_target: Vec<f64> = self
             .mapping
             .targets
             .iter()
             .enumerate()
             .map(|(k, t)| {
-                let w = t.weight.max(1e-12);
-                ((0..3).map(|i| r[3 * k + i] * r[3 * k + i]).sum::<f64>() / w).sqrt()
+                let target = measured[t.segment.index()] * self.offsets[k];
+                rotation_vector(&(self.poses[t.body].rot.transpose() * target)).norm()
             })
             .collect();
         let ss: f64 = per_target.iter().map(|e| e * e).sum();
@@ -251,6 +300,58 @@ mod tests {
     use super::*;
     use crate::builtin_model::{lower_limb, Subject};
     use crate::kinetics::mapping::Mapping;
+
+    #[test]
+    fn a_thighs_axial_twist_moves_the_hip_less_when_the_long_axis_weighs_less() {
+        let model = lower_limb(&Subject::new(1.75, 70.0));
+        let mapping = Mapping::default_for(&model).expect("maps");
+        let femur = model.body_index("femur_r").expect("femur");
+        // The femur's long axis runs from hip to knee: mostly along the body's −Y.
+        let axis = long_axis(&model, femur).expect("a child below");
+        assert!(axis.y < -0.95, "{axis:?}");
+        let q0 = model.default_q();
+        let mut poses = Vec::new();
+        body_poses(&model, &q0, &mut poses);
+        let mut cal = vec![Matrix3::identity(); stride_core::body::SEGMENT_COUNT];
+        for t in &mapping.targets {
+            cal[t.segment.index()] = poses[t.body].rot;
+        }
+        // Stance-like pose with the knee bent, so the shank's direction shows the hip's rotation.
+        let mut q_true = q0.clone();
+        for (name, v) in [("hip_flexion_r", 0.3), ("knee_angle_r", -0.7)] {
+            q_true[model.coordinate_index(name).expect(name)] = v;
+        }
+        body_poses(&model, &q_true, &mut poses);
+        let mut measured = vec![Matrix3::identity(); stride_core::body::SEGMENT_COUNT];
+        for t in &mapping.targets {
+            measured[t.segment.index()] = poses[t.body].rot;
+        }
+        // The thigh sensor turns 10° about the bone on the skin.
+        let thigh = stride_core::body::Segment::RightUpperLeg.index();
+        let twist = crate::osim::model::axis_rotation(&axis, 10f64.to_radians());
+        measured[thigh] = poses[femur].rot * twist * poses[femur].rot.transpose() * measured[thigh];
+        let rotation = model
+            .coordinate_index("hip_rotation_r")
+            .expect("hip rotation");
+        let fit = |w: f64| {
+            let settings = IkSettings {
+                limb_axial_weight: w,
+                ..IkSettings::default()
+            };
+            let mut ik = OrientationIk::new(&model, mapping.clone(), &cal, settings);
+            let mut q = q0.clone();
+            let quality = ik.solve(&model, &measured, &mut q);
+            (q[rotation].to_degrees().abs(), quality)
+        };
+        let (seed, q_seed) = fit(1.0);
+        let (light, q_light) = fit(0.01);
+        // With equal weights the hip turns by a good part of the twist; discounting the limb's
+        // axial error leaves it close to the truth (0).
+        assert!(seed > 2.0, "{seed}°");
+        assert!(light < 0.3 * seed, "{light}° vs {seed}°");
+        // The reported error is the whole, unweighted one: the twist is still there to see.
+        assert!(q_light.per_target.iter().cloned().fold(0.0, f64::max) > q_seed.rms_error);
+    }
 
     #[test]
     fn recovers_the_joint_angles_that_made_the_orientations() {
