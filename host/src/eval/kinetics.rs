@@ -532,14 +532,16 @@ fn ground_components(
 /// The floor's velocity as the optical stance feet show it: the mean horizontal velocity of
 /// each foot's calcaneus over the middle 40 % of its plate stances (foot flat), m/s in ground,
 /// with the number of frames averaged. A treadmill's belt shows as about −1 m/s along X; a lab
-/// floor as a few cm/s. None without a model foot or a frame in any stance.
+/// floor as a few cm/s. `ankle_height` as [`KineticsOptions::ankle_height`]. None without a
+/// model foot or a frame in any stance.
 pub fn floor_velocity_from_stances(
     model: &Model,
+    ankle_height: f64,
     times: &[f64],
     q: &[Vec<f64>],
     stance: &[(usize, f64, f64)],
 ) -> Option<(Vector3<f64>, usize)> {
-    let feet = crate::kinetics::contact::foot_geometry(model, 0.257).ok()?;
+    let feet = crate::kinetics::contact::foot_geometry(model, ankle_height).ok()?;
     let mut poses = Vec::new();
     let mut at = |k: usize, body: usize| {
         body_poses(model, &q[k], &mut poses);
@@ -827,8 +829,8 @@ pub fn evaluate_with(
             });
         }
     }
-    // Each joint's proximodistal force of a ceiling run against OMC-MGRF over the stances.
-    let ceiling_of = |ck: &Kinetics| {
+    // Each joint's proximodistal force of a run (a ceiling, OMC-PGRF) against OMC-MGRF over the stances.
+    let pd_agreements = |ck: &Kinetics| {
         let mut out = Vec::new();
         for (joint, fnames, _) in JOINTS {
             let mut curve = Vec::new();
@@ -854,7 +856,7 @@ pub fn evaluate_with(
     };
     let ceiling = ceiling_kinetics
         .as_ref()
-        .map(ceiling_of)
+        .map(pd_agreements)
         .unwrap_or_default();
     // The same with the IMU-driven motion's own pelvis translation and the plates' loads
     // carried by the feet from the optical motion: the motion's effect on the joint reactions
@@ -895,7 +897,7 @@ pub fn evaluate_with(
     };
     let ceiling_carried = carried_kinetics
         .as_ref()
-        .map(ceiling_of)
+        .map(pd_agreements)
         .unwrap_or_default();
     // OMC-PGRF: the same prediction on the optical motion.
     let optical_predicted = {
@@ -903,21 +905,25 @@ pub fn evaluate_with(
         // The optical motion is in the lab: on a treadmill its stance feet ride the belt, and
         // the seed's speed threshold means slip on the surface the foot stands on.
         let mut optical_opts = opts.clone();
-        if let Some((v, _)) =
-            floor_velocity_from_stances(&model, &omc_motion.times, &omc_motion.q, &stance)
-        {
+        if let Some((v, _)) = floor_velocity_from_stances(
+            &model,
+            opts.ankle_height,
+            &omc_motion.times,
+            &omc_motion.q,
+            &stance,
+        ) {
             optical_opts.contact.floor_velocity = v;
         }
         let floor_velocity = optical_opts.contact.floor_velocity;
         match predict(&model, &omc_motion, mass, &optical_opts, &mut quiet) {
             Ok(k) => {
-                let pelvis = pelvis_origins(&model, &omc_motion.q);
-                let mut out: Vec<(&'static str, crate::metrics::Agreement)> = ground(&k, &pelvis)
-                    .into_iter()
-                    .map(|c| (c.name, c.agreement))
-                    .collect();
+                let mut out: Vec<(&'static str, crate::metrics::Agreement)> =
+                    ground(&k, &omc_pelvis)
+                        .into_iter()
+                        .map(|c| (c.name, c.agreement))
+                        .collect();
                 out.sort_by_key(|(n, _)| super::grf::TABLE_ORDER.iter().position(|t| t == n));
-                out.extend(ceiling_of(&k));
+                out.extend(pd_agreements(&k));
                 (out, floor_velocity)
             }
             Err(e) => {
