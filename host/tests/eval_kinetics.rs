@@ -105,6 +105,30 @@ fn imu_driven_kinetics_on_subject01_walk1_meet_the_goals_reached_so_far() {
         "{:?}",
         r.optical_predicted
     );
+    // Contact forces held continuous across frames (30 ms): the hand-over between the feet
+    // follows the plates more closely, on the IMU motion and the optical one alike.
+    let mut held = stride_host::kinetics::KineticsOptions::default();
+    held.contact.continuity_s = Some(0.03);
+    let c = stride_host::eval::kinetics::evaluate(&trial, None, 1, &held).expect("evaluates");
+    let held_get = |name: &str| {
+        c.report
+            .components
+            .iter()
+            .find(|k| k.name == name)
+            .map(|k| k.agreement)
+            .expect(name)
+    };
+    for name in ["grf_ap", "grf_vertical", "knee_force_pd", "hip_force_pd"] {
+        let (a, b) = (held_get(name), get(name));
+        assert!(a.rho > b.rho && a.rmsd < b.rmsd, "{name}: {a:?} vs {b:?}");
+    }
+    let held_optical = c
+        .optical_predicted
+        .iter()
+        .find(|(n, _)| *n == "hip_force_pd")
+        .map(|(_, a)| *a)
+        .expect("optical hip");
+    assert!(held_optical.rho > optical("hip_force_pd").rho);
     // The bounded residuals balance most of the trial; the rest is reported, not hidden.
     assert!(
         r.residual_frames < r.trial_frames / 10,
@@ -280,6 +304,7 @@ fn contact_criterion_options_out_of_range_are_refused_naming_the_option() {
         ),
         (&["--contact-speed", "0"][..], "--contact-speed 0"),
         (&["--limb-axial-weight=-1"][..], "--limb-axial-weight -1"),
+        (&["--contact-continuity", "0"][..], "--contact-continuity 0"),
     ] {
         let out = std::process::Command::new(env!("CARGO_BIN_EXE_stride"))
             .args(["eval", "kinetics", "--trial", "no_such_trial.toml"])

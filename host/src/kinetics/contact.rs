@@ -65,6 +65,16 @@ pub struct ContactParams {
     /// foot's slip on the surface it stands on. Zero (the default) for a floor at rest, and
     /// for IMU-driven motion, whose world is the stance foot's surface by construction.
     pub floor_velocity: Vector3<f64>,
+    /// Continuity of the contact forces across frames, as a time constant τ (s): each contact
+    /// actuator's criterion gains `μ (a − a₀)²`, with `a₀` the force it had in the previous
+    /// frame over its strength now and `μ = (τ/Δt)²` (so the term is `τ² ȧ²` whatever the frame
+    /// rate). A foot's load then builds and falls over time as a sole's does, instead of
+    /// jumping to each frame's cheapest split. None (the default): the seed's per-frame
+    /// criterion. On subject01 walk1 (gait2392, on/off activation) 0.03–0.07 s raise every
+    /// ground and joint figure on the optical motion (hip PD 0.899 → 0.925–0.934, AP 0.972 →
+    /// 0.981–0.984, vertical RMSD 4.7 → 3.7–4.2 %BW) and on the IMU one (hip 0.856 →
+    /// 0.868–0.885, knee 0.952 → 0.965–0.976, AP 0.954 → 0.980–0.985).
+    pub continuity_s: Option<f64>,
 }
 
 /// How a foot's contact strength is shared among its points.
@@ -192,6 +202,7 @@ impl Default for ContactParams {
             exponent: None,
             edge_weight: 1.0,
             floor_velocity: Vector3::zeros(),
+            continuity_s: None,
         }
     }
 }

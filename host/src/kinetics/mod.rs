@@ -646,6 +646,8 @@ struct Problem<'a> {
     pub dual_frames: usize,
     pub conic_frames: usize,
     layout: crate::osim::recruit::Layout,
+    /// Per actuator `(μ, a₀)` for [`DualRecruiter::prior`]; empty: none.
+    prior: Vec<(f64, f64)>,
 }
 
 impl<'a> Problem<'a> {
@@ -706,6 +708,7 @@ impl<'a> Problem<'a> {
             fallback: None,
             dual_frames: 0,
             conic_frames: 0,
+            prior: Vec::new(),
             layout,
         }
     }
@@ -823,6 +826,8 @@ pub fn predict(
         ));
         floor
     };
+    // Each contact actuator's force in the previous frame (N), for the continuity option.
+    let mut previous: Vec<f64> = Vec::new();
     for f in 0..motion.times.len() {
         let (q, u, a) = (&motion.q[f], &motion.u[f], &motion.a[f]);
         let c0 = Clock::now();
@@ -850,7 +855,26 @@ pub fn predict(
             }
         }
         let c3 = Clock::now();
+        // Continuity (an option): each contact actuator's activation held towards the force it
+        // had in the previous frame, in this frame's strength.
+        if let (Some(tau), true) = (opts.contact.continuity_s, f > 0 && !previous.is_empty()) {
+            let dt = motion.times[f] - motion.times[f - 1];
+            let mu = if dt > 0.0 { (tau / dt).powi(2) } else { 0.0 };
+            prob.prior.clear();
+            prob.prior.resize(prob.layout.actuators.len(), (0.0, 0.0));
+            for (i, &f_prev) in previous.iter().enumerate() {
+                let s_now = strength * act[i / 5];
+                if s_now > 0.0 {
+                    prob.prior[nm + na + i] = (mu, f_prev / s_now);
+                }
+            }
+        }
         let (x, failure) = solve_frame(&mut prob)?;
+        if opts.contact.continuity_s.is_some() {
+            previous.clear();
+            previous
+                .extend((0..prob.contacts.len()).map(|i| x[nm + na + i] * strength * act[i / 5]));
+        }
         let c4 = Clock::now();
         // Contact forces → per-foot reactions and body loads.
         let mut loads: Vec<BodyLoad> = Vec::new();
@@ -1031,6 +1055,7 @@ fn solve_frame(prob: &mut Problem) -> Result<(Vec<f64>, Option<String>), Kinetic
     let dual_wide = prob
         .dual_wide
         .get_or_insert_with(|| DualRecruiter::new(wide.clone()));
+    dual_wide.prior = prob.prior.clone();
     let dw = dual_wide.solve(&prob.coeff, &prob.rhs);
     if dw.converged {
         let within = prob
@@ -1050,6 +1075,7 @@ fn solve_frame(prob: &mut Problem) -> Result<(Vec<f64>, Option<String>), Kinetic
             d.max_iterations = 30;
             d
         });
+        dual.prior = prob.prior.clone();
         let d = dual.solve(&prob.coeff, &prob.rhs);
         if d.converged {
             return Ok((d.activations, None));
@@ -1304,6 +1330,30 @@ mod criterion_tests {
         let mass: f64 = model.bodies.iter().map(|b| b.mass).sum();
         let mut warnings = Vec::new();
         predict(&model, &motion, mass, opts, &mut warnings).expect("standing frame")
+    }
+
+    #[test]
+    fn continuity_leaves_a_steady_stance_as_it_is() {
+        // Standing still, each frame's optimum is the last one's: holding the contact forces
+        // towards their previous values changes nothing, at any time constant.
+        let model = lower_limb(&Subject::new(1.75, 70.0));
+        let weight: f64 = model.bodies.iter().map(|b| b.mass).sum::<f64>() * model.gravity.norm();
+        let seed = standing(&KineticsOptions::default());
+        for tau in [0.01, 0.05, 0.5] {
+            let held = standing(&KineticsOptions {
+                contact: ContactParams {
+                    continuity_s: Some(tau),
+                    ..ContactParams::default()
+                },
+                ..KineticsOptions::default()
+            });
+            for (a, b) in held.feet.iter().flatten().zip(seed.feet.iter().flatten()) {
+                assert!(
+                    (a.force - b.force).norm() < 1e-6 * weight,
+                    "τ {tau}: {a:?} vs {b:?}"
+                );
+            }
+        }
     }
 
     #[test]

@@ -782,6 +782,11 @@ pub struct DualRecruiter {
     pub max_iterations: u32,
     /// Largest row residual accepted, relative to each row's largest coefficient.
     pub tolerance: f64,
+    /// Per actuator `(μ, a₀)`: a term `μ (a − a₀)²` added to its criterion (a previous frame's
+    /// activation, for continuity); empty or `μ = 0`: none. Closed forms exist for the
+    /// exponents 2 and 3, which are the ones a layout takes. The conic [`Recruiter`] has no such
+    /// term: frames that fall back to it are solved without it.
+    pub prior: Vec<(f64, f64)>,
 }
 
 /// Outcome of [`DualRecruiter::solve`].
@@ -802,6 +807,7 @@ impl DualRecruiter {
             lambda: vec![0.0; n],
             max_iterations: 60,
             tolerance: 1e-8,
+            prior: Vec::new(),
         }
     }
 
@@ -830,10 +836,34 @@ impl DualRecruiter {
             *s = if *s > 0.0 { 1.0 / *s } else { 1.0 };
         }
         let b: Vec<f64> = (0..n).map(|r| tau[r] * scale[r]).collect();
+        let prior = &self.prior;
         let activation = |i: usize, s: f64| -> (f64, f64) {
             let a = &acts[i];
             let p = p_of[i];
             let w = a.weight.max(1e-12);
+            if let Some(&(mu, a0)) = prior.get(i).filter(|(mu, _)| *mu > 0.0) {
+                // Stationarity of w|a|^p + μ(a − a₀)² − s a: p w |a|^{p−1} sgn a + 2μ a = S,
+                // S = s + 2μ a₀; closed form for p = 2 and 3.
+                let big_s = s + 2.0 * mu * a0;
+                let raw = if p == 2.0 {
+                    big_s / (2.0 * w + 2.0 * mu)
+                } else {
+                    let sg = if big_s >= 0.0 { 1.0 } else { -1.0 };
+                    sg * (-2.0 * mu + (4.0 * mu * mu + 12.0 * w * big_s.abs()).sqrt()) / (6.0 * w)
+                };
+                return if raw <= a.lower {
+                    (a.lower, 0.0)
+                } else if raw >= a.upper {
+                    (a.upper, 0.0)
+                } else {
+                    let curv = if p == 2.0 {
+                        2.0 * w
+                    } else {
+                        6.0 * w * raw.abs()
+                    };
+                    (raw, 1.0 / (curv + 2.0 * mu))
+                };
+            }
             let mag = (s.abs() / (p * w)).powf(1.0 / (p - 1.0));
             let raw = if s >= 0.0 { mag } else { -mag };
             if raw <= a.lower {
@@ -868,6 +898,9 @@ impl DualRecruiter {
                 a[i] = ai;
                 d[i] = di;
                 g += acts[i].weight * ai.abs().powf(p_of[i]) - s * ai;
+                if let Some(&(mu, a0)) = prior.get(i) {
+                    g += mu * (ai - a0) * (ai - a0);
+                }
                 for (k, &row) in acts[i].coords.iter().enumerate() {
                     r[row] -= c[k] * scale[row] * ai;
                 }
@@ -1084,6 +1117,50 @@ mod dual_tests {
             // Warm-started on the same frame it converges at once.
             let again = dual.solve(&coeff, &tau);
             assert!(again.converged && again.iterations <= 1);
+        }
+    }
+
+    #[test]
+    fn a_prior_at_the_optimum_keeps_it_and_a_prior_at_zero_pulls_towards_zero() {
+        for seed in 0..6 {
+            let (layout, coeff, tau) = problem(seed, 8);
+            let contacts: Vec<usize> = (0..layout.actuators.len())
+                .filter(|&i| layout.actuators[i].name.starts_with('c'))
+                .collect();
+            let base = DualRecruiter::new(layout.clone()).solve(&coeff, &tau);
+            assert!(base.converged, "seed {seed}");
+            // Held towards its own optimum the criterion's optimum does not move (the term's
+            // gradient vanishes there), for either exponent's closed form.
+            for exponent in [2u32, 3] {
+                let mut l = layout.clone();
+                l.exponent = exponent;
+                let plain = DualRecruiter::new(l.clone()).solve(&coeff, &tau);
+                let mut held = DualRecruiter::new(l);
+                held.prior = plain.activations.iter().map(|&a| (5.0, a)).collect();
+                let s = held.solve(&coeff, &tau);
+                assert!(s.converged, "seed {seed}, p {exponent}");
+                for (a, b) in s.activations.iter().zip(&plain.activations) {
+                    assert!(
+                        (a - b).abs() < 1e-6,
+                        "seed {seed}, p {exponent}: {a} vs {b}"
+                    );
+                }
+            }
+            // Held towards zero, the contacts carry less, the balance still holds.
+            let mut pulled = DualRecruiter::new(layout.clone());
+            pulled.prior = vec![(0.0, 0.0); layout.actuators.len()];
+            for &i in &contacts {
+                pulled.prior[i] = (50.0, 0.0);
+            }
+            let s = pulled.solve(&coeff, &tau);
+            assert!(s.converged, "seed {seed}");
+            let load = |a: &[f64]| contacts.iter().map(|&i| a[i]).sum::<f64>();
+            assert!(
+                load(&s.activations) < load(&base.activations),
+                "seed {seed}: {} vs {}",
+                load(&s.activations),
+                load(&base.activations)
+            );
         }
     }
 
