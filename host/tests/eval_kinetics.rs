@@ -8,19 +8,25 @@ fn trial() -> Option<PathBuf> {
     Some(stride_sim::data::repo_root().join("trials/gait2392_subject01_walk1.toml"))
 }
 
+/// A component's agreement in a report (GRF&M, joint angles and reactions alike).
+fn component(
+    r: &stride_host::eval::kinetics::KineticsReport,
+    name: &str,
+) -> stride_host::metrics::Agreement {
+    r.report
+        .components
+        .iter()
+        .find(|c| c.name == name)
+        .map(|c| c.agreement)
+        .unwrap_or_else(|| panic!("no component {name}"))
+}
+
 #[test]
 fn imu_driven_kinetics_on_subject01_walk1_meet_the_goals_reached_so_far() {
     let Some(trial) = trial() else { return };
     let opts = stride_host::kinetics::KineticsOptions::default();
     let r = stride_host::eval::kinetics::evaluate(&trial, None, 1, &opts).expect("evaluates");
-    let get = |name: &str| {
-        r.report
-            .components
-            .iter()
-            .find(|c| c.name == name)
-            .map(|c| c.agreement)
-            .expect(name)
-    };
+    let get = |name: &str| component(&r, name);
     assert_eq!(r.report.stances, 2);
     let v = get("grf_vertical");
     assert!(v.rho >= 0.99 && v.rmsd <= 6.0, "vertical {v:?}");
@@ -110,16 +116,8 @@ fn imu_driven_kinetics_on_subject01_walk1_meet_the_goals_reached_so_far() {
     let mut held = stride_host::kinetics::KineticsOptions::default();
     held.contact.continuity_s = Some(0.03);
     let c = stride_host::eval::kinetics::evaluate(&trial, None, 1, &held).expect("evaluates");
-    let held_get = |name: &str| {
-        c.report
-            .components
-            .iter()
-            .find(|k| k.name == name)
-            .map(|k| k.agreement)
-            .expect(name)
-    };
     for name in ["grf_ap", "grf_vertical", "knee_force_pd", "hip_force_pd"] {
-        let (a, b) = (held_get(name), get(name));
+        let (a, b) = (component(&c, name), get(name));
         assert!(a.rho > b.rho && a.rmsd < b.rmsd, "{name}: {a:?} vs {b:?}");
     }
     let held_optical = c
@@ -179,14 +177,7 @@ fn the_built_in_model_driven_by_the_imus_beats_the_seeds_predicted_ground_reacti
     assert_eq!(r.model, "built-in lower-limb model");
     // The optical IK was solved for gait2392: the report says its motion is borrowed here.
     assert!(!r.ik_model);
-    let get = |name: &str| {
-        r.report
-            .components
-            .iter()
-            .find(|c| c.name == name)
-            .map(|c| c.agreement)
-            .expect(name)
-    };
+    let get = |name: &str| component(&r, name);
     // The seed's IMC-PGRF figures (Karatsidis et al., Table 2): vertical 0.97 / 9.3 %BW, AP
     // 0.91 / 5.5, ML 0.80 / 2.1, sagittal GRM 0.91.
     let v = get("grf_vertical");

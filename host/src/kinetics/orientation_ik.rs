@@ -301,6 +301,17 @@ mod tests {
     use crate::builtin_model::{lower_limb, Subject};
     use crate::kinetics::mapping::Mapping;
 
+    /// The mapped bodies' orientations at `q`, indexed by segment (identity elsewhere).
+    fn segment_orientations(model: &Model, mapping: &Mapping, q: &[f64]) -> Vec<Matrix3<f64>> {
+        let mut poses = Vec::new();
+        body_poses(model, q, &mut poses);
+        let mut out = vec![Matrix3::identity(); stride_core::body::SEGMENT_COUNT];
+        for t in &mapping.targets {
+            out[t.segment.index()] = poses[t.body].rot;
+        }
+        out
+    }
+
     #[test]
     fn a_thighs_axial_twist_moves_the_hip_less_when_the_long_axis_weighs_less() {
         let model = lower_limb(&Subject::new(1.75, 70.0));
@@ -310,22 +321,15 @@ mod tests {
         let axis = long_axis(&model, femur).expect("a child below");
         assert!(axis.y < -0.95, "{axis:?}");
         let q0 = model.default_q();
+        let cal = segment_orientations(&model, &mapping, &q0);
         let mut poses = Vec::new();
-        body_poses(&model, &q0, &mut poses);
-        let mut cal = vec![Matrix3::identity(); stride_core::body::SEGMENT_COUNT];
-        for t in &mapping.targets {
-            cal[t.segment.index()] = poses[t.body].rot;
-        }
         // Stance-like pose with the knee bent, so the shank's direction shows the hip's rotation.
         let mut q_true = q0.clone();
         for (name, v) in [("hip_flexion_r", 0.3), ("knee_angle_r", -0.7)] {
             q_true[model.coordinate_index(name).expect(name)] = v;
         }
         body_poses(&model, &q_true, &mut poses);
-        let mut measured = vec![Matrix3::identity(); stride_core::body::SEGMENT_COUNT];
-        for t in &mapping.targets {
-            measured[t.segment.index()] = poses[t.body].rot;
-        }
+        let mut measured = segment_orientations(&model, &mapping, &q_true);
         // The thigh sensor turns 10° about the bone on the skin.
         let thigh = stride_core::body::Segment::RightUpperLeg.index();
         let twist = crate::osim::model::axis_rotation(&axis, 10f64.to_radians());
@@ -358,13 +362,8 @@ mod tests {
         let model = lower_limb(&Subject::new(1.75, 70.0));
         let mapping = Mapping::default_for(&model).expect("maps");
         let q0 = model.default_q();
-        let mut poses = Vec::new();
-        body_poses(&model, &q0, &mut poses);
         // Calibration: the segments in the model's default pose.
-        let mut cal = vec![Matrix3::identity(); stride_core::body::SEGMENT_COUNT];
-        for t in &mapping.targets {
-            cal[t.segment.index()] = poses[t.body].rot;
-        }
+        let cal = segment_orientations(&model, &mapping, &q0);
         let mut ik = OrientationIk::new(&model, mapping.clone(), &cal, IkSettings::default());
         // A mid-swing-like pose.
         let mut q_true = q0.clone();
@@ -385,11 +384,7 @@ mod tests {
             let c = model.coordinate_index(name).expect(name);
             q_true[c] = v;
         }
-        body_poses(&model, &q_true, &mut poses);
-        let mut measured = vec![Matrix3::identity(); stride_core::body::SEGMENT_COUNT];
-        for t in &mapping.targets {
-            measured[t.segment.index()] = poses[t.body].rot;
-        }
+        let measured = segment_orientations(&model, &mapping, &q_true);
         let mut q = q0.clone();
         let quality = ik.solve(&model, &measured, &mut q);
         assert!(quality.rms_error < 1e-4, "{quality:?}");
