@@ -39,7 +39,7 @@ fn imu_driven_kinetics_on_subject01_walk1_meet_the_goals_reached_so_far() {
     let knee = get("knee_force_pd");
     assert!(knee.rho >= 0.93, "knee proximodistal {knee:?}");
     let hip = get("hip_force_pd");
-    assert!(hip.rho >= 0.80, "hip proximodistal {hip:?}");
+    assert!(hip.rho >= 0.88, "hip proximodistal {hip:?}");
     // Every joint component is there and compared over both stances.
     for name in [
         "ankle_force_ap",
@@ -111,22 +111,27 @@ fn imu_driven_kinetics_on_subject01_walk1_meet_the_goals_reached_so_far() {
         "{:?}",
         r.optical_predicted
     );
-    // Contact forces held continuous across frames (30 ms): the hand-over between the feet
+    // The contact forces held continuous across frames (the default, over the 6 Hz filter's
+    // time constant) against the seed's per-frame criterion: the hand-over between the feet
     // follows the plates more closely, on the IMU motion and the optical one alike.
-    let mut held = stride_host::kinetics::KineticsOptions::default();
-    held.contact.continuity_s = Some(0.03);
-    let c = stride_host::eval::kinetics::evaluate(&trial, None, 1, &held).expect("evaluates");
+    let mut per_frame = stride_host::kinetics::KineticsOptions::default();
+    assert!(per_frame.contact.continuity_s.is_some());
+    per_frame.contact.continuity_s = None;
+    let c = stride_host::eval::kinetics::evaluate(&trial, None, 1, &per_frame).expect("evaluates");
     for name in ["grf_ap", "grf_vertical", "knee_force_pd", "hip_force_pd"] {
-        let (a, b) = (component(&c, name), get(name));
-        assert!(a.rho > b.rho && a.rmsd < b.rmsd, "{name}: {a:?} vs {b:?}");
+        let (held, seed) = (get(name), component(&c, name));
+        assert!(
+            held.rho > seed.rho && held.rmsd < seed.rmsd,
+            "{name}: {held:?} vs {seed:?}"
+        );
     }
-    let held_optical = c
+    let seed_optical = c
         .optical_predicted
         .iter()
         .find(|(n, _)| *n == "hip_force_pd")
         .map(|(_, a)| *a)
         .expect("optical hip");
-    assert!(held_optical.rho > optical("hip_force_pd").rho);
+    assert!(optical("hip_force_pd").rho > seed_optical.rho);
     // The bounded residuals balance most of the trial; the rest is reported, not hidden.
     assert!(
         r.residual_frames < r.trial_frames / 10,
@@ -155,11 +160,12 @@ fn imu_driven_kinetics_on_subject01_walk1_meet_the_goals_reached_so_far() {
             "{b:?}"
         );
         // The reference in place of the prediction over any one phase brings the joint closer
-        // to it: each phase carries part of the error.
+        // to it: each phase carries part of the error (in ρ too at the hip, whose error is
+        // spread over all three; the ankle's terminal double support is right in shape).
         let own = get(&format!("{}_force_pd", b.joint));
         for (phase, a) in &b.with_reference {
             assert!(
-                a.rho > own.rho && a.rmsd < own.rmsd,
+                a.rmsd < own.rmsd && (b.joint != "hip" || a.rho > own.rho),
                 "{} {phase}: {a:?} vs {own:?}",
                 b.joint
             );

@@ -52,11 +52,11 @@ pub struct KineticsArgs {
     /// 0.5 (default: on/off, as in the seed).
     #[arg(long)]
     pub contact_ramp: Option<f64>,
-    /// Continuity of the contact forces across frames as a time constant, s, e.g. 0.05: each
-    /// contact actuator held towards its previous frame's force (default: none, the seed's
-    /// per-frame criterion).
+    /// Continuity of the contact forces across frames: a time constant in seconds, e.g. 0.05,
+    /// each contact actuator held towards its previous frame's force; `off`: the seed's
+    /// per-frame criterion. Default: the low-pass filter's time constant, 1 / (2π · lowpass).
     #[arg(long)]
-    pub contact_continuity: Option<f64>,
+    pub contact_continuity: Option<String>,
     /// Differentiate the fitted coordinates twice for the accelerations instead of fitting them
     /// to the sensors' measured accelerations.
     #[arg(long)]
@@ -256,14 +256,18 @@ fn kinetics(a: KineticsArgs) -> Result<(), CliError> {
         lowpass_hz: Some(a.lowpass_hz),
         ..Default::default()
     };
-    if let Some(tau) = a.contact_continuity {
-        if !(tau.is_finite() && tau > 0.0) {
-            return Err(CliError::InvalidData(format!(
-                "--contact-continuity {tau}: a time constant > 0 s"
-            )));
-        }
-        opts.contact.continuity_s = Some(tau);
-    }
+    opts.contact.continuity_s = match a.contact_continuity.as_deref() {
+        Some("off") => None,
+        Some(text) => match text.parse::<f64>() {
+            Ok(tau) if tau.is_finite() && tau > 0.0 => Some(tau),
+            _ => {
+                return Err(CliError::InvalidData(format!(
+                    "--contact-continuity {text}: a time constant > 0 s, or off"
+                )))
+            }
+        },
+        None => Some(1.0 / (2.0 * std::f64::consts::PI * a.lowpass_hz)),
+    };
     if let Some(r) = a.contact_ramp {
         if !(0.0..1.0).contains(&r) {
             return Err(CliError::InvalidData(format!(

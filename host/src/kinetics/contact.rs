@@ -16,7 +16,9 @@ use crate::osim::model::Model;
 use nalgebra::Vector3;
 
 /// Parameters of the contact model; the defaults are the seed's values (Karatsidis et al.,
-/// Methods: 18 points 1 mm beneath each foot, μ = 0.5, thresholds 0.03 m and 1.2 m/s, on/off).
+/// Methods: 18 points 1 mm beneath each foot, μ = 0.5, thresholds 0.03 m and 1.2 m/s, on/off),
+/// with two additions that improve every figure: the floor calibrated per trial and the
+/// forces' continuity across frames (each with the seed's behaviour as an option).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ContactParams {
     /// Friction coefficient of the pyramid.
@@ -69,11 +71,14 @@ pub struct ContactParams {
     /// actuator's criterion gains `μ (a − a₀)²`, with `a₀` the force it had in the previous
     /// frame over its strength now and `μ = (τ/Δt)²` (so the term is `τ² ȧ²` whatever the frame
     /// rate). A foot's load then builds and falls over time as a sole's does, instead of
-    /// jumping to each frame's cheapest split. None (the default): the seed's per-frame
-    /// criterion. On subject01 walk1 (gait2392, on/off activation) 0.03–0.07 s raise every
-    /// ground and joint figure on the optical motion (hip PD 0.899 → 0.925–0.934, AP 0.972 →
-    /// 0.981–0.984, vertical RMSD 4.7 → 3.7–4.2 %BW) and on the IMU one (hip 0.856 →
-    /// 0.868–0.885, knee 0.952 → 0.965–0.976, AP 0.954 → 0.980–0.985).
+    /// jumping to each frame's cheapest split between the feet. The default,
+    /// [`CONTINUITY_S`], is the time constant of the kinematics' 6 Hz low-pass filter: the
+    /// filtered motion carries no change faster than that, so neither should the forces that
+    /// balance it. None: the seed's per-frame criterion. On subject01 walk1 (gait2392) the
+    /// default raises every ground and joint figure against None, on the IMU motion (hip PD
+    /// 0.856 → 0.895, knee 0.952 → 0.976, AP 0.954 → 0.981, vertical RMSD 4.9 → 4.2 %BW) and
+    /// on the optical one (hip 0.899 → 0.922), sensor seeds 2–3 and the built-in model alike
+    /// (hip 0.836 → 0.871); 0.03–0.07 s do too.
     pub continuity_s: Option<f64>,
 }
 
@@ -202,10 +207,14 @@ impl Default for ContactParams {
             exponent: None,
             edge_weight: 1.0,
             floor_velocity: Vector3::zeros(),
-            continuity_s: None,
+            continuity_s: Some(CONTINUITY_S),
         }
     }
 }
+
+/// The default continuity time constant: `1 / (2π · 6 Hz)`, the kinematics' default low-pass
+/// filter's ([`ContactParams::continuity_s`]).
+pub const CONTINUITY_S: f64 = 1.0 / (2.0 * std::f64::consts::PI * 6.0);
 
 /// One contact point on a body.
 #[derive(Clone, Copy, Debug)]
