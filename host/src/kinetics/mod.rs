@@ -826,7 +826,7 @@ pub fn predict(
         ));
         floor
     };
-    // Each contact actuator's force in the previous frame (N), for the continuity option.
+    // Each contact actuator's force in the previous frame (N), for the continuity term.
     let mut previous: Vec<f64> = Vec::new();
     for f in 0..motion.times.len() {
         let (q, u, a) = (&motion.q[f], &motion.u[f], &motion.a[f]);
@@ -855,8 +855,8 @@ pub fn predict(
             }
         }
         let c3 = Clock::now();
-        // Continuity (an option): each contact actuator's activation held towards the force it
-        // had in the previous frame, in this frame's strength.
+        // Continuity (ContactParams::continuity_s): each contact actuator's activation held
+        // towards the force it had in the previous frame, in this frame's strength.
         if let (Some(tau), true) = (opts.contact.continuity_s, f > 0 && !previous.is_empty()) {
             let dt = motion.times[f] - motion.times[f - 1];
             let mu = if dt > 0.0 { (tau / dt).powi(2) } else { 0.0 };
@@ -1338,7 +1338,13 @@ mod criterion_tests {
         // towards their previous values changes nothing, at any time constant.
         let model = lower_limb(&Subject::new(1.75, 70.0));
         let weight: f64 = model.bodies.iter().map(|b| b.mass).sum::<f64>() * model.gravity.norm();
-        let seed = standing(&KineticsOptions::default());
+        let seed = standing(&KineticsOptions {
+            contact: ContactParams {
+                continuity_s: None,
+                ..ContactParams::default()
+            },
+            ..KineticsOptions::default()
+        });
         for tau in [0.01, 0.05, 0.5] {
             let held = standing(&KineticsOptions {
                 contact: ContactParams {
