@@ -3,13 +3,10 @@
 #![allow(clippy::needless_range_loop)]
 
 pub mod bus;
-pub mod data;
 pub mod imu;
 pub mod mocap;
 pub mod qemu;
 pub mod session;
-pub mod trc;
-pub mod trial;
 pub mod walker;
 
 pub use imu::{NoiseModel, SimConfig, Truth, VirtualImus};

@@ -6,7 +6,7 @@
 //! in OpenSense, set `sensor_to_opensim_rotations` to 0 0 0 (its default −90° about X is for
 //! Z-up exports).
 
-use crate::osim::storage::Table;
+use stride_lab::formats::storage::Table;
 use std::io::Write;
 use stride_core::body::kinematics::{leg_angles, zxy_angles};
 use stride_core::body::{Segment, Side, SEGMENT_COUNT};

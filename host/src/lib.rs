@@ -1,20 +1,15 @@
 #![doc = include_str!("../README.md")]
 
-pub mod builtin_model;
-pub mod bvh;
-pub mod cli;
+#[cfg(feature = "sim")]
 pub mod demo;
-pub mod eval;
 pub mod export;
-pub mod gait;
 pub mod health;
 pub mod kinetics;
 pub mod link;
-pub mod metrics;
-pub mod osim;
 pub mod recording;
 pub mod report;
 pub mod segments_csv;
 pub mod session_analysis;
+#[cfg(feature = "sim")]
 pub mod simhub;
 pub mod stream;

@@ -719,7 +719,8 @@ pub fn write_stream(
     Ok(frames)
 }
 
-#[cfg(test)]
+// The tests record a simulated hub's stream.
+#[cfg(all(test, feature = "sim"))]
 mod tests {
     use super::*;
 

@@ -3,9 +3,9 @@
 //! musculoskeletal kinetics. Writes what `stride report` reads.
 
 use crate::export::{self, GRF_PREFIX};
-use crate::gait::{self, Stance};
-use crate::metrics::{agreement, category, resample};
-use crate::osim::storage::Table;
+use stride_lab::gait::{self, Stance};
+use stride_lab::metrics::{agreement, category, resample};
+use stride_lab::formats::storage::Table;
 use crate::recording::Recording;
 use serde_json::json;
 use std::path::{Path, PathBuf};
@@ -39,11 +39,11 @@ pub fn kinetics_from_frames(
         kinematics_from_frames as fit, mapping::Mapping, predict, KineticsOptions,
     };
     let model = match model {
-        Some(p) => match crate::osim::model::Model::from_file(p) {
+        Some(p) => match stride_msk::model::Model::from_file(p) {
             Ok(m) => m,
             Err(e) => return Kinetics::NotAvailable(format!("kinetics: {e}")),
         },
-        None => crate::builtin_model::lower_limb(&crate::builtin_model::Subject::new(
+        None => stride_msk::builtin::lower_limb(&stride_msk::builtin::Subject::new(
             body.height_m as f64,
             body.mass_kg as f64,
         )),
@@ -93,7 +93,7 @@ pub fn kinetics_from_frames(
                 q.iter()
                     .zip(&model.coordinates)
                     .map(|(v, c)| {
-                        if c.motion == crate::osim::model::MotionType::Rotational {
+                        if c.motion == stride_msk::model::MotionType::Rotational {
                             v.to_degrees()
                         } else {
                             *v

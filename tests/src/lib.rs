@@ -7,9 +7,9 @@
 
 use std::path::PathBuf;
 
-/// The project's shared data folder, if present (see [`stride_sim::data::shared_data`]).
+/// The project's shared data folder, if present (see [`stride_lab::testdata::shared_data`]).
 pub fn shared_data() -> Option<PathBuf> {
-    stride_sim::data::shared_data("")
+    stride_lab::testdata::shared_data("")
 }
 
 pub mod sensor_run;

@@ -163,7 +163,7 @@ fn build_stride(root: &Path) -> bool {
             "build",
             "--release",
             "-p",
-            "stride-host",
+            "stride-cli",
             "--bin",
             "stride",
         ]),

@@ -20,9 +20,9 @@
 
 use super::mapping::Mapping;
 use super::orientation_ik::rotation_vector;
-use crate::osim::analyze::Motion;
-use crate::osim::kinematics::body_poses;
-use crate::osim::model::{Model, MotionType, Xform};
+use stride_msk::analyze::Motion;
+use stride_msk::kinematics::body_poses;
+use stride_msk::model::{Model, MotionType, Xform};
 use nalgebra::{DMatrix, DVector, Matrix3, Vector3};
 use stride_core::body::{Dimensions, Segment};
 
@@ -283,7 +283,7 @@ pub fn measured_on_grid(
     grid: &[f64],
     lowpass_hz: Option<f64>,
 ) -> Vec<Vec<Measured>> {
-    use crate::osim::filter::{lowpass_iir, pad, quintic_derivatives};
+    use stride_lab::signal::{lowpass_iir, pad, quintic_derivatives};
     let n = grid.len();
     let targets = acc.first().map_or(0, |a| a.len());
     let mut out = vec![vec![Measured::default(); targets]; n];
@@ -292,7 +292,7 @@ pub fn measured_on_grid(
     }
     let dt = (grid[n - 1] - grid[0]) / (n - 1) as f64;
     let smooth = |series: Vec<f64>| -> Vec<f64> {
-        let x = crate::metrics::resample(frame_times, &series, grid[0], grid[n - 1], n);
+        let x = stride_lab::metrics::resample(frame_times, &series, grid[0], grid[n - 1], n);
         match lowpass_hz {
             Some(fc) => {
                 let padn = n / 2;
@@ -320,7 +320,7 @@ pub fn measured_on_grid(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::builtin_model::{lower_limb, Subject};
+    use stride_msk::builtin::{lower_limb, Subject};
     use crate::kinetics::reaction::body_motion;
 
     /// What ideal sensors at `sites` measure when the model moves with `q, u, a`.

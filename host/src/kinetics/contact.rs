@@ -12,7 +12,7 @@
 //!
 //! The floor is the plane Y = 0 of ground (the lab frame: X anterior, Y up, Z right).
 
-use crate::osim::model::Model;
+use stride_msk::model::Model;
 use nalgebra::Vector3;
 
 /// Parameters of the contact model; the defaults are the seed's values (Karatsidis et al.,
@@ -261,8 +261,8 @@ impl FootGeometry {
     /// (0) to toe tip (1, at `length`).
     pub fn heel_line(
         &self,
-        calcn_default: &crate::osim::model::Xform,
-        calcn: &crate::osim::model::Xform,
+        calcn_default: &stride_msk::model::Xform,
+        calcn: &stride_msk::model::Xform,
     ) -> (Vector3<f64>, Vector3<f64>) {
         let mut heel = self.ankle - self.forward * (ANKLE_FROM_HEEL * self.length);
         heel.y = self.sole_y;
@@ -286,7 +286,7 @@ pub const BALL_FROM_HEEL: f64 = 0.73;
 /// child), `ankle_height` (× L) sets the sole plane below the ankle centre.
 pub fn foot_geometry(model: &Model, ankle_height: f64) -> Result<[FootGeometry; 2], String> {
     let mut poses = Vec::new();
-    crate::osim::kinematics::body_poses(model, &model.default_q(), &mut poses);
+    stride_msk::kinematics::body_poses(model, &model.default_q(), &mut poses);
     let one = |side: &str| -> Result<FootGeometry, String> {
         let calcn = model.body_index(&format!("calcn_{side}")).ok_or_else(|| {
             format!(
@@ -336,7 +336,7 @@ pub fn foot_geometry(model: &Model, ankle_height: f64) -> Result<[FootGeometry; 
 /// Each point is then carried by the body under it.
 pub fn sole_points(model: &Model, feet: &[FootGeometry; 2], depth: f64) -> Vec<ContactPoint> {
     let mut poses = Vec::new();
-    crate::osim::kinematics::body_poses(model, &model.default_q(), &mut poses);
+    stride_msk::kinematics::body_poses(model, &model.default_q(), &mut poses);
     let mut out = Vec::new();
     for (foot, g) in feet.iter().enumerate() {
         let l = g.length;
@@ -397,7 +397,7 @@ mod tests {
 
     #[test]
     fn the_heel_line_moves_with_the_calcaneus() {
-        use crate::osim::model::Xform;
+        use stride_msk::model::Xform;
         let g = FootGeometry {
             calcn: 0,
             toes: None,

@@ -19,8 +19,8 @@
 //! model's axis lies, seen from above the long axis, along the functional one.
 
 use super::orientation_ik::OrientationIk;
-use crate::osim::kinematics::body_poses;
-use crate::osim::model::{Model, MotionType};
+use stride_msk::kinematics::body_poses;
+use stride_msk::model::{Model, MotionType};
 use nalgebra::{Matrix3, Matrix4, Rotation3, Unit, Vector3, Vector4};
 use stride_core::body::Segment;
 
@@ -710,7 +710,7 @@ mod tests {
 
     #[test]
     fn the_model_hinge_is_the_knee_flexion_axis() {
-        use crate::builtin_model::{lower_limb, Subject};
+        use stride_msk::builtin::{lower_limb, Subject};
         let model = lower_limb(&Subject::new(1.75, 70.0));
         let (femur, tibia) = (
             model.body_index("femur_r").expect("femur"),
@@ -745,7 +745,7 @@ mod tests {
         Vec<Vec<Matrix3<f64>>>,
         Vec<SegmentMotion>,
     ) {
-        use crate::builtin_model::{lower_limb, Subject};
+        use stride_msk::builtin::{lower_limb, Subject};
         use crate::kinetics::mapping::Mapping;
         use stride_core::body::SEGMENT_COUNT;
         let model = lower_limb(&Subject::new(1.75, 70.0));

@@ -12,8 +12,8 @@
 //! `right_foot`, … as in [`stride_core::body::Segment::name`]). Without a file, [`Mapping::default_for`]
 //! uses the body names that gait2392 and stride's built-in model share.
 
-use crate::osim::kinematics::body_poses;
-use crate::osim::model::Model;
+use stride_msk::kinematics::body_poses;
+use stride_msk::model::Model;
 use nalgebra::{Matrix3, Vector3};
 use std::path::Path;
 use stride_core::body::Segment;
@@ -110,7 +110,7 @@ impl Mapping {
         landmarks: &Landmarks,
         height_m: f64,
     ) -> Vec<String> {
-        use stride_sim::mocap::{lumbar_point, pelvis_frame, trunk_frame};
+        use stride_lab::landmarks::{lumbar_point, pelvis_frame, trunk_frame};
         let mut notes = Vec::new();
         let mut poses = Vec::new();
         body_poses(model, &model.default_q(), &mut poses);

@@ -16,13 +16,13 @@ pub mod orientation_ik;
 pub mod reaction;
 pub mod translation;
 
-use crate::osim::analyze::{coordinates_motion, recruitment_layout, AnalyzeOptions, Motion};
-use crate::osim::dynamics::{inverse_dynamics, BodyLoad, IdWork};
-use crate::osim::external::ExternalLoads;
-use crate::osim::kinematics::{body_poses, geometry, Geometry, GeometryWork};
-use crate::osim::model::{CoordinateActuator, Model, Xform};
-use crate::osim::recruit::{Actuator, ConeForm, DualRecruiter, Recruiter};
-use crate::osim::storage::Table;
+use stride_msk::analyze::{coordinates_motion, recruitment_layout, AnalyzeOptions, Motion};
+use stride_msk::dynamics::{inverse_dynamics, BodyLoad, IdWork};
+use stride_msk::external::ExternalLoads;
+use stride_msk::kinematics::{body_poses, geometry, Geometry, GeometryWork};
+use stride_msk::model::{CoordinateActuator, Model, Xform};
+use stride_msk::recruit::{Actuator, ConeForm, DualRecruiter, Recruiter};
+use stride_lab::formats::storage::Table;
 use contact::{activation, directions, ContactParams, ContactPoint};
 use mapping::Mapping;
 use nalgebra::{Matrix3, UnitQuaternion, Vector3};
@@ -437,7 +437,7 @@ fn match_total_force(
         }
         let target: Vec<f64> = comp
             .iter()
-            .map(|c| crate::metrics::resample(&kt, c, t, t, 1)[0])
+            .map(|c| stride_lab::metrics::resample(&kt, c, t, t, 1)[0])
             .collect();
         let bm = reaction::body_motion(model, &motion.q[f], &motion.u[f], &motion.a[f]);
         let mut total = Vector3::zeros();
@@ -611,7 +611,7 @@ fn residual_actuators(
         .iter()
         .map(|&c| {
             let k = &model.coordinates[c];
-            let f = if k.motion == crate::osim::model::MotionType::Translational {
+            let f = if k.motion == stride_msk::model::MotionType::Translational {
                 force
             } else {
                 moment
@@ -724,7 +724,7 @@ struct Problem<'a> {
     rhs: Vec<f64>,
     dual: Option<DualRecruiter>,
     /// The problem with the residuals' bounds widened, for frames the bounded one cannot balance.
-    wide_layout: Option<crate::osim::recruit::Layout>,
+    wide_layout: Option<stride_msk::recruit::Layout>,
     dual_wide: Option<DualRecruiter>,
     fallback: Option<Recruiter>,
     /// The widened problem with the reserve actuators opened, for frames not even the widened
@@ -736,7 +736,7 @@ struct Problem<'a> {
     /// Frames solved by the dual Newton method and by the conic program.
     pub dual_frames: usize,
     pub conic_frames: usize,
-    layout: crate::osim::recruit::Layout,
+    layout: stride_msk::recruit::Layout,
     /// Per actuator `(μ, a₀)` for [`DualRecruiter::prior`]; empty: none.
     prior: Vec<(f64, f64)>,
 }
@@ -1115,7 +1115,7 @@ fn record(
     for (j, a) in prob.acts.iter().enumerate() {
         if a.name.starts_with("residual_") {
             let translational = prob.model.coordinates[a.coord].motion
-                == crate::osim::model::MotionType::Translational;
+                == stride_msk::model::MotionType::Translational;
             mag[usize::from(!translational)] += (x[nm + j] * a.optimal_force).powi(2);
         }
     }
@@ -1266,10 +1266,10 @@ fn solve_frame(prob: &mut Problem) -> Result<(Vec<f64>, Option<String>), Kinetic
 /// One frame by the conic program kept in `slot`, built from `layout` on first use.
 fn solve_conic(
     slot: &mut Option<Recruiter>,
-    layout: impl FnOnce() -> crate::osim::recruit::Layout,
+    layout: impl FnOnce() -> stride_msk::recruit::Layout,
     coeff: &[Vec<f64>],
     rhs: &[f64],
-) -> Result<crate::osim::recruit::Solution, KineticsError> {
+) -> Result<stride_msk::recruit::Solution, KineticsError> {
     let r = match slot {
         Some(r) => r,
         None => {
@@ -1280,7 +1280,7 @@ fn solve_conic(
 }
 
 /// The widened layout with the reserve actuators opened to ±[`RESERVE_BOUND`].
-fn reserve_layout(wide: &crate::osim::recruit::Layout) -> crate::osim::recruit::Layout {
+fn reserve_layout(wide: &stride_msk::recruit::Layout) -> stride_msk::recruit::Layout {
     let mut layout = wide.clone();
     for a in layout.actuators.iter_mut() {
         if a.name.starts_with(RESERVE_PREFIX) {
@@ -1298,7 +1298,7 @@ const RESERVE_MESSAGE: &str = "the muscles cannot balance it: reserve actuators 
 /// converge. Marks the run of reserve frames as going on if it does.
 fn solve_with_reserves_dual(
     prob: &mut Problem,
-    wide: &crate::osim::recruit::Layout,
+    wide: &stride_msk::recruit::Layout,
 ) -> Option<(Vec<f64>, Option<String>)> {
     let dual = prob
         .reserve_dual
@@ -1522,7 +1522,7 @@ mod tests {
 #[cfg(test)]
 mod criterion_tests {
     use super::*;
-    use crate::builtin_model::{lower_limb, Subject};
+    use stride_msk::builtin::{lower_limb, Subject};
 
     /// The built-in model standing still in its default pose: both soles on the floor.
     fn standing(opts: &KineticsOptions) -> Kinetics {
@@ -1594,11 +1594,11 @@ mod criterion_tests {
             .coordinate_index("knee_angle_r")
             .expect("knee_angle_r");
         let q = model.default_q();
-        let mut g = crate::osim::kinematics::Geometry::default();
-        crate::osim::kinematics::geometry(
+        let mut g = stride_msk::kinematics::Geometry::default();
+        stride_msk::kinematics::geometry(
             &model,
             &q,
-            &mut crate::osim::kinematics::GeometryWork::default(),
+            &mut stride_msk::kinematics::GeometryWork::default(),
             &mut g,
         );
         let arm = |i: usize| {
@@ -1650,7 +1650,7 @@ mod criterion_tests {
         assert_eq!(name, "knee_angle_r");
         // All of the knee's moment: the one muscle can only pull the other way.
         let mut tau = Vec::new();
-        crate::osim::dynamics::inverse_dynamics(
+        stride_msk::dynamics::inverse_dynamics(
             &model,
             &motion.q[1],
             &motion.u[1],

@@ -12,8 +12,8 @@
 //! say nothing about it): see [`super::translation`].
 
 use super::mapping::Mapping;
-use crate::osim::kinematics::body_poses;
-use crate::osim::model::{Model, MotionType, Xform};
+use stride_msk::kinematics::body_poses;
+use stride_msk::model::{Model, MotionType, Xform};
 use nalgebra::{DMatrix, DVector, Matrix3, Rotation3};
 
 /// Solver settings.
@@ -324,7 +324,7 @@ impl OrientationIk {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::builtin_model::{lower_limb, Subject};
+    use stride_msk::builtin::{lower_limb, Subject};
     use crate::kinetics::mapping::Mapping;
 
     /// The mapped bodies' orientations at `q`, indexed by segment (identity elsewhere).
@@ -358,7 +358,7 @@ mod tests {
         let mut measured = segment_orientations(&model, &mapping, &q_true);
         // The thigh sensor turns 10° about the bone on the skin.
         let thigh = stride_core::body::Segment::RightUpperLeg.index();
-        let twist = crate::osim::model::axis_rotation(&axis, 10f64.to_radians());
+        let twist = stride_msk::model::axis_rotation(&axis, 10f64.to_radians());
         measured[thigh] = poses[femur].rot * twist * poses[femur].rot.transpose() * measured[thigh];
         let rotation = model
             .coordinate_index("hip_rotation_r")
@@ -446,8 +446,8 @@ mod tests {
     #[test]
     fn landmark_registration_stands_the_segments_upright_in_the_n_pose() {
         use crate::kinetics::mapping::Landmarks;
-        use crate::osim::model::Marker;
-        use stride_sim::mocap::{lumbar_point, pelvis_frame};
+        use stride_msk::model::Marker;
+        use stride_lab::landmarks::{lumbar_point, pelvis_frame};
         let height = 1.75;
         let mut model = lower_limb(&Subject::new(height, 70.0));
         let q0 = model.default_q();

@@ -13,9 +13,9 @@
 
 #![allow(clippy::needless_range_loop)]
 
-use crate::osim::dynamics::BodyLoad;
-use crate::osim::kinematics::{body_poses, point_active, point_in_body};
-use crate::osim::model::{Model, Xform};
+use stride_msk::dynamics::BodyLoad;
+use stride_msk::kinematics::{body_poses, point_active, point_in_body};
+use stride_msk::model::{Model, Xform};
 use nalgebra::{Matrix3, Vector3};
 
 /// Kinematics of every body at one instant (ground frame).
@@ -263,7 +263,7 @@ pub fn joint_reactions(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::builtin_model::{lower_limb, Subject};
+    use stride_msk::builtin::{lower_limb, Subject};
 
     #[test]
     fn a_standing_leg_carries_the_weight_below_each_joint_and_the_floor_load() {
@@ -308,7 +308,7 @@ mod tests {
         let o = motion.poses[joint.child_body]
             .compose(&joint.child_offset)
             .trans;
-        let load = crate::osim::dynamics::BodyLoad {
+        let load = stride_msk::dynamics::BodyLoad {
             body: calcn,
             force: nalgebra::Vector3::new(0.0, 400.0, 0.0),
             point: o + nalgebra::Vector3::new(0.05, -0.07, 0.0),
@@ -367,7 +367,7 @@ mod tests {
         let a = vec![-1.0; q.len()];
         let motion = body_motion(&model, &q, &u, &a);
         let calcn = model.body_index("calcn_r").expect("calcn_r");
-        let load = crate::osim::dynamics::BodyLoad {
+        let load = stride_msk::dynamics::BodyLoad {
             body: calcn,
             force: nalgebra::Vector3::new(50.0, 600.0, -30.0),
             point: motion.poses[calcn].trans,

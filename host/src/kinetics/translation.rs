@@ -4,8 +4,8 @@
 //! model's geometry, so the model's own stance foot does not slide whatever its segment lengths.
 
 use super::contact::{foot_geometry, sole_points, ContactPoint, FootGeometry};
-use crate::osim::kinematics::body_poses;
-use crate::osim::model::{Model, MotionType, Xform};
+use stride_msk::kinematics::body_poses;
+use stride_msk::model::{Model, MotionType, Xform};
 use nalgebra::Vector3;
 use stride_core::body::tracking::{PelvisTracker, TrackerParams};
 use stride_core::math::Vec3;
@@ -149,7 +149,7 @@ pub fn fuse_position(dt: f64, x_track: &[f64], a_meas: &[f64], fc: f64) -> Vec<f
     }
     let d: Vec<f64> = (0..n).map(|i| x_track[i] - xa[i]).collect();
     let padn = n / 2;
-    let lp = crate::osim::filter::lowpass_iir(&crate::osim::filter::pad(&d, padn), dt, fc);
+    let lp = stride_lab::signal::lowpass_iir(&stride_lab::signal::pad(&d, padn), dt, fc);
     (0..n).map(|i| xa[i] + lp[i + padn]).collect()
 }
 
@@ -158,7 +158,7 @@ impl Translation {
     /// planar root does not translate on), when the root joint's translation axes are
     /// ground's, as in OpenSim's gait models; None if they are not.
     pub fn world_axes_coords(&self, model: &Model) -> Option<[Option<usize>; 3]> {
-        crate::osim::model::root_translation_axes(model)
+        stride_msk::model::root_translation_axes(model)
     }
 
     /// The pelvis body index.
@@ -167,4 +167,4 @@ impl Translation {
     }
 }
 
-pub use crate::osim::model::root_translation_coords;
+pub use stride_msk::model::root_translation_coords;

@@ -7,8 +7,8 @@
 pub mod svg;
 
 use crate::export::GRF_PREFIX;
-use crate::gait;
-use crate::osim::storage::Table;
+use stride_lab::gait;
+use stride_lab::formats::storage::Table;
 use crate::session_analysis::CONTACT_THRESHOLD_N;
 use std::fmt::Write;
 use std::path::{Path, PathBuf};

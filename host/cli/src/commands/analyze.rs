@@ -1,0 +1,395 @@
+//! `stride analyze`: musculoskeletal analysis of a trial with an OpenSim model — inverse dynamics
+//! and muscle recruitment, writing OpenSim-compatible results.
+
+use super::CliError;
+use stride_msk::analyze::{
+    analyze, coordinates_motion, read_coordinate_actuators, AnalyzeOptions, Results,
+};
+use stride_msk::external::ExternalLoads;
+use stride_msk::model::MotionType;
+use stride_msk::recruit::ConeForm;
+use stride_lab::formats::storage::Table;
+use stride_msk::Model;
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+/// Analyse a trial with an OpenSim model, or a stride recording.
+///
+/// Inverse dynamics and muscle recruitment of a trial with an OpenSim model.
+///
+/// Reproduces OpenSim's Inverse Dynamics tool (coordinates low-passed as OpenSim does) and Static
+/// Optimization (min Σ (f/F0)^p with residual/reserve actuators in the objective).
+///
+/// Or analyse a stride recording: joint angles (joint_angles.mot, gait2392 names), the hub's
+/// GRF&M per foot (hub_grf.mot), gait events and parameters, session health, and agreement with
+/// a reference GRF (--reference, an OpenSim .mot with ground_force_v* / 1_ground_force_v*
+/// columns, compared over each of its full stances); `stride report <out>` shows them.
+///
+/// Examples:
+///   stride analyze --model subject01.osim --coordinates walk1_ik.mot \
+///     --external-loads walk1_grf.xml --lowpass-hz 6 --start 0.5 --end 2.0 \
+///     --constant-strength --residuals residuals.xml --out results/
+///   stride analyze walk.rec --reference walk_grf.mot --out results/ --json
+///
+/// Exit codes: 0 analysed; 1 a file could not be read or written, or bad options; 2 bad usage;
+/// 3 the input is not valid (model, table or recording; the message names file and line),
+/// or recruitment failed at some frames.
+#[derive(clap::Args, Debug, Clone)]
+#[command(verbatim_doc_comment)]
+pub struct Args {
+    /// A stride recording to analyse.
+    pub recording: Option<PathBuf>,
+    /// The OpenSim model (.osim, OpenSim 4.x).
+    #[arg(long, required_unless_present = "recording")]
+    pub model: Option<PathBuf>,
+    /// Reference ground reaction forces (OpenSim .mot, e.g. force plates) for a recording.
+    #[arg(long, requires = "recording")]
+    pub reference: Option<PathBuf>,
+    /// Print a JSON summary (recordings).
+    #[arg(long)]
+    pub json: bool,
+    /// Generalised coordinates (.mot/.sto; degrees or radians per its inDegrees header).
+    #[arg(long, required_unless_present = "recording")]
+    pub coordinates: Option<PathBuf>,
+    /// ExternalLoads .xml (its data file is relative to it).
+    #[arg(long)]
+    pub external_loads: Option<PathBuf>,
+    /// Low-pass cut-off for the coordinates, Hz (OpenSim's lowpass_cutoff_frequency_for_coordinates).
+    #[arg(long)]
+    pub lowpass_hz: Option<f64>,
+    /// First time to analyse (s).
+    #[arg(long)]
+    pub start: Option<f64>,
+    /// Last time to analyse (s).
+    #[arg(long)]
+    pub end: Option<f64>,
+    /// Exponent p of the criterion Σ (f/F0)^p: 2 or 3.
+    #[arg(long, default_value_t = 3, value_parser = clap::value_parser!(u32).range(2..=3))]
+    pub exponent: u32,
+    /// Minimum muscle activation (default: each muscle's min_control).
+    #[arg(long)]
+    pub min_activation: Option<f64>,
+    /// Muscle force = activation × max isometric force (OpenSim's use_muscle_physiology=false).
+    #[arg(long)]
+    pub constant_strength: bool,
+    /// Residual/reserve CoordinateActuators (an OpenSim ForceSet .xml).
+    #[arg(long)]
+    pub residuals: Option<PathBuf>,
+    /// Cones for the p = 3 criterion: `power` (t ≥ a³ as a power cone) or `soc` (two rotated
+    /// second-order cones; the same optimum, faster).
+    #[arg(long, default_value = "power", value_parser = ["power", "soc"])]
+    pub cone: String,
+    /// Worker threads (frames are split between them).
+    #[arg(long, default_value_t = 1)]
+    pub threads: usize,
+    /// Output folder.
+    #[arg(long)]
+    pub out: PathBuf,
+}
+
+/// Everything read and computed for one analysis.
+pub struct Analysis {
+    pub model: Model,
+    pub results: Results,
+    pub warnings: Vec<String>,
+}
+
+fn invalid(e: impl std::fmt::Display) -> CliError {
+    CliError::InvalidData(e.to_string())
+}
+
+/// Reads the inputs and runs the analysis (no output written).
+pub fn run_analysis(a: &Args, threads: usize) -> Result<Analysis, CliError> {
+    if let Some(r) = &a.recording {
+        return Err(CliError::Failed(format!(
+            "{}: a recording is analysed by `stride analyze <recording> --out <dir>`; this needs --coordinates",
+            r.display()
+        )));
+    }
+    let model_path = a
+        .model
+        .as_ref()
+        .ok_or_else(|| CliError::Failed("--model is required".into()))?;
+    let coords = a
+        .coordinates
+        .as_ref()
+        .ok_or_else(|| CliError::Failed("--coordinates is required".into()))?;
+    for p in [
+        Some(model_path),
+        Some(coords),
+        a.external_loads.as_ref(),
+        a.residuals.as_ref(),
+    ]
+    .into_iter()
+    .flatten()
+    {
+        if !p.is_file() {
+            return Err(CliError::Failed(format!("{}: no such file", p.display())));
+        }
+    }
+    if let (Some(s), Some(e)) = (a.start, a.end) {
+        if s > e {
+            return Err(CliError::Failed(format!("--start {s} is after --end {e}")));
+        }
+    }
+    if let Some(m) = a.min_activation {
+        if !(0.0..1.0).contains(&m) {
+            return Err(CliError::Failed(format!(
+                "--min-activation {m} must be in [0, 1)"
+            )));
+        }
+    }
+    let model = Model::from_file(model_path).map_err(invalid)?;
+    let mut warnings = model.warnings.clone();
+    let table = Table::read(coords).map_err(invalid)?;
+    let motion = coordinates_motion(
+        &model,
+        &table,
+        coords,
+        a.lowpass_hz,
+        a.start,
+        a.end,
+        &mut warnings,
+    )
+    .map_err(invalid)?;
+    let loads = match &a.external_loads {
+        Some(p) => Some(ExternalLoads::from_file(p, &model).map_err(invalid)?),
+        None => None,
+    };
+    let residuals = match &a.residuals {
+        Some(p) => read_coordinate_actuators(p, &model).map_err(invalid)?,
+        None => Vec::new(),
+    };
+    let opts = AnalyzeOptions {
+        exponent: a.exponent,
+        min_activation: a.min_activation,
+        constant_strength: a.constant_strength,
+        threads: threads.max(1),
+        recruit: !model.muscles.is_empty() || !model.actuators.is_empty() || !residuals.is_empty(),
+        cone: if a.cone == "soc" {
+            ConeForm::Soc
+        } else {
+            ConeForm::Power
+        },
+    };
+    let results = analyze(
+        &model,
+        &motion,
+        loads.as_ref(),
+        &residuals,
+        &opts,
+        &mut warnings,
+    )
+    .map_err(CliError::Failed)?;
+    Ok(Analysis {
+        model,
+        results,
+        warnings,
+    })
+}
+
+/// Analyses a recording into `a.out`, with a progress bar.
+pub fn run_recording(a: &Args, path: &Path) -> Result<(), CliError> {
+    use stride_host::recording::{Recording, RecordingError};
+    for p in [a.model.as_ref(), a.reference.as_ref()]
+        .into_iter()
+        .flatten()
+    {
+        if !p.is_file() {
+            return Err(CliError::Failed(format!("{}: no such file", p.display())));
+        }
+    }
+    let bar = indicatif::ProgressBar::new(1);
+    bar.set_style(
+        indicatif::ProgressStyle::with_template("{msg:>14} [{bar:40}] {pos}/{len} {elapsed}")
+            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar())
+            .progress_chars("=> "),
+    );
+    bar.set_message("reading");
+    let rec = Recording::open(path).map_err(|e| match e {
+        RecordingError::Io { .. } => CliError::Failed(e.to_string()),
+        _ => CliError::InvalidData(e.to_string()),
+    })?;
+    for w in super::convert::integrity_warnings(&rec) {
+        bar.suspend(|| eprintln!("stride: warning: {w}"));
+    }
+    std::fs::create_dir_all(&a.out)
+        .map_err(|e| CliError::Failed(format!("cannot create {}: {e}", a.out.display())))?;
+    let mut progress = |done: u64, total: u64, stage: &str| {
+        bar.set_length(total);
+        bar.set_position(done);
+        bar.set_message(stage.to_string());
+    };
+    let outs = stride_host::session_analysis::analyze(
+        &rec,
+        &a.out,
+        a.reference.as_deref(),
+        a.model.as_deref(),
+        &mut progress,
+    )
+    .map_err(CliError::InvalidData)?;
+    bar.finish_and_clear();
+    if a.json {
+        let mut v = outs.metrics.clone();
+        v["written"] = outs
+            .written
+            .iter()
+            .map(|p| p.display().to_string())
+            .collect::<Vec<_>>()
+            .into();
+        println!("{v}");
+    } else {
+        println!(
+            "stride analyze: {} frames ({} calibrated) from {}; wrote {} files to {}",
+            rec.decoded.frames.len(),
+            outs.metrics["calibrated_frames"],
+            path.display(),
+            outs.written.len(),
+            a.out.display()
+        );
+        for n in &outs.notes {
+            println!("  note: {n}");
+        }
+    }
+    Ok(())
+}
+
+pub fn run(a: Args) -> Result<(), CliError> {
+    if let Some(r) = a.recording.clone() {
+        if a.coordinates.is_none() {
+            return run_recording(&a, &r);
+        }
+    }
+    let an = run_analysis(&a, a.threads)?;
+    for w in &an.warnings {
+        eprintln!("stride: warning: {w}");
+    }
+    std::fs::create_dir_all(&a.out)
+        .map_err(|e| CliError::Failed(format!("cannot create {}: {e}", a.out.display())))?;
+    write_outputs(&an, &a.out)
+        .map_err(|e| CliError::Failed(format!("writing {}: {e}", a.out.display())))?;
+    let r = &an.results;
+    let n = r.times.len();
+    for (t, s) in &r.failures {
+        eprintln!("stride: warning: recruitment at t = {t:.4} s: {s}");
+    }
+    println!(
+        "stride analyze: {} frames, {} coordinates, {} muscles; per frame {:.3} ms kinematics, {:.3} ms inverse dynamics, {:.3} ms recruitment; total {:.3} s; wrote {}",
+        n,
+        an.model.coordinates.len(),
+        an.model.muscles.len(),
+        1e3 * r.stage.kinematics / n as f64,
+        1e3 * r.stage.inverse_dynamics / n as f64,
+        1e3 * r.stage.recruitment / n as f64,
+        r.total_s,
+        a.out.display()
+    );
+    if !r.failures.is_empty() {
+        return Err(CliError::InvalidData(format!(
+            "recruitment failed at {} of {n} frames (see warnings)",
+            r.failures.len()
+        )));
+    }
+    Ok(())
+}
+
+/// Writes inverse_dynamics.sto, muscle_forces.sto, activations.sto, moment_arms.csv, mt_length.csv
+/// and timing.json.
+pub fn write_outputs(an: &Analysis, out: &Path) -> std::io::Result<()> {
+    let (m, r) = (&an.model, &an.results);
+    let order = m.coordinates_in_tree_order();
+    let labels = order
+        .iter()
+        .map(|&c| {
+            let co = &m.coordinates[c];
+            format!(
+                "{}_{}",
+                co.name,
+                if co.motion == MotionType::Rotational {
+                    "moment"
+                } else {
+                    "force"
+                }
+            )
+        })
+        .collect();
+    Table {
+        name: "Inverse Dynamics Generalized Forces".into(),
+        in_degrees: false,
+        labels,
+        time: r.times.clone(),
+        rows: r
+            .tau
+            .iter()
+            .map(|t| order.iter().map(|&c| t[c]).collect())
+            .collect(),
+    }
+    .write(out.join("inverse_dynamics.sto"))?;
+    if r.activations.first().is_some_and(|a| !a.is_empty()) {
+        Table {
+            name: "Static Optimization".into(),
+            in_degrees: false,
+            labels: r.actuator_names.clone(),
+            time: r.times.clone(),
+            rows: r.activations.clone(),
+        }
+        .write(out.join("activations.sto"))?;
+        Table {
+            name: "ModelForces".into(),
+            in_degrees: false,
+            labels: r.actuator_names.clone(),
+            time: r.times.clone(),
+            rows: r
+                .activations
+                .iter()
+                .map(|a| {
+                    a.iter()
+                        .zip(&r.actuator_strength)
+                        .map(|(x, n)| x * n)
+                        .collect()
+                })
+                .collect(),
+        }
+        .write(out.join("muscle_forces.sto"))?;
+    }
+    let mut w = std::io::BufWriter::new(std::fs::File::create(out.join("moment_arms.csv"))?);
+    writeln!(w, "time,muscle,coordinate,moment_arm_m")?;
+    for (t, g) in r.times.iter().zip(&r.geometry) {
+        for (i, mu) in m.muscles.iter().enumerate() {
+            for (k, &c) in mu.spanned.iter().enumerate() {
+                writeln!(
+                    w,
+                    "{t:.6},{},{},{:.9e}",
+                    mu.name, m.coordinates[c].name, g.moment_arms[i][k]
+                )?;
+            }
+        }
+    }
+    w.flush()?;
+    let mut w = std::io::BufWriter::new(std::fs::File::create(out.join("mt_length.csv"))?);
+    write!(w, "time")?;
+    for mu in &m.muscles {
+        write!(w, ",{}", mu.name)?;
+    }
+    writeln!(w)?;
+    for (t, g) in r.times.iter().zip(&r.geometry) {
+        write!(w, "{t:.6}")?;
+        for l in &g.lengths {
+            write!(w, ",{l:.9}")?;
+        }
+        writeln!(w)?;
+    }
+    w.flush()?;
+    let n = r.times.len().max(1) as f64;
+    std::fs::write(
+        out.join("timing.json"),
+        format!(
+            "{{\"frames\": {}, \"per_frame_ms\": {{\"kinematics\": {:.6}, \"inverse_dynamics\": {:.6}, \"recruitment\": {:.6}}}, \"total_s\": {:.6}}}\n",
+            r.times.len(),
+            1e3 * r.stage.kinematics / n,
+            1e3 * r.stage.inverse_dynamics / n,
+            1e3 * r.stage.recruitment / n,
+            r.total_s
+        ),
+    )
+}

@@ -1,0 +1,151 @@
+//! `stride import`: other systems' recordings as stride recordings.
+
+use super::CliError;
+use stride_lab::formats::bvh::{self, Bvh};
+use std::path::PathBuf;
+use stride_core::body::BodyDimensions;
+use stride_core::protocol::{encode, DeviceInfo, HubMessage, MAX_WIRE, PROTOCOL_VERSION};
+
+#[derive(clap::Args, Debug)]
+pub struct Args {
+    #[command(subcommand)]
+    pub format: Format,
+}
+
+#[derive(clap::Subcommand, Debug)]
+pub enum Format {
+    Bvh(BvhArgs),
+}
+
+/// Import an Xsens MVN BVH export (23-segment skeleton, typically 240 Hz) as a recording of
+/// stride's 17 segment orientations, so the same convert/analyze/report apply.
+///
+/// Mapping (MVN joint → stride segment): Hips → pelvis, Chest4 (T8) → sternum, Head → head,
+/// Right/LeftCollar → shoulder, Right/LeftShoulder → upper arm, Right/LeftElbow → forearm,
+/// Right/LeftWrist → hand, Right/LeftHip → upper leg, Right/LeftKnee → lower leg,
+/// Right/LeftAnkle → foot. L5, L3, T12, neck and toes are left out. Up is the file's +Y, right
+/// is the left-to-right hip direction of the rest pose. There is no GRF in BVH.
+///
+/// Examples:
+///   stride import bvh walk_mvn.bvh -o walk.rec --mass 72
+///   stride import bvh walk_mvn.bvh -o walk.rec --units m --json
+///
+/// Exit codes: 0 imported; 1 a file could not be read or written (the output exists already);
+/// 2 bad usage; 3 the BVH is not valid or not an MVN skeleton (the message names the line).
+#[derive(clap::Args, Debug)]
+#[command(verbatim_doc_comment)]
+pub struct BvhArgs {
+    /// The BVH file.
+    pub file: PathBuf,
+    /// The recording to write (must not exist).
+    #[arg(short, long)]
+    pub output: PathBuf,
+    /// Length unit of the file: cm (MVN's), m, mm or in.
+    #[arg(long, default_value = "cm", value_parser = ["cm", "m", "mm", "in"])]
+    pub units: String,
+    /// Body mass, kg (BVH does not hold it; needed for kinetics).
+    #[arg(long)]
+    pub mass: Option<f32>,
+    /// Body height, m (default: from the skeleton's rest pose).
+    #[arg(long)]
+    pub height: Option<f32>,
+    /// Print a JSON summary.
+    #[arg(long)]
+    pub json: bool,
+}
+
+pub fn run(a: Args) -> Result<(), CliError> {
+    match a.format {
+        Format::Bvh(b) => run_bvh(b),
+    }
+}
+
+fn run_bvh(a: BvhArgs) -> Result<(), CliError> {
+    let unit = match a.units.as_str() {
+        "m" => 1.0,
+        "mm" => 1e-3,
+        "in" => 0.0254,
+        _ => 1e-2,
+    };
+    if !a.file.is_file() {
+        return Err(CliError::Failed(format!(
+            "{}: no such file",
+            a.file.display()
+        )));
+    }
+    let b = Bvh::read(&a.file).map_err(|e| CliError::InvalidData(e.to_string()))?;
+    let imp =
+        bvh::to_frames(&b, &a.file, unit).map_err(|e| CliError::InvalidData(e.to_string()))?;
+    let height = a.height.unwrap_or(imp.height_m as f32);
+    let body = BodyDimensions {
+        height_m: height,
+        mass_kg: a.mass.unwrap_or(f32::NAN),
+    };
+    if let Some(m) = a.mass {
+        if !body.is_plausible() {
+            return Err(CliError::Failed(format!(
+                "height {height:.2} m / mass {m} kg is not a human body (0.5–2.5 m, 10–300 kg); \
+                 check --units or give --height"
+            )));
+        }
+    }
+    let rate = imp.rate_hz.round().clamp(1.0, 65535.0) as u16;
+    let info = DeviceInfo {
+        firmware_version: heapless::String::try_from("bvh import").unwrap_or_default(),
+        board: heapless::String::try_from("xsens-mvn-bvh").unwrap_or_default(),
+        protocol_version: PROTOCOL_VERSION,
+        sample_rate_hz: rate,
+        frame_rate_hz: rate,
+        body,
+        sensors_present: (1 << stride_core::body::SEGMENT_COUNT) - 1,
+    };
+    let mut stream = Vec::with_capacity(imp.frames.len() * 380);
+    let mut wire = [0u8; MAX_WIRE];
+    let msgs = std::iter::once(HubMessage::DeviceInfo(info))
+        .chain(imp.frames.iter().map(|f| HubMessage::Frame(*f)));
+    for (seq, m) in msgs.enumerate() {
+        let n = encode(&m, seq as u32, &mut wire)
+            .map_err(|e| CliError::Failed(format!("encoding frame {seq}: {e}")))?;
+        stream.extend_from_slice(&wire[..n]);
+    }
+    let note = format!(
+        "imported from {} (Xsens MVN BVH, {} joints, {} frames at {:.2} Hz, unit {})",
+        a.file.display(),
+        b.joints.len(),
+        imp.frames.len(),
+        imp.rate_hz,
+        a.units
+    );
+    let period = (1e6 / imp.rate_hz).round() as u64;
+    stride_host::recording::write_stream(&a.output, &stream, period, &note)
+        .map_err(|e| CliError::Failed(e.to_string()))?;
+    if a.json {
+        println!(
+            "{}",
+            serde_json::json!({
+                "input": a.file.display().to_string(),
+                "output": a.output.display().to_string(),
+                "joints": b.joints.len(),
+                "frames": imp.frames.len(),
+                "rate_hz": imp.rate_hz,
+                "height_m": height,
+                "mass_kg": a.mass,
+            })
+        );
+    } else {
+        println!(
+            "wrote {}: {} frames at {:.2} Hz from {} joints; height {:.2} m{}",
+            a.output.display(),
+            imp.frames.len(),
+            imp.rate_hz,
+            b.joints.len(),
+            height,
+            if a.mass.is_none() {
+                "; mass unknown (give --mass for kinetics)"
+            } else {
+                ""
+            }
+        );
+    }
+    Ok(())
+}

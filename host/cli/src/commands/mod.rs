@@ -1,0 +1,106 @@
+//! The `stride` command line: one module per subcommand.
+//!
+//! Exit codes: 0 success; 1 an error (file, network, firmware); 2 bad usage; 3 the input was read
+//! but is not valid stride data (another protocol version, nothing decodable).
+
+pub mod analyze;
+pub mod bench;
+pub mod convert;
+pub mod decode;
+#[cfg(feature = "sim")]
+pub mod demo;
+#[cfg(feature = "eval")]
+pub mod eval;
+pub mod ik;
+pub mod import;
+pub mod live;
+pub mod model;
+pub mod record;
+pub mod report;
+#[cfg(feature = "sim")]
+pub mod simulate;
+
+use clap::{Parser, Subcommand};
+
+#[derive(Parser, Debug)]
+#[command(
+    name = "stride",
+    version,
+    about = "Gait kinetics from 17 body-worn IMUs",
+    long_about = None,
+    after_help = "A session: stride record --port /dev/ttyACM0 --calibrate 1 walk.rec; \
+stride analyze walk.rec --out results/; stride report results/\n\
+Try it without a hub: stride simulate --serve 127.0.0.1:4000 & stride live --tcp 127.0.0.1:4000\n\
+Exit codes: 0 success; 1 an error (file, network, firmware); 2 bad usage; \
+3 the input was read but is not valid stride data (another version, nothing decodable). \
+`stride <command> --help` for each command's examples."
+)]
+pub struct Cli {
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+#[derive(Subcommand, Debug)]
+pub enum Command {
+    Analyze(analyze::Args),
+    Bench(bench::Args),
+    Convert(convert::Args),
+    Decode(decode::Args),
+    #[cfg(feature = "sim")]
+    Demo(demo::Args),
+    /// Evaluations against reference data (e.g. orientation on BROAD).
+    #[cfg(feature = "eval")]
+    #[command(subcommand_required = true)]
+    Eval(eval::Args),
+    Ik(ik::Args),
+    /// The built-in lower-limb model: write it as .osim, compare its moment arms.
+    #[command(subcommand_required = true)]
+    Model(model::Args),
+    /// Import another system's recording (Xsens MVN BVH).
+    #[command(subcommand_required = true)]
+    Import(import::Args),
+    Live(live::Args),
+    Record(record::Args),
+    Report(report::Args),
+    #[cfg(feature = "sim")]
+    Simulate(simulate::Args),
+}
+
+/// An error with the exit code it maps to.
+#[derive(Debug, thiserror::Error)]
+pub enum CliError {
+    #[error("{0}")]
+    Failed(String),
+    #[error("{0}")]
+    InvalidData(String),
+}
+
+impl CliError {
+    pub fn exit_code(&self) -> u8 {
+        match self {
+            CliError::Failed(_) => 1,
+            CliError::InvalidData(_) => 3,
+        }
+    }
+}
+
+pub fn run(cli: Cli) -> Result<(), CliError> {
+    match cli.command {
+        Command::Analyze(a) => analyze::run(a),
+        Command::Bench(a) => bench::run(a),
+        Command::Convert(a) => convert::run(a),
+        Command::Decode(a) => decode::run(a),
+        #[cfg(feature = "sim")]
+        Command::Demo(a) => demo::run(a),
+        #[cfg(feature = "eval")]
+        Command::Eval(a) => eval::run(a),
+        Command::Ik(a) => ik::run(a),
+        Command::Model(a) => model::run(a),
+        Command::Import(a) => import::run(a),
+        Command::Live(a) => live::run(a),
+        Command::Record(a) => record::run(a),
+        Command::Report(a) => report::run(a),
+        #[cfg(feature = "sim")]
+        Command::Simulate(a) => simulate::run(a),
+    }
+}

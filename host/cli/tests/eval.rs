@@ -1,0 +1,162 @@
+//! `stride eval orientation` on the real BROAD trials (when ../shared/data is present) and on
+//! broken input.
+
+mod common;
+
+use common::{exited, stride, succeeded};
+use std::path::PathBuf;
+
+fn tmp(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("stride-eval-{}-{name}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("temp dir");
+    dir
+}
+
+/// ../shared/data/broad; with CI=true a missing folder fails the test, otherwise it is skipped.
+fn broad() -> Option<PathBuf> {
+    stride_lab::testdata::shared_data("broad")
+}
+
+#[test]
+fn stride_beats_vqf_on_broad() {
+    let Some(dir) = broad() else { return };
+    let out_dir = tmp("broad");
+    let json = out_dir.join("broad.json");
+    let est = out_dir.join("estimates");
+    let out = stride()
+        .args(["eval", "orientation", "--broad"])
+        .arg(&dir)
+        .arg("--json")
+        .arg(&json)
+        .arg("--write-estimates")
+        .arg(&est)
+        .output()
+        .expect("runs");
+    succeeded(&out);
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        text.contains("removing one constant heading offset"),
+        "{text}"
+    );
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&json).expect("json")).expect("valid JSON");
+    let mean = |f: &str, k: &str| v["filters"][f]["mean"][k].as_f64().unwrap_or(f64::NAN);
+    // The peer, measured with the Python vqf package by the project: 2.45° / 0.67°. Our run of
+    // vqf-rs must agree (this validates the metric).
+    assert!(
+        (mean("vqf-9d", "total") - 2.45).abs() < 0.05,
+        "vqf-9d {}",
+        mean("vqf-9d", "total")
+    );
+    assert!((mean("vqf-9d", "inclination") - 0.67).abs() < 0.02);
+    // The goals.
+    assert!(
+        mean("stride-9d", "total") <= 2.2,
+        "stride-9d total {}",
+        mean("stride-9d", "total")
+    );
+    assert!(mean("stride-9d", "inclination") < mean("vqf-9d", "inclination"));
+    assert!(mean("stride-6d", "inclination") < mean("vqf-6d", "inclination"));
+    for f in ["stride-9d", "stride-6d"] {
+        assert!(
+            mean(f, "inclination") <= 0.6,
+            "{f} inclination {}",
+            mean(f, "inclination")
+        );
+    }
+    // The latency the data show is the one stride assumes for BROAD's sensor.
+    let lat = v["sensor_latency_ms"]["estimated_per_trial"]
+        .as_object()
+        .expect("latency per trial");
+    assert_eq!(lat.len(), 22);
+    let used = v["sensor_latency_ms"]["used_by_stride"]
+        .as_f64()
+        .unwrap_or(f64::NAN);
+    for (name, d) in lat {
+        let d = d.as_f64().unwrap_or(f64::NAN);
+        assert!((d - used).abs() < 0.5, "{name}: {d} ms vs {used} ms");
+    }
+    let trials = v["filters"]["stride-9d"]["trials"]
+        .as_object()
+        .expect("trials");
+    assert_eq!(trials.len(), 22);
+    for (name, e) in trials {
+        let ours = e["total"].as_f64().unwrap_or(f64::NAN);
+        let peer = v["filters"]["vqf-9d"]["trials"][name]["total"]
+            .as_f64()
+            .unwrap_or(f64::NAN);
+        assert!(
+            ours <= peer + 0.5,
+            "{name}: stride {ours:.2}° vs VQF {peer:.2}°"
+        );
+    }
+    assert!(v["filters"]["stride-9d"]["groups"]["attached_magnet"]["total"].is_number());
+    // Estimates: one row per sample, header w,x,y,z.
+    let csv =
+        std::fs::read_to_string(est.join("24_disturbed_tapping_A.stride-9d.csv")).expect("csv");
+    let mut lines = csv.lines();
+    assert_eq!(lines.next(), Some("w,x,y,z"));
+    let row: Vec<f64> = lines
+        .next()
+        .unwrap_or_default()
+        .split(',')
+        .map(|x| x.parse().unwrap_or(f64::NAN))
+        .collect();
+    assert_eq!(row.len(), 4);
+    assert!((row.iter().map(|x| x * x).sum::<f64>() - 1.0).abs() < 1e-4);
+    for f in ["stride-6d", "vqf-9d", "vqf-6d"] {
+        assert!(est
+            .join(format!("24_disturbed_tapping_A.{f}.csv"))
+            .is_file());
+    }
+    let _ = std::fs::remove_dir_all(&out_dir);
+}
+
+#[test]
+fn a_malformed_mat_file_is_named_with_exit_code_3() {
+    let dir = tmp("malformed");
+    std::fs::write(dir.join("trials.json"), r#"{"groups": [], "trials": {}}"#).expect("write");
+    std::fs::write(
+        dir.join("bad_trial.mat"),
+        b"MATLAB 5.0 MAT-file, but then nothing useful",
+    )
+    .expect("write");
+    let out = stride()
+        .args(["eval", "orientation", "--broad"])
+        .arg(&dir)
+        .output()
+        .expect("runs");
+    let err = exited(&out, 3);
+    assert!(
+        err.contains("bad_trial.mat") && err.contains("not a readable MATLAB v5 file"),
+        "{err}"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn missing_folder_or_trials_json_are_named_with_exit_code_1() {
+    let out = stride()
+        .args(["eval", "orientation", "--broad", "/nonexistent/broad"])
+        .output()
+        .expect("runs");
+    assert!(exited(&out, 1).contains("/nonexistent/broad/trials.json"));
+
+    let dir = tmp("nojson");
+    std::fs::write(dir.join("x.mat"), b"").expect("write");
+    let out = stride()
+        .args(["eval", "orientation", "--broad"])
+        .arg(&dir)
+        .output()
+        .expect("runs");
+    assert!(exited(&out, 1).contains("trials.json"));
+    // Malformed trials.json: invalid data.
+    std::fs::write(dir.join("trials.json"), b"{ not json").expect("write");
+    let out = stride()
+        .args(["eval", "orientation", "--broad"])
+        .arg(&dir)
+        .output()
+        .expect("runs");
+    assert!(exited(&out, 3).contains("trials.json"));
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -1,0 +1,117 @@
+//! `stride eval grf` on OpenSim's gait2392 walk (../shared/data), and its errors on bad trials.
+
+mod common;
+
+use common::{stride, succeeded};
+use std::path::PathBuf;
+
+fn trial() -> Option<PathBuf> {
+    stride_lab::testdata::shared_data("opensim/gait2392")?;
+    Some(stride_lab::testdata::repo_root().join("trials/gait2392_subject01_walk1.toml"))
+}
+
+#[test]
+fn predicted_grf_and_angles_on_subject01_walk1_meet_the_goals_reached_so_far() {
+    let Some(trial) = trial() else { return };
+    let r = stride_eval::grf::evaluate(&trial, 1).expect("evaluates");
+    let get = |name: &str| {
+        r.components
+            .iter()
+            .find(|c| c.name == name)
+            .map(|c| c.agreement)
+            .expect(name)
+    };
+    assert_eq!(r.stances, 2, "one full stance per foot on the plates");
+    let v = get("grf_vertical");
+    assert!(v.rho >= 0.98 && v.rmsd <= 8.0, "vertical {v:?}");
+    let ml = get("grf_ml");
+    assert!(ml.rho >= 0.80 && ml.rmsd <= 2.1, "ML {ml:?}");
+    let ap = get("grf_ap");
+    assert!(ap.rho >= 0.93 && ap.rmsd <= 5.0, "AP {ap:?}");
+    let sag = get("grm_sagittal");
+    assert!(sag.rho >= 0.90, "sagittal GRM {sag:?}");
+    for name in ["grm_frontal", "grm_transverse"] {
+        let m = get(name);
+        assert!(m.rho >= 0.8, "{name} {m:?}");
+    }
+    for (name, limit) in [
+        ("knee_flexion", 4.0),
+        ("hip_flexion", 5.0),
+        ("ankle_flexion", 5.0),
+    ] {
+        let a = get(name);
+        assert!(a.rmsd <= limit && a.rho >= 0.95, "{name} {a:?}");
+    }
+}
+
+#[test]
+fn the_cli_writes_json_in_the_issues_shape() {
+    let Some(trial) = trial() else { return };
+    let dir = std::env::temp_dir().join(format!("stride-eval-grf-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("dir");
+    let json = dir.join("grf.json");
+    let out = stride()
+        .args(["eval", "grf", "--trial"])
+        .arg(&trial)
+        .arg("--json")
+        .arg(&json)
+        .arg("--write-curves")
+        .arg(dir.join("curves"))
+        .output()
+        .expect("runs");
+    succeeded(&out);
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        text.contains("grf_vertical") && text.contains("0.97 / 9.3"),
+        "seed figures beside ours: {text}"
+    );
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&json).expect("json")).expect("parses");
+    for name in [
+        "grf_ap",
+        "grf_ml",
+        "grf_vertical",
+        "grm_frontal",
+        "grm_sagittal",
+        "grm_transverse",
+        "hip_flexion",
+        "knee_flexion",
+        "ankle_flexion",
+    ] {
+        let c = &v["components"][name];
+        for key in ["rho", "rmsd", "rrmsd", "M", "P", "unit"] {
+            assert!(!c[key].is_null(), "{name}.{key} missing");
+        }
+    }
+    assert!(dir.join("curves/grf_vertical.csv").is_file());
+}
+
+#[test]
+fn a_trial_naming_a_missing_marker_is_refused_with_the_file_and_marker() {
+    let Some(trial) = trial() else { return };
+    let text = std::fs::read_to_string(&trial).expect("reads");
+    let dir = trial.parent().expect("dir");
+    // Written next to the original so its relative paths still resolve; removed afterwards.
+    let bad = dir.join(format!("bad-{}.toml", std::process::id()));
+    std::fs::write(&bad, text.replace("\"R.Shank.Front\"", "\"R.Shank.Frnt\"")).expect("write");
+    let result = stride_eval::grf::evaluate(&bad, 1);
+    let _ = std::fs::remove_file(&bad);
+    let err = result.err().expect("must fail").to_string();
+    assert!(
+        err.contains("R.Shank.Frnt") && err.contains("subject01_walk1.trc"),
+        "{err}"
+    );
+}
+
+#[test]
+fn a_malformed_trial_file_names_itself() {
+    let dir = std::env::temp_dir().join(format!("stride-bad-trial-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("dir");
+    let path = dir.join("trial.toml");
+    std::fs::write(&path, "name = \"x\"\n[subject]\nmass_kg = 70\n").expect("write");
+    let err = stride_eval::grf::evaluate(&path, 1)
+        .err()
+        .expect("must fail")
+        .to_string();
+    assert!(err.contains("trial.toml") && err.contains("files"), "{err}");
+}

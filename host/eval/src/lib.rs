@@ -1,0 +1,8 @@
+#![doc = include_str!("../README.md")]
+// Numerical loops here index several parallel arrays at once; an index reads clearer.
+#![allow(clippy::needless_range_loop)]
+
+pub mod grf;
+pub mod kinetics;
+pub mod metric;
+pub mod orientation;

@@ -1,0 +1,14 @@
+//! The files a gait lab brings, one reader per format.
+//!
+//! - [`trc`]: marker trajectories (`.trc`, OpenSim / Motion Analysis);
+//! - [`storage`]: OpenSim tables (`.mot`, `.sto`): coordinates, forces, results;
+//! - [`bvh`]: Xsens MVN exports as BioVision Hierarchy;
+//! - [`broad`]: the BROAD orientation benchmark's `.mat` trials (feature `broad`);
+//! - [`number`]: numbers as these files write them.
+
+#[cfg(feature = "broad")]
+pub mod broad;
+pub mod bvh;
+pub mod number;
+pub mod storage;
+pub mod trc;
