@@ -14,7 +14,10 @@ use std::collections::HashMap;
 use std::io::{BufRead, BufReader};
 use std::process::{ExitCode, Stdio};
 
-use crate::{cargo, counted_qemu, ensure_qemu, llvm_tool, root, THUMB};
+use crate::bench::counted_qemu;
+use crate::images::{llvm_tool, root, THUMB};
+use crate::process::cargo;
+use crate::setup::{ensure_qemu, ensure_toolchain};
 
 pub fn profile(args: &[String]) -> ExitCode {
     let mut top = 40usize;
@@ -46,7 +49,7 @@ pub fn profile(args: &[String]) -> ExitCode {
             }
         }
     }
-    if let Err(e) = ensure_qemu() {
+    if let Err(e) = ensure_toolchain().and_then(|()| ensure_qemu()) {
         eprintln!("xtask profile: {e}");
         return ExitCode::FAILURE;
     }
