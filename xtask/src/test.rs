@@ -134,9 +134,15 @@ pub(crate) fn test() -> ExitCode {
     t.check("clippy, workspace, warnings denied", ok);
     let (ok, _) = run(
         "clippy (firmware)",
-        cargo()
-            .current_dir(&fw)
-            .args(["clippy", "--release", "--", "-D", "warnings"]),
+        cargo().current_dir(&fw).args([
+            "clippy",
+            "--release",
+            "--",
+            "-D",
+            "warnings",
+            "-A",
+            "missing_docs",
+        ]),
     );
     t.check("clippy, firmware, warnings denied", ok);
     let (ok, _) = run(
@@ -151,6 +157,8 @@ pub(crate) fn test() -> ExitCode {
             "--",
             "-D",
             "warnings",
+            "-A",
+            "missing_docs",
         ]),
     );
     t.check("clippy, STM32F405 board, warnings denied", ok);

@@ -9,9 +9,12 @@
 //!
 //! Layers, as in smoltcp: [`quantize`] (fixed-size wire integers), [`messages`] (what is said),
 //! this module (framing and the streaming decoder), [`link`] (ready-made samples from the
-//! simulator), [`bus`] (the QEMU board's SPI tunnel to the simulated sensors).
+//! simulator), [`bus`] (the QEMU board's SPI tunnel to the simulated sensors); these two, the
+//! QEMU harness's channels, only with the feature `qemu-harness`.
 
+#[cfg(feature = "qemu-harness")]
 pub mod bus;
+#[cfg(feature = "qemu-harness")]
 pub mod link;
 pub mod messages;
 pub mod quantize;
