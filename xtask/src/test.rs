@@ -6,6 +6,19 @@ use crate::setup::{ensure_chromium, ensure_qemu, ensure_toolchain};
 use std::process::ExitCode;
 use std::time::Instant;
 
+/// Crates and what they must not depend on without their default features.
+const BOUNDARIES: [(&str, &[&str]); 3] = [
+    (
+        "stride-host",
+        &["stride-sim", "stride-eval", "vqf-rs", "matfile"],
+    ),
+    (
+        "stride-msk",
+        &["stride-sim", "stride-host", "vqf-rs", "matfile"],
+    ),
+    ("stride-lab", &["stride-sim", "stride-msk", "matfile"]),
+];
+
 pub(crate) fn test() -> ExitCode {
     let start = Instant::now();
     let root = root();
@@ -56,6 +69,38 @@ pub(crate) fn test() -> ExitCode {
         "stride-core builds for thumbv7em-none-eabihf with no allocator",
         ok,
     );
+
+    // The crate map's boundaries (ARCHITECTURE.md): the product's library takes neither the
+    // simulator nor the evaluation's dependencies unless asked to.
+    for (krate, banned) in BOUNDARIES {
+        let (ok, lines) = run(
+            &format!("dependencies of {krate} without default features"),
+            cargo().current_dir(&root).args([
+                "tree",
+                "-p",
+                krate,
+                "--no-default-features",
+                "--prefix",
+                "none",
+            ]),
+        );
+        let found: Vec<&str> = banned
+            .iter()
+            .copied()
+            .filter(|b| {
+                lines
+                    .iter()
+                    .any(|l| l.split_whitespace().next() == Some(*b))
+            })
+            .collect();
+        if !found.is_empty() {
+            println!("xtask: {krate} depends on {found:?}");
+        }
+        t.check(
+            &format!("{krate} without default features uses none of {banned:?}"),
+            ok && found.is_empty(),
+        );
+    }
 
     let fw = root.join("firmware");
     let (fw_ok, _) = run(
