@@ -2,10 +2,12 @@
 //!
 //! The parts assumed are the ICM-42688-P (6-axis, ±16 g, ±2000 °/s, 16-bit) and the MMC5983MA
 //! magnetometer (16-bit output mode, ±8 G). Conversion from counts to SI lives here, in one place,
-//! so the firmware and the in-process run convert identically.
+//! so the firmware and the in-process run convert identically; its factors are computed from the
+//! full-scale settings in [`crate::sensors`], the ones the firmware's drivers write.
 
 use crate::body::SEGMENT_COUNT;
 use crate::math::{Sensor, Vector};
+use crate::sensors::{icm42688, mmc5983};
 use crate::time::Instant;
 use serde::{Deserialize, Serialize};
 
@@ -43,13 +45,14 @@ pub struct ImuScale {
 }
 
 impl ImuScale {
-    /// ICM-42688-P at ±16 g (2048 LSB/g) and ±2000 °/s (16.4 LSB/(°/s)), datasheet DS-000347
-    /// Table 1–2; MMC5983MA in 16-bit mode: 4096 counts/G, null field at 32768 (datasheet, p. 2).
+    /// ICM-42688-P at the hub's ranges ([`icm42688::HUB_ACCEL_FS`], ±16 g, 2048 LSB/g;
+    /// [`icm42688::HUB_GYRO_FS`], ±2000 °/s, 16.4 LSB/(°/s); datasheet DS-000347 Tables 1–2);
+    /// MMC5983MA read as 16 bits: 4096 counts/G, null field at 32768 (datasheet rev. A).
     pub const ICM42688_MMC5983: ImuScale = ImuScale {
-        acc_per_count: STANDARD_GRAVITY / 2048.0,
-        gyr_per_count: (core::f32::consts::PI / 180.0) / 16.4,
-        mag_per_count: 100.0 / 4096.0,
-        mag_zero: 32768,
+        acc_per_count: icm42688::HUB_ACCEL_FS.m_per_s2_per_count(),
+        gyr_per_count: icm42688::HUB_GYRO_FS.rad_per_s_per_count(),
+        mag_per_count: mmc5983::MICROTESLA_PER_COUNT_16,
+        mag_zero: mmc5983::NULL_FIELD_16,
     };
 
     /// Accelerometer counts in m/s².
@@ -273,6 +276,19 @@ mod tests {
                 );
             }
         }
+    }
+
+    #[test]
+    fn the_hub_scale_is_bit_for_bit_the_datasheet_figures() {
+        let icm = ImuScale::ICM42688_MMC5983;
+        let deg = core::f32::consts::PI / 180.0;
+        assert_eq!(
+            icm.acc_per_count.to_bits(),
+            (STANDARD_GRAVITY / 2048.0).to_bits()
+        );
+        assert_eq!(icm.gyr_per_count.to_bits(), (deg / 16.4).to_bits());
+        assert_eq!(icm.mag_per_count.to_bits(), (100.0f32 / 4096.0).to_bits());
+        assert_eq!(icm.mag_zero, 32768);
     }
 
     #[test]

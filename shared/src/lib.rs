@@ -11,4 +11,5 @@ pub mod imu;
 pub mod math;
 pub mod pipeline;
 pub mod protocol;
+pub mod sensors;
 pub mod time;

@@ -56,6 +56,8 @@ use embedded_hal::spi::{ErrorType, Operation, SpiDevice};
 use stride_core::body::SEGMENT_COUNT;
 use stride_core::pipeline::{Pipeline, PipelineConfig};
 use stride_core::protocol::{encode, Encoder, HostMessage, MAX_WIRE};
+use stride_core::sensors::icm42688 as icm;
+use stride_core::sensors::mmc5983 as mag;
 use stride_core::time::Instant;
 use stride_firmware::boards::qemu;
 use stride_firmware::boards::qemu::timer;
@@ -79,22 +81,30 @@ const RUN_US: u64 = 6_500_000;
 
 // ---- The fake parts --------------------------------------------------------------------------
 
-const READ: u8 = 0x80;
+// The parts' register maps are stride-core's (`stride_core::sensors`); both read with bit 7.
+const READ: u8 = icm::SPI_READ;
+const _: () = assert!(icm::SPI_READ == mag::SPI_READ);
 // ICM-42688-P (DS-000347 §§ 13–14)
-const IMU_DEVICE_CONFIG: u8 = 0x11;
-const IMU_INT_STATUS: u8 = 0x2D;
-const IMU_FIFO_DATA: u8 = 0x30;
-const IMU_SIGNAL_PATH_RESET: u8 = 0x4B;
-const IMU_PWR_MGMT0: u8 = 0x4E;
-const IMU_WHO_AM_I: u8 = 0x75;
-const IMU_PACKET_BYTES: usize = 16;
-const IMU_FIFO_PACKETS: u16 = 2048 / IMU_PACKET_BYTES as u16;
-// MMC5983MA
-const MAG_STATUS: u8 = 0x08;
-const MAG_CONTROL1: u8 = 0x0A;
-const MAG_CONTROL2: u8 = 0x0B;
-const MAG_PRODUCT_ID: u8 = 0x2F;
-const MAG_PERIOD_US: u64 = 10_000;
+const IMU_DEVICE_CONFIG: u8 = icm::reg::DEVICE_CONFIG;
+const IMU_INT_STATUS: u8 = icm::reg::INT_STATUS;
+const IMU_FIFO_COUNTH: u8 = icm::reg::FIFO_COUNTH;
+const IMU_FIFO_COUNTL: u8 = icm::reg::FIFO_COUNTL;
+const IMU_FIFO_DATA: u8 = icm::reg::FIFO_DATA;
+const IMU_SIGNAL_PATH_RESET: u8 = icm::reg::SIGNAL_PATH_RESET;
+const IMU_PWR_MGMT0: u8 = icm::reg::PWR_MGMT0;
+const IMU_WHO_AM_I: u8 = icm::reg::WHO_AM_I;
+const IMU_PACKET_BYTES: usize = icm::PACKET3_BYTES;
+const IMU_FIFO_PACKETS: u16 = icm::FIFO_BYTES / IMU_PACKET_BYTES as u16;
+/// 1 g in accelerometer counts at the hub's range.
+const IMU_ONE_G: i32 = icm::HUB_ACCEL_FS.counts_per_g() as i32;
+/// The FIFO read's first burst: status, count and one packet.
+const IMU_HEAD_READ: usize = icm::FIFO_HEAD_BYTES + IMU_PACKET_BYTES;
+// MMC5983MA (datasheet rev. A)
+const MAG_STATUS: u8 = mag::reg::STATUS;
+const MAG_CONTROL1: u8 = mag::reg::CONTROL1;
+const MAG_CONTROL2: u8 = mag::reg::CONTROL2;
+const MAG_PRODUCT_ID: u8 = mag::reg::PRODUCT_ID;
+const MAG_PERIOD_US: u64 = mag::HUB_RATE.period_us() as u64;
 
 /// What all the fakes share: hub time, µs, and the transactions served.
 struct Bus {
@@ -150,8 +160,8 @@ impl<'a> FakePart<'a> {
     fn reset(&mut self) {
         self.regs = [0; 128];
         match self.kind {
-            Kind::Imu => self.regs[usize::from(IMU_WHO_AM_I)] = 0x47,
-            Kind::Mag => self.regs[usize::from(MAG_PRODUCT_ID)] = 0x30,
+            Kind::Imu => self.regs[usize::from(IMU_WHO_AM_I)] = icm::WHO_AM_I_VALUE,
+            Kind::Mag => self.regs[usize::from(MAG_PRODUCT_ID)] = mag::PRODUCT_ID_VALUE,
         }
         self.next_at = None;
         self.pending = 0;
@@ -184,7 +194,7 @@ impl<'a> FakePart<'a> {
                     if self.pending < IMU_FIFO_PACKETS {
                         self.pending += 1;
                     } else {
-                        self.regs[usize::from(IMU_INT_STATUS)] |= 1 << 1; // FIFO full
+                        self.regs[usize::from(IMU_INT_STATUS)] |= icm::INT_FIFO_FULL;
                     }
                     next += TICK_US;
                 }
@@ -211,14 +221,16 @@ impl<'a> FakePart<'a> {
             Self::wave(k + 75, 300, 800) + self.noise() * 8,
             -45 * 164 + self.noise() * 8,
         ];
-        let c = f.map(|x| (131_072 + x) as u32);
+        let c = f.map(|x| (mag::NULL_FIELD_18 as i32 + x) as u32);
         let r = &mut self.regs;
         for i in 0..3 {
-            r[2 * i] = (c[i] >> 10) as u8;
-            r[2 * i + 1] = (c[i] >> 2) as u8;
+            r[2 * i] = (c[i] >> mag::OUT0_SHIFT) as u8;
+            r[2 * i + 1] = (c[i] >> mag::OUT1_SHIFT) as u8;
         }
-        r[6] = ((c[0] as u8 & 3) << 6) | ((c[1] as u8 & 3) << 4) | ((c[2] as u8 & 3) << 2);
-        r[usize::from(MAG_STATUS)] |= 1;
+        let low = |c: u32, shift: u32| (c as u8 & mag::XYZOUT2_MASK) << shift;
+        let [sx, sy, sz] = mag::XYZOUT2_SHIFT;
+        r[usize::from(mag::reg::XYZOUT2)] = low(c[0], sx) | low(c[1], sy) | low(c[2], sz);
+        r[usize::from(MAG_STATUS)] |= mag::MEAS_M_DONE;
     }
 
     /// The next FIFO packet 3 into `out`: gravity on z with a slow sway, a slow rotation rate,
@@ -231,7 +243,7 @@ impl<'a> FakePart<'a> {
         let acc = [
             Self::wave(k + phase, 2000, 200) + self.noise(),
             Self::wave(k + phase + 500, 2000, 200) + self.noise(),
-            2048 + self.noise(),
+            IMU_ONE_G + self.noise(),
         ];
         let gyr = [
             Self::wave(k + phase + 500, 2000, 100) + self.noise(),
@@ -239,21 +251,21 @@ impl<'a> FakePart<'a> {
             self.noise(),
         ];
         let ts = (k.wrapping_mul(1000) + phase) as u16;
-        self.out[0] = 0x68;
+        self.out[0] = icm::HEADER_PACKET3;
         for (i, v) in acc.iter().chain(&gyr).enumerate() {
             let b = (*v as i16).to_be_bytes();
-            self.out[1 + 2 * i] = b[0];
-            self.out[2 + 2 * i] = b[1];
+            self.out[icm::PACKET3_ACCEL + 2 * i] = b[0];
+            self.out[icm::PACKET3_ACCEL + 1 + 2 * i] = b[1];
         }
-        self.out[13] = 10;
-        self.out[14..16].copy_from_slice(&ts.to_be_bytes());
+        self.out[icm::PACKET3_TEMP] = 10;
+        self.out[icm::PACKET3_TIMESTAMP..].copy_from_slice(&ts.to_be_bytes());
         self.out_pos = 0;
     }
 
     fn fifo_byte(&mut self) -> u8 {
         if self.out_pos == IMU_PACKET_BYTES {
             if self.pending == 0 {
-                return 0xFF;
+                return icm::FIFO_EMPTY_BYTE;
             }
             self.next_packet();
         }
@@ -263,7 +275,7 @@ impl<'a> FakePart<'a> {
     }
 
     fn read_reg(&mut self, addr: &mut u8) -> u8 {
-        let a = *addr & 0x7F;
+        let a = *addr & icm::SPI_ADDRESS;
         let v = match (self.kind, a) {
             (Kind::Imu, IMU_FIFO_DATA) => return self.fifo_byte(), // no auto-increment
             (Kind::Imu, IMU_INT_STATUS) => {
@@ -271,8 +283,8 @@ impl<'a> FakePart<'a> {
                 self.regs[usize::from(a)] = 0; // clear on read
                 s
             }
-            (Kind::Imu, 0x2E) => ((self.pending * 16) >> 8) as u8,
-            (Kind::Imu, 0x2F) => (self.pending * 16) as u8,
+            (Kind::Imu, IMU_FIFO_COUNTH) => ((self.pending * IMU_PACKET_BYTES as u16) >> 8) as u8,
+            (Kind::Imu, IMU_FIFO_COUNTL) => (self.pending * IMU_PACKET_BYTES as u16) as u8,
             _ => self.regs[usize::from(a)],
         };
         *addr = addr.wrapping_add(1);
@@ -281,14 +293,18 @@ impl<'a> FakePart<'a> {
 
     fn write_reg(&mut self, addr: u8, v: u8) {
         match (self.kind, addr) {
-            (Kind::Imu, IMU_DEVICE_CONFIG) if v & 1 != 0 => return self.reset(),
-            (Kind::Imu, IMU_SIGNAL_PATH_RESET) if v & 2 != 0 => {
+            (Kind::Imu, IMU_DEVICE_CONFIG) if v & icm::SOFT_RESET_CONFIG != 0 => {
+                return self.reset()
+            }
+            (Kind::Imu, IMU_SIGNAL_PATH_RESET) if v & icm::FIFO_FLUSH != 0 => {
                 self.pending = 0;
                 self.out_pos = IMU_PACKET_BYTES;
                 return;
             }
             // The first packet one period after the sensors come on, offset per node.
-            (Kind::Imu, IMU_PWR_MGMT0) if v & 0x0F == 0x0F && self.next_at.is_none() => {
+            (Kind::Imu, IMU_PWR_MGMT0)
+                if v & icm::HUB_PWR_MGMT0 == icm::HUB_PWR_MGMT0 && self.next_at.is_none() =>
+            {
                 self.next_at =
                     Some(self.now.get() + TICK_US + (u64::from(self.node) * 37) % TICK_US);
             }
@@ -296,13 +312,13 @@ impl<'a> FakePart<'a> {
                 self.regs[usize::from(addr)] &= !v; // write 1 to clear
                 return;
             }
-            (Kind::Mag, MAG_CONTROL1) if v & 0x80 != 0 => return self.reset(),
+            (Kind::Mag, MAG_CONTROL1) if v & mag::SW_RST != 0 => return self.reset(),
             (Kind::Mag, MAG_CONTROL2) => {
-                self.next_at = (v & 0x08 != 0).then(|| self.now.get() + MAG_PERIOD_US);
+                self.next_at = (v & mag::CMM_EN != 0).then(|| self.now.get() + MAG_PERIOD_US);
             }
             _ => {}
         }
-        self.regs[usize::from(addr & 0x7F)] = v;
+        self.regs[usize::from(addr & icm::SPI_ADDRESS)] = v;
     }
 }
 
@@ -324,11 +340,11 @@ impl SpiDevice for FakePart<'_> {
                         match addr {
                             None => {
                                 reading = b & READ != 0;
-                                addr = Some(b & 0x7F);
+                                addr = Some(b & icm::SPI_ADDRESS);
                             }
                             Some(a) if !reading => {
                                 self.write_reg(a, b);
-                                addr = Some(a.wrapping_add(1) & 0x7F);
+                                addr = Some(a.wrapping_add(1) & icm::SPI_ADDRESS);
                             }
                             Some(_) => {}
                         }
@@ -420,7 +436,7 @@ fn replay_node<S: SpiDevice>(
     imu: &mut S,
     mag: &mut S,
     mag_age: &mut u8,
-    scratch: &mut [u8; 19],
+    scratch: &mut [u8; IMU_HEAD_READ],
     mag_done: impl Fn(u8, u8) -> bool,
 ) {
     let _ = imu.transaction(&mut [
@@ -437,9 +453,12 @@ fn replay_node<S: SpiDevice>(
         Operation::Read(&mut status),
     ]);
     if mag_done(status[0], *mag_age) {
-        let mut out = [0u8; 7];
-        let _ = mag.transaction(&mut [Operation::Write(&[READ]), Operation::Read(&mut out)]);
-        let _ = mag.write(&[MAG_STATUS, 1]);
+        let mut out = [0u8; mag::XYZ_BYTES];
+        let _ = mag.transaction(&mut [
+            Operation::Write(&[READ | mag::reg::XOUT0]),
+            Operation::Read(&mut out),
+        ]);
+        let _ = mag.write(&[MAG_STATUS, mag::MEAS_M_DONE]);
         black_box(&out);
         *mag_age = 0;
     }
@@ -450,7 +469,7 @@ fn replay<'a>(
     bus: &Bus,
     fakes: &mut [(FakePart<'a>, FakePart<'a>); SEGMENT_COUNT],
     ages: &mut [u8; SEGMENT_COUNT],
-    scratch: &mut [u8; 19],
+    scratch: &mut [u8; IMU_HEAD_READ],
     ticks: u32,
 ) {
     for _ in 0..ticks {
@@ -466,8 +485,13 @@ fn configured_fakes(bus: &Bus) -> [(FakePart<'_>, FakePart<'_>); SEGMENT_COUNT] 
     core::array::from_fn(|i| {
         let mut imu = FakePart::new(bus, Kind::Imu, i as u8);
         let mut mag = FakePart::new(bus, Kind::Mag, i as u8);
-        let _ = imu.write(&[IMU_PWR_MGMT0, 0x0F, 0x06, 0x06]);
-        let _ = mag.write(&[MAG_CONTROL2, 0x0D]);
+        let _ = imu.write(&[
+            IMU_PWR_MGMT0,
+            icm::HUB_PWR_MGMT0,
+            icm::HUB_GYRO_CONFIG0,
+            icm::HUB_ACCEL_CONFIG0,
+        ]);
+        let _ = mag.write(&[MAG_CONTROL2, mag::HUB_CONTROL2]);
         (imu, mag)
     })
 }
@@ -563,7 +587,7 @@ fn main() -> ! {
         transactions: Cell::new(0),
     };
     let mut fakes = configured_fakes(&replay_bus);
-    let mut scratch = [0u8; 19];
+    let mut scratch = [0u8; IMU_HEAD_READ];
     // Run the parts into the state they had (FIFO phase, magnetometer schedule) for a second.
     let mut ages = [9u8; SEGMENT_COUNT];
     replay(&replay_bus, &mut fakes, &mut ages, &mut scratch, 1000);

@@ -1,58 +1,58 @@
 //! TDK InvenSense ICM-42688-P over SPI: identity, soft reset, FIFO configuration with
 //! timestamped 16-byte packets, and FIFO reads in as few transactions as possible.
 //!
-//! Register facts from the datasheet (DS-000347 rev. 1.8, §§ 6, 13–14): SPI read bit 0x80,
-//! bursts auto-increment except on FIFO_DATA; WHO_AM_I 0x75 = 0x47; DEVICE_CONFIG 0x11 bit 0
-//! soft reset (wait 1 ms); INT_STATUS 0x2D clear-on-read, FIFO_COUNTH/L 0x2E/0x2F and
-//! FIFO_DATA 0x30 are consecutive, so one burst from 0x2D reads status, count and FIFO bytes;
-//! FIFO packet 3 = header 0x68 (accel, gyro, ODR timestamp), accel and gyro X/Y/Z big-endian,
-//! temperature byte, 16-bit timestamp; -32768 marks an invalid sample; PWR_MGMT0 0x4E = 0x0F
-//! puts both sensors in low-noise mode (no register write for 200 µs after); GYRO_CONFIG0
-//! 0x4F / ACCEL_CONFIG0 0x50 = 0x06: ±2000 °/s / ±16 g at 1 kHz, the scale stride-core's
-//! `ImuScale::ICM42688_MMC5983` assumes.
+//! The register map, bit fields and the ±16 g / ±2000 °/s at 1 kHz setting it writes are
+//! stride-core's [`stride_core::sensors::icm42688`] (datasheet DS-000347 rev. 1.8, §§ 6, 9,
+//! 13–14), the same setting `ImuScale::ICM42688_MMC5983` converts with. How the driver uses
+//! them: bursts auto-increment except on FIFO_DATA; INT_STATUS (clear-on-read), FIFO_COUNTH/L
+//! and FIFO_DATA are consecutive, so one burst from INT_STATUS reads status, count and FIFO
+//! bytes; FIFO packet 3 = header 0x68 (accel, gyro, ODR timestamp), accel and gyro X/Y/Z
+//! big-endian, temperature byte, 16-bit timestamp; -32768 marks an invalid sample; after a soft
+//! reset the part answers again after 1 ms; PWR_MGMT0, GYRO_CONFIG0, ACCEL_CONFIG0 are
+//! consecutive and written in one burst.
 
 use super::{identity_kind, ErrorKind, SensorError, SensorSpi};
 use embedded_hal_async::spi::Operation;
-
-const READ: u8 = 0x80;
-const DEVICE_CONFIG: u8 = 0x11;
-const FIFO_CONFIG: u8 = 0x16;
-const INT_STATUS: u8 = 0x2D;
-const FIFO_DATA: u8 = 0x30;
-const SIGNAL_PATH_RESET: u8 = 0x4B;
-const INTF_CONFIG0: u8 = 0x4C;
-const PWR_MGMT0: u8 = 0x4E;
-const TMST_CONFIG: u8 = 0x54;
-const FIFO_CONFIG1: u8 = 0x5F;
-const WHO_AM_I: u8 = 0x75;
+use stride_core::sensors::icm42688::reg::{
+    DEVICE_CONFIG, FIFO_CONFIG, FIFO_CONFIG1, FIFO_DATA, INTF_CONFIG0, INT_STATUS, PWR_MGMT0,
+    SIGNAL_PATH_RESET, TMST_CONFIG, WHO_AM_I,
+};
+use stride_core::sensors::icm42688::{
+    self as map, reg, HEADER_PACKET3, INT_FIFO_FULL, PACKET3_ACCEL, PACKET3_GYRO, PACKET3_TEMP,
+    PACKET3_TIMESTAMP, SPI_READ as READ,
+};
 
 /// WHO_AM_I of the part.
-pub const WHO_AM_I_VALUE: u8 = 0x47;
+pub const WHO_AM_I_VALUE: u8 = map::WHO_AM_I_VALUE;
 /// FIFO capacity in bytes.
-pub const FIFO_BYTES: u16 = 2048;
+pub const FIFO_BYTES: u16 = map::FIFO_BYTES;
 /// Bytes of one packet 3.
-pub const PACKET_BYTES: usize = 16;
+pub const PACKET_BYTES: usize = map::PACKET3_BYTES;
 /// Packets one read takes at most; the rest wait for the next read.
 pub const MAX_PACKETS: usize = 8;
 /// Scratch bytes a read needs.
-pub const SCRATCH_BYTES: usize = 3 + PACKET_BYTES * MAX_PACKETS;
+pub const SCRATCH_BYTES: usize = HEAD + PACKET_BYTES * MAX_PACKETS;
 /// Wait after a soft reset before the part answers, ns (datasheet: 1 ms).
-pub const RESET_NS: u32 = 1_000_000;
+pub const RESET_NS: u32 = map::SOFT_RESET_NS;
 
-const HEADER_PACKET3: u8 = 0x68;
-const INT_FIFO_FULL: u8 = 1 << 1;
 /// FIFO_CONFIG: stream-to-FIFO mode.
-const FIFO_MODE_STREAM: u8 = 0b01 << 6;
+const FIFO_MODE_STREAM: u8 = map::HUB_FIFO_CONFIG;
 /// FIFO_CONFIG1: accelerometer, gyroscope and temperature in the FIFO (packet 3).
-const FIFO_PACKET3: u8 = 0x07;
+const FIFO_PACKET3: u8 = map::HUB_FIFO_CONFIG1;
 /// PWR_MGMT0: gyroscope and accelerometer in low-noise mode.
-const SENSORS_LOW_NOISE: u8 = 0x0F;
-/// GYRO_CONFIG0 and ACCEL_CONFIG0: widest range, 1 kHz.
-const FS_WIDEST_1KHZ: u8 = 0x06;
+const SENSORS_LOW_NOISE: u8 = map::HUB_PWR_MGMT0;
+/// GYRO_CONFIG0: ±2000 °/s at 1 kHz (the range `ImuScale::ICM42688_MMC5983` is computed from).
+const GYRO_CONFIG: u8 = map::HUB_GYRO_CONFIG0;
+/// ACCEL_CONFIG0: ±16 g at 1 kHz (the range `ImuScale::ICM42688_MMC5983` is computed from).
+const ACCEL_CONFIG: u8 = map::HUB_ACCEL_CONFIG0;
 /// INTF_CONFIG0: FIFO count and sensor data big-endian, count in bytes.
-const INTF_BIG_ENDIAN: u8 = 0x30;
+const INTF_BIG_ENDIAN: u8 = map::HUB_INTF_CONFIG0;
 /// TMST_CONFIG: timestamps on, 1 µs resolution, absolute (not delta).
-const TMST_1US: u8 = 0x21;
+const TMST_1US: u8 = map::HUB_TMST_CONFIG;
+// The configuration burst writes PWR_MGMT0 and the two that follow it.
+const _: () = assert!(reg::GYRO_CONFIG0 == PWR_MGMT0 + 1 && reg::ACCEL_CONFIG0 == PWR_MGMT0 + 2);
+/// The three bytes before FIFO_DATA in a FIFO read burst: status, count high, count low.
+const HEAD: usize = map::FIFO_HEAD_BYTES;
 
 /// Errors of the ICM-42688-P driver.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -135,7 +135,7 @@ impl<S: SensorSpi> Icm42688<S> {
 
     /// Starts a soft reset; the part answers again after [`RESET_NS`].
     pub async fn soft_reset(&mut self) -> Result<(), Error<S::Error>> {
-        self.write(DEVICE_CONFIG, 0x01).await
+        self.write(DEVICE_CONFIG, map::SOFT_RESET_CONFIG).await
     }
 
     /// After a reset: checks the identity, sets the FIFO to timestamped packets in stream mode,
@@ -150,14 +150,14 @@ impl<S: SensorSpi> Icm42688<S> {
         // sensors last within it (0x4E is written first but the part samples from the next
         // ODR tick, with the ranges set by then).
         self.spi
-            .write(&[PWR_MGMT0, SENSORS_LOW_NOISE, FS_WIDEST_1KHZ, FS_WIDEST_1KHZ])
+            .write(&[PWR_MGMT0, SENSORS_LOW_NOISE, GYRO_CONFIG, ACCEL_CONFIG])
             .await
             .map_err(Error::Spi)?;
         let mut back = [0u8; 3];
         self.read(PWR_MGMT0, &mut back).await?;
         for (i, (&got, want)) in back
             .iter()
-            .zip([SENSORS_LOW_NOISE, FS_WIDEST_1KHZ, FS_WIDEST_1KHZ])
+            .zip([SENSORS_LOW_NOISE, GYRO_CONFIG, ACCEL_CONFIG])
             .enumerate()
         {
             if got != want {
@@ -174,7 +174,7 @@ impl<S: SensorSpi> Icm42688<S> {
 
     /// Empties the FIFO (after an overflow).
     pub async fn flush_fifo(&mut self) -> Result<(), Error<S::Error>> {
-        self.write(SIGNAL_PATH_RESET, 1 << 1).await
+        self.write(SIGNAL_PATH_RESET, map::FIFO_FLUSH).await
     }
 
     /// Reads status, count and up to `out.len()` packets: one transaction when at most one
@@ -184,7 +184,7 @@ impl<S: SensorSpi> Icm42688<S> {
         scratch: &mut [u8; SCRATCH_BYTES],
         out: &mut [Packet],
     ) -> Result<FifoRead, Error<S::Error>> {
-        self.read(INT_STATUS, &mut scratch[..3 + PACKET_BYTES])
+        self.read(INT_STATUS, &mut scratch[..HEAD + PACKET_BYTES])
             .await?;
         let (read, waiting) = match fifo_head(scratch, out.len()) {
             Head::Done(read) => return Ok(read),
@@ -193,7 +193,7 @@ impl<S: SensorSpi> Icm42688<S> {
         if waiting > 1 {
             self.read(
                 FIFO_DATA,
-                &mut scratch[3 + PACKET_BYTES..3 + PACKET_BYTES * waiting],
+                &mut scratch[HEAD + PACKET_BYTES..HEAD + PACKET_BYTES * waiting],
             )
             .await?;
         }
@@ -211,7 +211,7 @@ impl<S: SensorSpi> Icm42688<S> {
                 .transaction_now(&mut [Operation::Write(&[READ | reg]), Operation::Read(buf)])
                 .map(|r| r.map_err(Error::Spi))
         };
-        if let Err(e) = read_now(INT_STATUS, &mut scratch[..3 + PACKET_BYTES])? {
+        if let Err(e) = read_now(INT_STATUS, &mut scratch[..HEAD + PACKET_BYTES])? {
             return Some(Err(e));
         }
         let (read, waiting) = match fifo_head(scratch, out.len()) {
@@ -219,7 +219,7 @@ impl<S: SensorSpi> Icm42688<S> {
             Head::Packets(read, waiting) => (read, waiting),
         };
         if waiting > 1 {
-            let rest = &mut scratch[3 + PACKET_BYTES..3 + PACKET_BYTES * waiting];
+            let rest = &mut scratch[HEAD + PACKET_BYTES..HEAD + PACKET_BYTES * waiting];
             if let Err(e) = read_now(FIFO_DATA, rest)? {
                 return Some(Err(e));
             }
@@ -264,7 +264,7 @@ fn fifo_packets(
     out: &mut [Packet],
     mut read: FifoRead,
 ) -> FifoRead {
-    let (packets, _) = scratch[3..].as_chunks::<PACKET_BYTES>();
+    let (packets, _) = scratch[HEAD..].as_chunks::<PACKET_BYTES>();
     for p in packets.iter().take(waiting) {
         match parse(p) {
             Some(packet) => {
@@ -279,6 +279,9 @@ fn fifo_packets(
     read
 }
 
+/// [`map::INVALID_COUNT`] in both halves of a word.
+const INVALID_PAIR: u32 = (map::INVALID_COUNT as u16 as u32) * 0x0001_0001;
+
 /// A packet 3, if its header is and its data are valid.
 fn parse(p: &[u8; PACKET_BYTES]) -> Option<Packet> {
     if p[0] != HEADER_PACKET3 {
@@ -286,12 +289,16 @@ fn parse(p: &[u8; PACKET_BYTES]) -> Option<Packet> {
     }
     // The six big-endian counts as three words: a load and a byte reverse each on the hub.
     let word = |i: usize| u32::from_be_bytes([p[i], p[i + 1], p[i + 2], p[i + 3]]);
-    let (a, g, x) = (word(1), word(5), word(9));
+    let (a, g, x) = (
+        word(PACKET3_ACCEL),
+        word(PACKET3_ACCEL + 4),
+        word(PACKET3_GYRO + 2),
+    );
     let (hi, lo) = (|w: u32| (w >> 16) as i16, |w: u32| w as i16);
     // −32768 (0x8000) in any count marks invalid data: a half-word that is zero once 0x8000 is
     // taken off (the zero-lane test, no branch per count).
     let zero_half = |w: u32| {
-        let v = w ^ 0x8000_8000;
+        let v = w ^ INVALID_PAIR;
         v.wrapping_sub(0x0001_0001) & !v & 0x8000_8000 != 0
     };
     if zero_half(a) | zero_half(g) | zero_half(x) {
@@ -300,7 +307,7 @@ fn parse(p: &[u8; PACKET_BYTES]) -> Option<Packet> {
     Some(Packet {
         acc: [hi(a), lo(a), hi(g)],
         gyr: [lo(g), hi(x), lo(x)],
-        temp: p[13] as i8,
-        timestamp: u16::from_be_bytes([p[14], p[15]]),
+        temp: p[PACKET3_TEMP] as i8,
+        timestamp: u16::from_be_bytes([p[PACKET3_TIMESTAMP], p[PACKET3_TIMESTAMP + 1]]),
     })
 }

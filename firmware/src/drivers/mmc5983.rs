@@ -1,35 +1,32 @@
 //! MEMSIC MMC5983MA magnetometer over SPI: identity, software reset, continuous measurement
 //! at 100 Hz with automatic set/reset, and polled 18-bit readout.
 //!
-//! Register facts from the datasheet (MMC5983MA rev. A): SPI read bit 0x80, 6-bit addresses
-//! with auto-increment; Xout0 0x00 … XYZout2 0x06 hold 18-bit offset-binary codes (null
-//! field 131072, 16384 counts/G); Status 0x08 bit 0 Meas_M_Done, cleared by writing 1;
-//! Internal Control 0 0x09 bit 5 Auto_SR_en; Internal Control 1 0x0A bits 1:0 bandwidth
-//! (00: 100 Hz, 8 ms per measurement), bit 7 SW_RST (10 ms); Internal Control 2 0x0B bits 2:0
-//! Cm_freq (101: 100 Hz), bit 3 Cmm_en; Product ID 0x2F = 0x30.
+//! The register map, bit fields and the 100 Hz setting it writes are stride-core's
+//! [`stride_core::sensors::mmc5983`] (datasheet MMC5983MA rev. A). How the driver uses them:
+//! bursts auto-increment, so one read from Xout0 takes the three axes' 18-bit offset-binary
+//! codes (null field 131072, 16384 counts/G) through XYZout2; Status bit 0 Meas_M_Done is
+//! cleared by writing 1; Internal Control 1 bit 7 SW_RST (10 ms); Internal Control 0 Auto_SR_en,
+//! Internal Control 1 bandwidth 100 Hz (8 ms per measurement), Internal Control 2 continuous mode
+//! at 100 Hz.
 
 use super::{identity_kind, ErrorKind, SensorError, SensorSpi};
 use embedded_hal_async::spi::Operation;
-
-const READ: u8 = 0x80;
-const XOUT0: u8 = 0x00;
-const STATUS: u8 = 0x08;
-const CONTROL0: u8 = 0x09;
-const CONTROL1: u8 = 0x0A;
-const CONTROL2: u8 = 0x0B;
-const PRODUCT_ID: u8 = 0x2F;
+use stride_core::sensors::mmc5983::reg::{CONTROL0, CONTROL1, CONTROL2, PRODUCT_ID, STATUS, XOUT0};
+use stride_core::sensors::mmc5983::{
+    self as map, MEAS_M_DONE, OUT0_SHIFT, OUT1_SHIFT, SHIFT_18_TO_16, SPI_READ as READ, SW_RST,
+    XYZOUT2_MASK, XYZOUT2_SHIFT, XYZ_BYTES,
+};
 
 /// The product ID of the part.
-pub const PRODUCT_ID_VALUE: u8 = 0x30;
+pub const PRODUCT_ID_VALUE: u8 = map::PRODUCT_ID_VALUE;
 /// Wait after a software reset, ns (datasheet: 10 ms).
-pub const RESET_NS: u32 = 10_000_000;
-const MEAS_M_DONE: u8 = 1 << 0;
-const AUTO_SR: u8 = 1 << 5;
-const SW_RST: u8 = 1 << 7;
+pub const RESET_NS: u32 = map::SW_RESET_NS;
+/// Automatic set/reset.
+const AUTO_SR: u8 = map::HUB_CONTROL0;
 /// Bandwidth 100 Hz (8 ms measurements).
-const BW_100HZ: u8 = 0b00;
+const BW_100HZ: u8 = map::HUB_CONTROL1;
 /// Continuous mode at 100 Hz.
-const CONTINUOUS_100HZ: u8 = (1 << 3) | 0b101;
+const CONTINUOUS_100HZ: u8 = map::HUB_CONTROL2;
 
 /// Errors of the MMC5983MA driver.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -119,7 +116,7 @@ impl<S: SensorSpi> Mmc5983<S> {
         if status[0] & MEAS_M_DONE == 0 {
             return Ok(None);
         }
-        let mut out = [0u8; 7];
+        let mut out = [0u8; XYZ_BYTES];
         self.read(XOUT0, &mut out).await?;
         self.write(STATUS, MEAS_M_DONE).await?;
         Ok(Some(counts(&out)))
@@ -141,7 +138,7 @@ impl<S: SensorSpi> Mmc5983<S> {
         if status[0] & MEAS_M_DONE == 0 {
             return Some(Ok(None));
         }
-        let mut out = [0u8; 7];
+        let mut out = [0u8; XYZ_BYTES];
         let data_op = &mut [Operation::Write(&[READ | XOUT0]), Operation::Read(&mut out)];
         if let Err(e) = now(data_op)? {
             return Some(Err(e));
@@ -155,11 +152,12 @@ impl<S: SensorSpi> Mmc5983<S> {
 
 /// The data registers (X, Y, Z high and low bytes, then the two low bits of each) as the top
 /// 16 of each axis' 18 bits.
-fn counts(out: &[u8; 7]) -> [u16; 3] {
+fn counts(out: &[u8; XYZ_BYTES]) -> [u16; 3] {
     let code = |i: usize, shift: u32| {
-        (u32::from(out[2 * i]) << 10)
-            | (u32::from(out[2 * i + 1]) << 2)
-            | ((u32::from(out[6]) >> shift) & 0b11)
+        (u32::from(out[2 * i]) << OUT0_SHIFT)
+            | (u32::from(out[2 * i + 1]) << OUT1_SHIFT)
+            | ((u32::from(out[XYZ_BYTES - 1]) >> shift) & u32::from(XYZOUT2_MASK))
     };
-    [code(0, 6), code(1, 4), code(2, 2)].map(|c| (c >> 2) as u16)
+    let [x, y, z] = XYZOUT2_SHIFT;
+    [code(0, x), code(1, y), code(2, z)].map(|c| (c >> SHIFT_18_TO_16) as u16)
 }

@@ -1,24 +1,21 @@
 //! Register-level model of the TDK InvenSense ICM-42688-P 6-axis IMU on SPI.
 //!
-//! Facts from the datasheet (DS-000347, rev. 1.8) that the model follows:
+//! The register map, bit fields, packet layout and timings are stride-core's
+//! [`stride_core::sensors::icm42688`] (datasheet DS-000347, rev. 1.8), the ones the firmware's
+//! driver uses. What the model does with them:
 //! - SPI: the first byte is R/W (bit 7, 1 = read) and a 7-bit register address; the address
 //!   auto-increments during a burst, except on `FIFO_DATA`, where a burst keeps popping the FIFO
 //!   (§ 9 "Serial interface", § 6.3 FIFO).
-//! - User bank 0 registers (§ 13/14): DEVICE_CONFIG 0x11 (bit 0 soft reset, 1 ms until the
-//!   registers are usable again), FIFO_CONFIG 0x16 (bits 7:6 mode: 00 bypass, 01 stream,
-//!   1x stop-on-full), TEMP_DATA1/0 0x1D/0x1E, ACCEL_DATA_X1 0x1F … GYRO_DATA_Z0 0x2A,
-//!   INT_STATUS 0x2D (clear on read: bit 4 RESET_DONE, bit 3 DATA_RDY, bit 1 FIFO_FULL),
-//!   FIFO_COUNTH/L 0x2E/0x2F (bytes, big-endian by default), FIFO_DATA 0x30,
-//!   SIGNAL_PATH_RESET 0x4B (bit 1 FIFO_FLUSH), INTF_CONFIG0 0x4C (reset 0x30: bit 5
-//!   FIFO_COUNT_ENDIAN, bit 4 SENSOR_DATA_ENDIAN, 1 = big-endian), PWR_MGMT0 0x4E (bits 3:2
-//!   GYRO_MODE, bits 1:0 ACCEL_MODE, 11 = low-noise), GYRO_CONFIG0 0x4F / ACCEL_CONFIG0 0x50
-//!   (bits 7:5 full scale, bits 3:0 ODR; reset 0x06 = ±2000 °/s / ±16 g at 1 kHz),
-//!   TMST_CONFIG 0x54 (bit 3 TMST_RES: 0 = 1 µs, 1 = 16 µs), FIFO_CONFIG1 0x5F (bit 0
-//!   accel, bit 1 gyro, bit 2 temperature in FIFO), WHO_AM_I 0x75 = 0x47, REG_BANK_SEL 0x76.
-//! - FIFO: 2048 bytes. Packet 3 (accelerometer and gyroscope enabled) is 16 bytes: header,
-//!   accel X/Y/Z (6), gyro X/Y/Z (6), temperature (1 byte, °C = T/2.07 + 25), 16-bit ODR
-//!   timestamp. Packets 1 and 2 (one sensor) are 8 bytes: header, 6 data bytes, temperature.
-//!   Header bits: 7 HEADER_MSG (1 = FIFO empty), 6 accel, 5 gyro, 3:2 = 10 timestamp (§ 6.1).
+//! - User bank 0 (§ 13/14): DEVICE_CONFIG soft reset (the registers unusable for 1 ms), the FIFO
+//!   modes bypass, stream and stop-on-full, TEMP_DATA and the accelerometer and gyroscope data
+//!   registers, INT_STATUS cleared on read (RESET_DONE, DATA_RDY, FIFO_FULL), the FIFO count
+//!   latched by a FIFO_COUNTH read, FIFO_DATA, the FIFO flush, both endianness bits of
+//!   INTF_CONFIG0, the low-noise modes of PWR_MGMT0, the full-scale and ODR fields of
+//!   GYRO_CONFIG0 / ACCEL_CONFIG0 (reset: ±2000 °/s / ±16 g at 1 kHz), TMST_CONFIG's resolution,
+//!   FIFO_CONFIG1's sensors, WHO_AM_I, REG_BANK_SEL with banks 0–4.
+//! - FIFO: 2048 bytes of packet 3 (accelerometer and gyroscope enabled: header, accel X/Y/Z,
+//!   gyro X/Y/Z, temperature byte, 16-bit ODR timestamp) or packets 1 and 2 (one sensor:
+//!   header, 6 data bytes, temperature).
 //! - Start-up: the gyroscope needs 30 ms and the accelerometer 10 ms from off to valid data
 //!   (Tables 1 and 2, "start-up time").
 //!
@@ -26,47 +23,24 @@
 //! anti-alias/UI filters (the signal comes already band-limited from the virtual IMUs), FSYNC.
 
 use stride_core::imu::RawImuSample;
+use stride_core::sensors::icm42688::{
+    self as map, Odr, ACCEL_MODE_SHIFT, BANKS, CONFIG0_RESET, FIFO_ACCEL_EN, FIFO_COUNT_BIG_ENDIAN,
+    FIFO_EMPTY_BYTE, FIFO_FLUSH, FIFO_GYRO_EN, FIFO_MODE_BYPASS, FIFO_MODE_SHIFT, FIFO_MODE_STREAM,
+    FS_SEL_MASK, FS_SEL_SHIFT, GYRO_MODE_SHIFT, HEADER_ACCEL, HEADER_GYRO, HEADER_TIMESTAMP_ODR,
+    INTF_CONFIG0_RESET, INTF_CONFIG1_RESET, INT_DATA_RDY, MODE_LOW_NOISE, MODE_MASK,
+    REG_BANK_SEL_MASK, SENSOR_DATA_BIG_ENDIAN, SOFT_RESET_CONFIG, SPI_ADDRESS, SPI_READ,
+    TMST_CONFIG_RESET, TMST_RES_16US, TMST_STROBE,
+};
+pub use stride_core::sensors::icm42688::{
+    reg, INT_FIFO_FULL, INT_RESET_DONE, PACKET3_BYTES, WHO_AM_I_VALUE,
+};
 
-/// Register addresses in user bank 0.
-pub mod reg {
-    pub const DEVICE_CONFIG: u8 = 0x11;
-    pub const FIFO_CONFIG: u8 = 0x16;
-    pub const TEMP_DATA1: u8 = 0x1D;
-    pub const ACCEL_DATA_X1: u8 = 0x1F;
-    pub const GYRO_DATA_X1: u8 = 0x25;
-    pub const INT_STATUS: u8 = 0x2D;
-    pub const FIFO_COUNTH: u8 = 0x2E;
-    pub const FIFO_COUNTL: u8 = 0x2F;
-    pub const FIFO_DATA: u8 = 0x30;
-    pub const SIGNAL_PATH_RESET: u8 = 0x4B;
-    pub const INTF_CONFIG0: u8 = 0x4C;
-    pub const PWR_MGMT0: u8 = 0x4E;
-    pub const GYRO_CONFIG0: u8 = 0x4F;
-    pub const ACCEL_CONFIG0: u8 = 0x50;
-    pub const TMST_CONFIG: u8 = 0x54;
-    pub const FIFO_CONFIG1: u8 = 0x5F;
-    pub const WHO_AM_I: u8 = 0x75;
-    pub const REG_BANK_SEL: u8 = 0x76;
-}
-
-/// The part's identity in WHO_AM_I.
-pub const WHO_AM_I_VALUE: u8 = 0x47;
 /// FIFO size in bytes.
-pub const FIFO_BYTES: usize = 2048;
-/// Packet 3's size.
-pub const PACKET3_BYTES: usize = 16;
+pub const FIFO_BYTES: usize = map::FIFO_BYTES as usize;
 
-pub const INT_RESET_DONE: u8 = 1 << 4;
-pub const INT_DATA_RDY: u8 = 1 << 3;
-pub const INT_FIFO_FULL: u8 = 1 << 1;
-
-const HEADER_ACCEL: u8 = 1 << 6;
-const HEADER_GYRO: u8 = 1 << 5;
-const HEADER_TIMESTAMP_ODR: u8 = 0b10 << 2;
-
-const SOFT_RESET_NS: u64 = 1_000_000;
-const GYRO_STARTUP_NS: u64 = 30_000_000;
-const ACCEL_STARTUP_NS: u64 = 10_000_000;
+const SOFT_RESET_NS: u64 = map::SOFT_RESET_NS as u64;
+const GYRO_STARTUP_NS: u64 = map::GYRO_STARTUP_NS as u64;
+const ACCEL_STARTUP_NS: u64 = map::ACCEL_STARTUP_NS as u64;
 /// The temperature the model reports, °C (a body-worn sensor).
 const TEMPERATURE_C: f64 = 32.0;
 
@@ -74,21 +48,13 @@ const TEMPERATURE_C: f64 = 32.0;
 /// bits 3:0): 1 kHz, 500 Hz, 200 Hz, 100 Hz, 50 Hz, 25 Hz. The virtual IMUs deliver 1 kHz, so
 /// faster ODRs are not modelled; a write of another code leaves the sensor without output.
 fn odr_period_us(code: u8) -> Option<u64> {
-    match code & 0x0F {
-        0x06 => Some(1000),
-        0x0F => Some(2000),
-        0x07 => Some(5000),
-        0x08 => Some(10_000),
-        0x09 => Some(20_000),
-        0x0A => Some(40_000),
-        _ => None,
-    }
+    Odr::of_config0(code).map(|odr| u64::from(odr.period_us()))
 }
 
 /// One ICM-42688-P. Time is the simulation's, in ns, passed in by the bus.
 #[derive(Clone, Debug)]
 pub struct Icm42688 {
-    banks: [[u8; 128]; 5],
+    banks: [[u8; 128]; BANKS],
     fifo: std::collections::VecDeque<u8>,
     /// Latched by a FIFO_COUNTH read for the FIFO_COUNTL that follows.
     count_latch: u16,
@@ -118,7 +84,7 @@ impl Icm42688 {
     /// A part just powered on at `t_ns`.
     pub fn power_on(t_ns: u64) -> Self {
         let mut d = Icm42688 {
-            banks: [[0; 128]; 5],
+            banks: [[0; 128]; BANKS],
             fifo: Default::default(),
             count_latch: 0,
             t_on: t_ns,
@@ -139,14 +105,14 @@ impl Icm42688 {
     }
 
     fn reset_registers(&mut self) {
-        self.banks = [[0; 128]; 5];
+        self.banks = [[0; 128]; BANKS];
         let b0 = &mut self.banks[0];
         b0[reg::INT_STATUS as usize] = INT_RESET_DONE;
-        b0[reg::INTF_CONFIG0 as usize] = 0x30;
-        b0[0x4D] = 0x91; // INTF_CONFIG1
-        b0[reg::GYRO_CONFIG0 as usize] = 0x06;
-        b0[reg::ACCEL_CONFIG0 as usize] = 0x06;
-        b0[reg::TMST_CONFIG as usize] = 0x23;
+        b0[reg::INTF_CONFIG0 as usize] = INTF_CONFIG0_RESET;
+        b0[reg::INTF_CONFIG1 as usize] = INTF_CONFIG1_RESET;
+        b0[reg::GYRO_CONFIG0 as usize] = CONFIG0_RESET;
+        b0[reg::ACCEL_CONFIG0 as usize] = CONFIG0_RESET;
+        b0[reg::TMST_CONFIG as usize] = TMST_CONFIG_RESET;
         self.fifo.clear();
         self.first_sample_s = None;
         self.next_sample = 0;
@@ -169,10 +135,10 @@ impl Icm42688 {
     }
 
     fn accel_on(&self) -> bool {
-        self.b0(reg::PWR_MGMT0) & 0b11 == 0b11
+        (self.b0(reg::PWR_MGMT0) >> ACCEL_MODE_SHIFT) & MODE_MASK == MODE_LOW_NOISE
     }
     fn gyro_on(&self) -> bool {
-        (self.b0(reg::PWR_MGMT0) >> 2) & 0b11 == 0b11
+        (self.b0(reg::PWR_MGMT0) >> GYRO_MODE_SHIFT) & MODE_MASK == MODE_LOW_NOISE
     }
 
     fn period_us(&self) -> Option<u64> {
@@ -220,25 +186,27 @@ impl Icm42688 {
     /// Full-scale shift: the virtual IMU counts are at the widest range; a narrower range
     /// multiplies them (and saturates).
     fn scaled(&self, raw: &RawImuSample) -> ([i16; 3], [i16; 3]) {
-        let afs = (self.b0(reg::ACCEL_CONFIG0) >> 5) & 0b111;
-        let gfs = (self.b0(reg::GYRO_CONFIG0) >> 5) & 0b111;
+        let afs = (self.b0(reg::ACCEL_CONFIG0) >> FS_SEL_SHIFT) & FS_SEL_MASK;
+        let gfs = (self.b0(reg::GYRO_CONFIG0) >> FS_SEL_SHIFT) & FS_SEL_MASK;
         let sc = |c: i16, fs: u8| {
-            (i32::from(c) << fs.min(7)).clamp(i16::MIN as i32, i16::MAX as i32) as i16
+            (i32::from(c) << fs.min(FS_SEL_MASK)).clamp(i16::MIN as i32, i16::MAX as i32) as i16
         };
         (
-            raw.acc.map(|c| sc(c, afs.min(3))),
+            // Accelerometer codes above ±2 g are reserved.
+            raw.acc
+                .map(|c| sc(c, afs.min(map::AccelFullScale::G2.fs_sel()))),
             raw.gyr.map(|c| sc(c, gfs)),
         )
     }
 
     fn push_packet(&mut self, raw: &RawImuSample, s_ns: u64) {
-        let mode = self.b0(reg::FIFO_CONFIG) >> 6;
-        if mode == 0 {
-            return; // bypass
+        let mode = self.b0(reg::FIFO_CONFIG) >> FIFO_MODE_SHIFT;
+        if mode == FIFO_MODE_BYPASS {
+            return;
         }
         let cfg1 = self.b0(reg::FIFO_CONFIG1);
         let (acc, gyr) = self.scaled(raw);
-        let big = self.b0(reg::INTF_CONFIG0) & (1 << 4) != 0;
+        let big = self.b0(reg::INTF_CONFIG0) & SENSOR_DATA_BIG_ENDIAN != 0;
         let put = |out: &mut Vec<u8>, v: i16| {
             let b = if big {
                 v.to_be_bytes()
@@ -247,15 +215,17 @@ impl Icm42688 {
             };
             out.extend_from_slice(&b);
         };
-        let temp = ((TEMPERATURE_C - 25.0) * 2.07).round() as i8 as u8;
+        let temp = ((TEMPERATURE_C - f64::from(map::TEMP_OFFSET_C))
+            * f64::from(map::FIFO_TEMP_LSB_PER_C))
+        .round() as i8 as u8;
         let mut p = Vec::with_capacity(PACKET3_BYTES);
-        match (cfg1 & 1 != 0, cfg1 & 2 != 0) {
+        match (cfg1 & FIFO_ACCEL_EN != 0, cfg1 & FIFO_GYRO_EN != 0) {
             (true, true) => {
                 p.push(HEADER_ACCEL | HEADER_GYRO | HEADER_TIMESTAMP_ODR);
                 acc.iter().for_each(|&v| put(&mut p, v));
                 gyr.iter().for_each(|&v| put(&mut p, v));
                 p.push(temp);
-                let res_us = if self.b0(reg::TMST_CONFIG) & (1 << 3) != 0 {
+                let res_us = if self.b0(reg::TMST_CONFIG) & TMST_RES_16US != 0 {
                     16
                 } else {
                     1
@@ -277,7 +247,7 @@ impl Icm42688 {
         }
         if self.fifo.len() + p.len() > FIFO_BYTES {
             self.banks[0][reg::INT_STATUS as usize] |= INT_FIFO_FULL;
-            if mode == 0b01 {
+            if mode == FIFO_MODE_STREAM {
                 // Stream mode: the oldest packet makes room.
                 for _ in 0..p.len().min(self.fifo.len()) {
                     self.fifo.pop_front();
@@ -313,7 +283,7 @@ impl Icm42688 {
         !self.first_byte
             && !self.write
             && self.addr == reg::FIFO_DATA
-            && self.b0(reg::REG_BANK_SEL) & 0x7 == 0
+            && self.b0(reg::REG_BANK_SEL) & REG_BANK_SEL_MASK == 0
     }
 
     /// Bytes in the FIFO.
@@ -331,8 +301,8 @@ impl Icm42688 {
     pub fn byte(&mut self, mosi: u8, t: u64) -> u8 {
         if self.first_byte {
             self.first_byte = false;
-            self.write = mosi & 0x80 == 0;
-            self.addr = mosi & 0x7F;
+            self.write = mosi & SPI_READ == 0;
+            self.addr = mosi & SPI_ADDRESS;
             return 0x00;
         }
         let busy = t < self.busy_until;
@@ -340,10 +310,10 @@ impl Icm42688 {
         let bank = if a == reg::REG_BANK_SEL {
             0
         } else {
-            (self.b0(reg::REG_BANK_SEL) & 0x7).min(4) as usize
+            (self.b0(reg::REG_BANK_SEL) & REG_BANK_SEL_MASK).min(BANKS as u8 - 1) as usize
         };
         if !(a == reg::FIFO_DATA && bank == 0) {
-            self.addr = (a + 1) & 0x7F;
+            self.addr = (a + 1) & SPI_ADDRESS;
         }
         if self.write {
             if !busy {
@@ -361,11 +331,9 @@ impl Icm42688 {
     /// Chip select released.
     pub fn end(&mut self, t: u64) {
         // A soft reset takes effect at the end of the write that requested it.
-        if self
-            .written
-            .iter()
-            .any(|&(a, v)| a == reg::DEVICE_CONFIG && v & 1 != 0 && self.b0(reg::REG_BANK_SEL) == 0)
-        {
+        if self.written.iter().any(|&(a, v)| {
+            a == reg::DEVICE_CONFIG && v & SOFT_RESET_CONFIG != 0 && self.b0(reg::REG_BANK_SEL) == 0
+        }) {
             self.reset_registers();
             self.busy_until = t + SOFT_RESET_NS;
         }
@@ -384,7 +352,7 @@ impl Icm42688 {
                 v
             }
             reg::FIFO_COUNTH | reg::FIFO_COUNTL => {
-                let big = self.b0(reg::INTF_CONFIG0) & (1 << 5) != 0;
+                let big = self.b0(reg::INTF_CONFIG0) & FIFO_COUNT_BIG_ENDIAN != 0;
                 let (hi_reg, lo_reg) = if big {
                     (reg::FIFO_COUNTH, reg::FIFO_COUNTL)
                 } else {
@@ -400,17 +368,19 @@ impl Icm42688 {
                     self.count_latch as u8
                 }
             }
-            reg::FIFO_DATA => self.fifo.pop_front().unwrap_or(0xFF),
+            reg::FIFO_DATA => self.fifo.pop_front().unwrap_or(FIFO_EMPTY_BYTE),
             r if (reg::TEMP_DATA1..reg::TEMP_DATA1 + 2).contains(&r) => {
                 // TEMP_DATA: °C = T/132.48 + 25, big-endian.
-                let t = ((TEMPERATURE_C - 25.0) * 132.48).round() as i16;
+                let t = ((TEMPERATURE_C - f64::from(map::TEMP_OFFSET_C))
+                    * f64::from(map::TEMP_DATA_LSB_PER_C))
+                .round() as i16;
                 t.to_be_bytes()[(r - reg::TEMP_DATA1) as usize]
             }
             r if (reg::ACCEL_DATA_X1..reg::GYRO_DATA_X1 + 6).contains(&r) => {
                 let (acc, gyr) = self.scaled(&self.last);
                 let i = (r - reg::ACCEL_DATA_X1) as usize;
                 let v = if i < 6 { acc[i / 2] } else { gyr[(i - 6) / 2] };
-                let big = self.b0(reg::INTF_CONFIG0) & (1 << 4) != 0;
+                let big = self.b0(reg::INTF_CONFIG0) & SENSOR_DATA_BIG_ENDIAN != 0;
                 let b = if big {
                     v.to_be_bytes()
                 } else {
@@ -431,11 +401,11 @@ impl Icm42688 {
             reg::WHO_AM_I | reg::INT_STATUS | reg::FIFO_COUNTH | reg::FIFO_COUNTL => {}
             reg::FIFO_DATA => {}
             reg::SIGNAL_PATH_RESET => {
-                if v & (1 << 1) != 0 {
+                if v & FIFO_FLUSH != 0 {
                     self.fifo.clear();
                 }
                 // The flush and strobe bits clear themselves.
-                self.banks[0][a as usize] = v & !0b110;
+                self.banks[0][a as usize] = v & !(FIFO_FLUSH | TMST_STROBE);
             }
             reg::PWR_MGMT0 => {
                 let was = self.period_us().is_some();

@@ -1,15 +1,14 @@
 //! Register-level model of the MEMSIC MMC5983MA 3-axis magnetometer on SPI.
 //!
-//! Facts from the datasheet (MMC5983MA rev. A, "Register map" and "SPI interface"):
+//! The register map, bit fields, output layout and timings are stride-core's
+//! [`stride_core::sensors::mmc5983`] (datasheet MMC5983MA rev. A, "Register map" and "SPI
+//! interface"), the ones the firmware's driver uses. What the model does with them:
 //! - SPI: first byte R/W (bit 7, 1 = read) and a 6-bit address; bursts auto-increment.
-//! - Xout0 0x00 (X[17:10]), Xout1 0x01 (X[9:2]), Yout0/1 0x02/0x03, Zout0/1 0x04/0x05,
-//!   XYZout2 0x06 (X[1:0] bits 7:6, Y[1:0] bits 5:4, Z[1:0] bits 3:2), Tout 0x07,
-//!   Status 0x08 (bit 0 Meas_M_Done, bit 1 Meas_T_Done, bit 4 OTP_Read_Done; writing 1 to a
-//!   done bit clears it), Internal Control 0 0x09 (bit 0 TM_M starts one measurement,
-//!   bit 5 Auto_SR_en), Internal Control 1 0x0A (bits 1:0 bandwidth: 00 100 Hz / 8 ms,
-//!   01 200 Hz / 4 ms, 10 400 Hz / 2 ms, 11 800 Hz / 0.5 ms; bit 7 SW_RST), Internal
-//!   Control 2 0x0B (bits 2:0 Cm_freq: 1, 10, 20, 50, 100, 200, 1000 Hz; bit 3 Cmm_en),
-//!   Product ID 0x2F = 0x30.
+//! - The 18-bit X/Y/Z codes in Xout0 … XYZout2, Tout, Status (Meas_M_Done, Meas_T_Done,
+//!   OTP_Read_Done; writing 1 to a done bit clears it), Internal Control 0 (TM_M starts one
+//!   measurement; Auto_SR_en; the self-clearing bits clear), Internal Control 1 (the bandwidth,
+//!   which sets a measurement's duration; SW_RST), Internal Control 2 (Cm_freq and Cmm_en),
+//!   Internal Control 3, Product ID.
 //! - Output: 18 bits, offset binary, null field at 131072, 16384 counts/G (±8 G).
 //! - Software reset: 10 ms until the part answers again.
 //!
@@ -17,54 +16,36 @@
 //! (4096 counts/G); the model reports it as 18-bit codes (×4), so a driver that reads 18 bits
 //! and keeps the top 16 recovers the virtual IMU's counts exactly.
 
-/// Register addresses.
-pub mod reg {
-    pub const XOUT0: u8 = 0x00;
-    pub const XYZOUT2: u8 = 0x06;
-    pub const TOUT: u8 = 0x07;
-    pub const STATUS: u8 = 0x08;
-    pub const CONTROL0: u8 = 0x09;
-    pub const CONTROL1: u8 = 0x0A;
-    pub const CONTROL2: u8 = 0x0B;
-    pub const CONTROL3: u8 = 0x0C;
-    pub const PRODUCT_ID: u8 = 0x2F;
-}
+use stride_core::sensors::mmc5983::{
+    self as map, Bandwidth, ContinuousRate, CMM_EN, CONTROL0_SELF_CLEARING, MEAS_M_DONE,
+    MEAS_T_DONE, OUT0_SHIFT, OUT1_SHIFT, SHIFT_18_TO_16, SPI_ADDRESS, SPI_READ, SW_RST, TM_M,
+    XYZOUT2_MASK, XYZOUT2_SHIFT,
+};
+pub use stride_core::sensors::mmc5983::{reg, PRODUCT_ID_VALUE};
 
-pub const PRODUCT_ID_VALUE: u8 = 0x30;
-pub const STATUS_MEAS_M_DONE: u8 = 1 << 0;
-pub const STATUS_OTP_READ_DONE: u8 = 1 << 4;
-const SW_RESET_NS: u64 = 10_000_000;
+/// Status: a magnetic measurement is done.
+pub const STATUS_MEAS_M_DONE: u8 = MEAS_M_DONE;
+/// Status: the OTP was read (after power-on and reset).
+pub const STATUS_OTP_READ_DONE: u8 = map::OTP_READ_DONE;
+const SW_RESET_NS: u64 = map::SW_RESET_NS as u64;
+/// The 6-bit address space.
+const REGS: usize = SPI_ADDRESS as usize + 1;
 
 fn measurement_ns(control1: u8) -> u64 {
-    match control1 & 0b11 {
-        0b00 => 8_000_000,
-        0b01 => 4_000_000,
-        0b10 => 2_000_000,
-        _ => 500_000,
-    }
+    u64::from(Bandwidth::of_control1(control1).measurement_ns())
 }
 
 fn continuous_period_ns(control2: u8) -> Option<u64> {
-    if control2 & (1 << 3) == 0 {
+    if control2 & CMM_EN == 0 {
         return None;
     }
-    let hz = match control2 & 0b111 {
-        1 => 1,
-        2 => 10,
-        3 => 20,
-        4 => 50,
-        5 => 100,
-        6 => 200,
-        7 => 1000,
-        _ => return None,
-    };
-    Some(1_000_000_000 / hz)
+    ContinuousRate::of_control2(control2).map(|rate| u64::from(rate.period_ns()))
 }
 
 /// One MMC5983MA.
 #[derive(Clone, Debug)]
 pub struct Mmc5983 {
-    regs: [u8; 64],
+    regs: [u8; REGS],
     busy_until: u64,
     /// Completion time of a single measurement in progress.
     single_done_at: Option<u64>,
@@ -81,7 +62,7 @@ pub struct Mmc5983 {
 impl Mmc5983 {
     pub fn power_on(_t_ns: u64) -> Self {
         let mut m = Mmc5983 {
-            regs: [0; 64],
+            regs: [0; REGS],
             busy_until: 0,
             single_done_at: None,
             continuous: None,
@@ -96,7 +77,7 @@ impl Mmc5983 {
     }
 
     fn reset(&mut self) {
-        self.regs = [0; 64];
+        self.regs = [0; REGS];
         self.regs[reg::STATUS as usize] = STATUS_OTP_READ_DONE;
         self.single_done_at = None;
         self.continuous = None;
@@ -126,13 +107,15 @@ impl Mmc5983 {
     }
 
     fn store(&mut self, f: [u16; 3]) {
-        let code = f.map(|c| u32::from(c) << 2);
+        let code = f.map(|c| u32::from(c) << SHIFT_18_TO_16);
         for (i, c) in code.iter().enumerate() {
-            self.regs[2 * i] = (c >> 10) as u8;
-            self.regs[2 * i + 1] = (c >> 2) as u8;
+            self.regs[2 * i] = (c >> OUT0_SHIFT) as u8;
+            self.regs[2 * i + 1] = (c >> OUT1_SHIFT) as u8;
         }
+        let low = |c: u32, shift: u32| (c & u32::from(XYZOUT2_MASK)) << shift;
+        let [sx, sy, sz] = XYZOUT2_SHIFT;
         self.regs[reg::XYZOUT2 as usize] =
-            (((code[0] & 3) << 6) | ((code[1] & 3) << 4) | ((code[2] & 3) << 2)) as u8;
+            (low(code[0], sx) | low(code[1], sy) | low(code[2], sz)) as u8;
         self.regs[reg::STATUS as usize] |= STATUS_MEAS_M_DONE;
     }
 
@@ -143,12 +126,12 @@ impl Mmc5983 {
     pub fn byte(&mut self, mosi: u8, t: u64) -> u8 {
         if self.first_byte {
             self.first_byte = false;
-            self.write = mosi & 0x80 == 0;
-            self.addr = mosi & 0x3F;
+            self.write = mosi & SPI_READ == 0;
+            self.addr = mosi & SPI_ADDRESS;
             return 0x00;
         }
         let a = self.addr;
-        self.addr = (a + 1) & 0x3F;
+        self.addr = (a + 1) & SPI_ADDRESS;
         if t < self.busy_until {
             return 0x00;
         }
@@ -173,18 +156,18 @@ impl Mmc5983 {
         match a {
             reg::STATUS => {
                 // Write-one-to-clear for the done bits.
-                self.regs[a as usize] &= !(v & 0b11);
+                self.regs[a as usize] &= !(v & (MEAS_M_DONE | MEAS_T_DONE));
             }
             reg::CONTROL0 => {
-                if v & 1 != 0 && self.single_done_at.is_none() {
+                if v & TM_M != 0 && self.single_done_at.is_none() {
                     self.single_done_at =
                         Some(t + measurement_ns(self.regs[reg::CONTROL1 as usize]));
                 }
                 // TM_M, TM_T, Set, Reset and OTP_Read clear themselves.
-                self.regs[a as usize] = v & !0b0101_1011;
+                self.regs[a as usize] = v & !CONTROL0_SELF_CLEARING;
             }
             reg::CONTROL1 => {
-                if v & 0x80 != 0 {
+                if v & SW_RST != 0 {
                     self.reset_requested = true;
                 } else {
                     self.regs[a as usize] = v;

@@ -341,7 +341,7 @@ impl Bus {
                             return m;
                         }
                         if j <= first {
-                            return [32768; 3];
+                            return [stride_core::sensors::mmc5983::NULL_FIELD_16; 3];
                         }
                         j -= 1;
                     }
