@@ -1212,7 +1212,7 @@ pub fn evaluate_with(
     let bwbh = bw * height;
     let offset = motion.trial_t0 - motion.sim_time(0.0);
     let to_trial = |f: &stride_core::protocol::SegmentFrame| f.t.micros as f64 * 1e-6 + offset;
-    let mut mapping = Mapping::default_for(&model).map_err(GrfEvalError::Input)?;
+    let mut mapping = Mapping::default_for(&model).map_err(input)?;
     // The trial names the markers that define stride's pelvis and trunk; where the model has
     // them too, its bodies are registered to those definitions.
     let pelvis = spec.segment("pelvis");
@@ -1633,7 +1633,7 @@ pub fn evaluate_with(
     {
         use stride_lab::gait::{event_bias, event_timing, stances_from_force, stances_from_kinematics};
         let feet = stride_host::kinetics::contact::foot_geometry(&model, opts.ankle_height)
-            .map_err(GrfEvalError::Input)?;
+            .map_err(input)?;
         let pts =
             stride_host::kinetics::translation::model_sole_points(&model, &feet, opts.contact.depth);
         let mut poses = Vec::new();

@@ -20,11 +20,11 @@
 
 use super::mapping::Mapping;
 use super::orientation_ik::rotation_vector;
+use nalgebra::{DMatrix, DVector, Matrix3, Vector3};
+use stride_core::body::{Dimensions, Segment};
 use stride_msk::analyze::Motion;
 use stride_msk::kinematics::body_poses;
 use stride_msk::model::{Model, MotionType, Xform};
-use nalgebra::{DMatrix, DVector, Matrix3, Vector3};
-use stride_core::body::{Dimensions, Segment};
 
 /// Where each mapped segment's sensor sits on its model body.
 #[derive(Clone, Debug)]
@@ -320,8 +320,8 @@ pub fn measured_on_grid(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use stride_msk::builtin::{lower_limb, Subject};
     use crate::kinetics::reaction::body_motion;
+    use stride_msk::builtin::{lower_limb, Subject};
 
     /// What ideal sensors at `sites` measure when the model moves with `q, u, a`.
     fn ideal(model: &Model, sites: &SensorSites, q: &[f64], u: &[f64], a: &[f64]) -> Vec<Measured> {

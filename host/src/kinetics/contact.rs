@@ -12,8 +12,8 @@
 //!
 //! The floor is the plane Y = 0 of ground (the lab frame: X anterior, Y up, Z right).
 
-use stride_msk::model::Model;
 use nalgebra::Vector3;
+use stride_msk::model::Model;
 
 /// Parameters of the contact model; the defaults are the seed's values (Karatsidis et al.,
 /// Methods: 18 points 1 mm beneath each foot, μ = 0.5, thresholds 0.03 m and 1.2 m/s, on/off),
@@ -280,19 +280,34 @@ pub const ANKLE_HEIGHT: f64 = 0.039 / 0.152;
 pub const ANKLE_FROM_HEEL: f64 = 0.23;
 pub const BALL_FROM_HEEL: f64 = 0.73;
 
+/// Why a model's feet could not be found.
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+#[non_exhaustive]
+pub enum FootGeometryError {
+    /// No calcaneus body on this side (`side`: "r" or "l").
+    #[error("model {model} has no body calcn_{side} for the foot contact points")]
+    NoCalcaneus { model: String, side: &'static str },
+    /// The calcaneus' X axis (forward) is vertical in the default pose.
+    #[error("model {model}: calcn_{side}'s X axis is vertical")]
+    VerticalFoot { model: String, side: &'static str },
+}
+
 /// Finds each foot's bodies by the names OpenSim's gait models (and stride's built-in model)
 /// use: `calcn_r`/`toes_r` and the ankle joint `ankle_r` (its child frame is the ankle centre).
 /// The foot's length follows from the ankle-to-ball distance (the MTP joint, the calcaneus'
 /// child), `ankle_height` (× L) sets the sole plane below the ankle centre.
-pub fn foot_geometry(model: &Model, ankle_height: f64) -> Result<[FootGeometry; 2], String> {
+pub fn foot_geometry(
+    model: &Model,
+    ankle_height: f64,
+) -> Result<[FootGeometry; 2], FootGeometryError> {
     let mut poses = Vec::new();
     stride_msk::kinematics::body_poses(model, &model.default_q(), &mut poses);
-    let one = |side: &str| -> Result<FootGeometry, String> {
+    let one = |side: &'static str| -> Result<FootGeometry, FootGeometryError> {
         let calcn = model.body_index(&format!("calcn_{side}")).ok_or_else(|| {
-            format!(
-                "model {} has no body calcn_{side} for the foot contact points",
-                model.name
-            )
+            FootGeometryError::NoCalcaneus {
+                model: model.name.clone(),
+                side,
+            }
         })?;
         let toes = model.body_index(&format!("toes_{side}"));
         let x_calcn = poses[calcn];
@@ -304,9 +319,13 @@ pub fn foot_geometry(model: &Model, ankle_height: f64) -> Result<[FootGeometry; 
             .unwrap_or(x_calcn.trans);
         let mut forward = x_calcn.rot * Vector3::x();
         forward.y = 0.0;
-        let forward = forward
-            .try_normalize(1e-9)
-            .ok_or_else(|| format!("model {}: calcn_{side}'s X axis is vertical", model.name))?;
+        let forward =
+            forward
+                .try_normalize(1e-9)
+                .ok_or_else(|| FootGeometryError::VerticalFoot {
+                    model: model.name.clone(),
+                    side,
+                })?;
         let ball = model
             .joints
             .iter()
@@ -507,5 +526,34 @@ mod tests {
         assert!(strength_factors(StrengthShare::Foot, &points, &[0.0; 6])
             .iter()
             .all(|v| *v == 0.0));
+    }
+
+    #[test]
+    fn contact_points_switch_at_the_seeds_thresholds_or_ramp() {
+        let on_off = ContactParams {
+            ramp_start: None,
+            ..ContactParams::default()
+        };
+        assert_eq!(activation(&on_off, 0.029, 1.19), 1.0);
+        assert_eq!(activation(&on_off, 0.031, 0.1), 0.0);
+        assert_eq!(activation(&on_off, 0.0, 1.21), 0.0);
+        let ramp = ContactParams {
+            ramp_start: Some(0.5),
+            ..ContactParams::default()
+        };
+        assert_eq!(activation(&ramp, 0.01, 0.5), 1.0);
+        assert!((activation(&ramp, 0.0225, 0.5) - 0.5).abs() < 1e-12);
+        assert!((activation(&ramp, 0.0, 0.9) - 0.5).abs() < 1e-12);
+        assert_eq!(activation(&ramp, 0.03, 0.0), 0.0);
+    }
+
+    #[test]
+    fn the_friction_pyramid_keeps_tangential_force_within_mu_times_normal() {
+        let d = directions(0.5);
+        assert_eq!(d[0], Vector3::y());
+        for v in &d[1..] {
+            assert!((v.y - 1.0).abs() < 1e-12);
+            assert!(((v.x * v.x + v.z * v.z).sqrt() - 0.5).abs() < 1e-12);
+        }
     }
 }

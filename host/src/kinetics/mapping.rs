@@ -12,11 +12,11 @@
 //! `right_foot`, … as in [`stride_core::body::Segment::name`]). Without a file, [`Mapping::default_for`]
 //! uses the body names that gait2392 and stride's built-in model share.
 
-use stride_msk::kinematics::body_poses;
-use stride_msk::model::Model;
 use nalgebra::{Matrix3, Vector3};
 use std::path::Path;
 use stride_core::body::Segment;
+use stride_msk::kinematics::body_poses;
+use stride_msk::model::Model;
 
 /// One measured segment driving one body.
 #[derive(Clone, Debug, PartialEq)]
@@ -47,9 +47,33 @@ pub struct Mapping {
 
 /// What was wrong with a mapping.
 #[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
 pub enum MappingError {
-    #[error("{file}: {message}")]
-    Invalid { file: String, message: String },
+    /// [`Mapping::default_for`] found no pelvis body to map.
+    #[error("model {model} has no body named \"pelvis\": give a segment mapping file")]
+    NoPelvis { model: String },
+    #[error("{file}:{line}: not valid TOML: {message}")]
+    Toml {
+        file: String,
+        line: usize,
+        message: String,
+    },
+    #[error("{file}: no [segments] table")]
+    NoSegments { file: String },
+    #[error("{file}: [segments] {segment}: not a stride segment name")]
+    UnknownSegment { file: String, segment: String },
+    #[error("{file}: [segments] {segment}: needs body = \"…\"")]
+    NoBodyGiven { file: String, segment: String },
+    #[error("{file}: [segments] {segment}: the model has no body {body:?}")]
+    NoSuchBody {
+        file: String,
+        segment: String,
+        body: String,
+    },
+    #[error("{file}: [segments] {segment}: weight must be a number ≥ 0")]
+    BadWeight { file: String, segment: String },
+    #[error("{file}: [segments] is empty")]
+    Empty { file: String },
     #[error("{file}: {source}")]
     Io {
         file: String,
@@ -66,7 +90,7 @@ impl Mapping {
     /// The lower-limb and trunk bodies of OpenSim's gait models (gait2392, gait2354, Rajagopal)
     /// and of stride's built-in model, where the model has them: sternum → torso, thighs → femur,
     /// shanks → tibia, feet → calcn. Errors if the model has none of them.
-    pub fn default_for(model: &Model) -> Result<Self, String> {
+    pub fn default_for(model: &Model) -> Result<Self, MappingError> {
         let pairs = [
             (Segment::Pelvis, "pelvis"),
             (Segment::Sternum, "torso"),
@@ -89,10 +113,9 @@ impl Mapping {
             })
             .collect();
         if targets.iter().all(|t| t.segment != Segment::Pelvis) {
-            return Err(format!(
-                "model {} has no body named \"pelvis\": give a segment mapping file",
-                model.name
-            ));
+            return Err(MappingError::NoPelvis {
+                model: model.name.clone(),
+            });
         }
         Ok(Mapping { targets })
     }
@@ -183,48 +206,58 @@ impl Mapping {
     }
 
     pub fn parse(text: &str, file: &str, model: &Model) -> Result<Self, MappingError> {
-        let invalid = |message: String| MappingError::Invalid {
-            file: file.to_string(),
-            message,
-        };
-        let value: toml::Table = text
-            .parse()
-            .map_err(|e: toml::de::Error| invalid(format!("not valid TOML: {}", e.message())))?;
+        let file = || file.to_string();
+        let value: toml::Table = text.parse().map_err(|e: toml::de::Error| {
+            let at = e.span().map_or(0, |s| s.start.min(text.len()));
+            MappingError::Toml {
+                file: file(),
+                line: text[..at].matches('\n').count() + 1,
+                message: e.message().to_string(),
+            }
+        })?;
         let Some(segments) = value.get("segments").and_then(|v| v.as_table()) else {
-            return Err(invalid("no [segments] table".into()));
+            return Err(MappingError::NoSegments { file: file() });
         };
         let mut targets = Vec::new();
         for (name, entry) in segments {
-            let segment = segment_by_name(name)
-                .ok_or_else(|| invalid(format!("[segments] {name}: not a stride segment name")))?;
-            let body_name = entry
-                .get("body")
-                .and_then(|b| b.as_str())
-                .ok_or_else(|| invalid(format!("[segments] {name}: needs body = \"…\"")))?;
-            let body = model.body_index(body_name).ok_or_else(|| {
-                invalid(format!(
-                    "[segments] {name}: the model has no body {body_name:?}"
-                ))
+            let segment = || name.clone();
+            let segment_id = segment_by_name(name).ok_or_else(|| MappingError::UnknownSegment {
+                file: file(),
+                segment: segment(),
             })?;
+            let body_name = entry.get("body").and_then(|b| b.as_str()).ok_or_else(|| {
+                MappingError::NoBodyGiven {
+                    file: file(),
+                    segment: segment(),
+                }
+            })?;
+            let body = model
+                .body_index(body_name)
+                .ok_or_else(|| MappingError::NoSuchBody {
+                    file: file(),
+                    segment: segment(),
+                    body: body_name.to_string(),
+                })?;
             let weight = match entry.get("weight") {
                 None => 1.0,
                 Some(w) => w
                     .as_float()
                     .or_else(|| w.as_integer().map(|i| i as f64))
                     .filter(|w| w.is_finite() && *w >= 0.0)
-                    .ok_or_else(|| {
-                        invalid(format!("[segments] {name}: weight must be a number ≥ 0"))
+                    .ok_or_else(|| MappingError::BadWeight {
+                        file: file(),
+                        segment: segment(),
                     })?,
             };
             targets.push(Target {
-                segment,
+                segment: segment_id,
                 body,
                 weight,
                 segment_in_body: None,
             });
         }
         if targets.is_empty() {
-            return Err(invalid("[segments] is empty".into()));
+            return Err(MappingError::Empty { file: file() });
         }
         targets.sort_by_key(|t| t.segment.index());
         Ok(Mapping { targets })

@@ -12,9 +12,9 @@
 //! say nothing about it): see [`super::translation`].
 
 use super::mapping::Mapping;
+use nalgebra::{DMatrix, DVector, Matrix3, Rotation3};
 use stride_msk::kinematics::body_poses;
 use stride_msk::model::{Model, MotionType, Xform};
-use nalgebra::{DMatrix, DVector, Matrix3, Rotation3};
 
 /// Solver settings.
 #[derive(Clone, Copy, Debug)]
@@ -324,8 +324,8 @@ impl OrientationIk {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use stride_msk::builtin::{lower_limb, Subject};
     use crate::kinetics::mapping::Mapping;
+    use stride_msk::builtin::{lower_limb, Subject};
 
     /// The mapped bodies' orientations at `q`, indexed by segment (identity elsewhere).
     fn segment_orientations(model: &Model, mapping: &Mapping, q: &[f64]) -> Vec<Matrix3<f64>> {
@@ -446,8 +446,8 @@ mod tests {
     #[test]
     fn landmark_registration_stands_the_segments_upright_in_the_n_pose() {
         use crate::kinetics::mapping::Landmarks;
-        use stride_msk::model::Marker;
         use stride_lab::landmarks::{lumbar_point, pelvis_frame};
+        use stride_msk::model::Marker;
         let height = 1.75;
         let mut model = lower_limb(&Subject::new(height, 70.0));
         let q0 = model.default_q();

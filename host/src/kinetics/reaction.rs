@@ -13,10 +13,10 @@
 
 #![allow(clippy::needless_range_loop)]
 
+use nalgebra::{Matrix3, Vector3};
 use stride_msk::dynamics::BodyLoad;
 use stride_msk::kinematics::{body_poses, point_active, point_in_body};
 use stride_msk::model::{Model, Xform};
-use nalgebra::{Matrix3, Vector3};
 
 /// Kinematics of every body at one instant (ground frame).
 #[derive(Clone, Debug, Default)]

@@ -3,16 +3,35 @@
 //! pelvis acceleration in flight, a slow pull of contact points onto the floor) run on the
 //! model's geometry, so the model's own stance foot does not slide whatever its segment lengths.
 
-use super::contact::{foot_geometry, sole_points, ContactPoint, FootGeometry};
-use stride_msk::kinematics::body_poses;
-use stride_msk::model::{Model, MotionType, Xform};
+use super::contact::{foot_geometry, sole_points, ContactPoint, FootGeometry, FootGeometryError};
 use nalgebra::Vector3;
 use stride_core::body::tracking::{PelvisTracker, TrackerParams};
 use stride_core::math::Vec3;
+use stride_msk::kinematics::body_poses;
+use stride_msk::model::{Model, MotionType, Xform};
 
 /// The model's sole contact points (see [`sole_points`]).
 pub fn model_sole_points(model: &Model, feet: &[FootGeometry; 2], depth: f64) -> Vec<ContactPoint> {
     sole_points(model, feet, depth)
+}
+
+/// Why a model's root translation cannot be tracked.
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+#[non_exhaustive]
+pub enum TranslationError {
+    /// The feet the tracking stands on.
+    #[error(transparent)]
+    Foot(#[from] FootGeometryError),
+    #[error("model {model} has no joint to ground")]
+    NoGroundJoint { model: String },
+    #[error(
+        "model {model}: the joint to ground ({joint}) has {count} translational coordinates; the pelvis translation needs one to three"
+    )]
+    RootTranslations {
+        model: String,
+        joint: String,
+        count: usize,
+    },
 }
 
 /// Tracks the root translation of a model from its feet.
@@ -32,7 +51,7 @@ fn v3(v: Vector3<f64>) -> Vec3 {
 }
 
 impl Translation {
-    pub fn new(model: &Model, ankle_height: f64) -> Result<Self, String> {
+    pub fn new(model: &Model, ankle_height: f64) -> Result<Self, TranslationError> {
         let feet = foot_geometry(model, ankle_height)?;
         let pts = model_sole_points(model, &feet, 0.0);
         // Heel: the centre of the first row; toe: the centre of the toes' row.
@@ -52,7 +71,9 @@ impl Translation {
             .joints
             .iter()
             .find(|j| j.parent_body == 0)
-            .ok_or_else(|| format!("model {} has no joint to ground", model.name))?;
+            .ok_or_else(|| TranslationError::NoGroundJoint {
+                model: model.name.clone(),
+            })?;
         let coords: Vec<usize> = root
             .coords
             .iter()
@@ -60,12 +81,11 @@ impl Translation {
             .filter(|&c| model.coordinates[c].motion == MotionType::Translational)
             .collect();
         if coords.is_empty() || coords.len() > 3 {
-            return Err(format!(
-                "model {}: the joint to ground ({}) has {} translational coordinates; the pelvis translation needs one to three",
-                model.name,
-                root.name,
-                coords.len()
-            ));
+            return Err(TranslationError::RootTranslations {
+                model: model.name.clone(),
+                joint: root.name.clone(),
+                count: coords.len(),
+            });
         }
         Ok(Self {
             tracker: PelvisTracker::new(TrackerParams::default()),
