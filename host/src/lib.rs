@@ -13,3 +13,4 @@ pub mod session_analysis;
 #[cfg(feature = "sim")]
 pub mod simhub;
 pub mod stream;
+pub mod summary;

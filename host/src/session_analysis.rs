@@ -1,28 +1,70 @@
 //! Analysis of a recording: joint angles, the hub's GRF&M, gait events, gait parameters, session
 //! health, agreement with a reference GRF, and — through [`kinetics_from_frames`] — the host's
-//! musculoskeletal kinetics. Writes what `stride report` reads.
+//! musculoskeletal kinetics. Writes what `stride report` reads (the summary's types are in
+//! [`crate::summary`]).
 
 use crate::export::{self, GRF_PREFIX};
-use stride_lab::gait::{self, Stance};
-use stride_lab::metrics::{agreement, category, resample};
-use stride_lab::formats::storage::Table;
+use crate::kinetics::mapping::{Mapping, MappingError};
+use crate::kinetics::{imu_kinetics, KineticsError, KineticsOptions};
 use crate::recording::Recording;
-use serde_json::json;
+use crate::summary::{
+    self, Agreement, Body, Feet, FootMetrics, MeanSd, Metrics, PerSecond, SensorTotals, Session,
+    PER_SECOND_COLUMNS,
+};
 use std::path::{Path, PathBuf};
 use stride_core::body::{BodyDimensions, Segment};
 use stride_core::protocol::{Contact, SegmentFrame};
+use stride_lab::formats::storage::Table;
+use stride_lab::gait::{self, Stance};
+use stride_lab::metrics::{agreement, category, resample};
+use stride_lab::FormatError;
+use stride_msk::OsimError;
 
 /// Vertical force above which a reference force plate counts as contact, N.
 pub const CONTACT_THRESHOLD_N: f64 = 20.0;
 pub const GRAVITY: f64 = 9.80665;
+
+/// Why a recording could not be analysed.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum AnalysisError {
+    #[error(
+        "{}: none of its {frames} frames is calibrated (no N-pose calibration): nothing to analyse",
+        path.display()
+    )]
+    NotCalibrated { path: PathBuf, frames: usize },
+    #[error("writing {}: {source}", path.display())]
+    Write {
+        path: PathBuf,
+        source: std::io::Error,
+    },
+    /// The reference GRF file.
+    #[error(transparent)]
+    Reference(#[from] FormatError),
+    /// A table this analysis wrote itself lacks a column it needs.
+    #[error("internal: no {0} column")]
+    MissingColumn(&'static str),
+}
+
+/// Why there are no kinetics for a recording (shown in the summary and the report).
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum KineticsUnavailable {
+    #[error("kinetics: {0}")]
+    Model(#[from] OsimError),
+    #[error("kinetics: {0}")]
+    Mapping(#[from] MappingError),
+    #[error("kinetics: {0}")]
+    Run(#[from] KineticsError),
+}
 
 /// What the host's musculoskeletal pipeline produced for a recording.
 pub enum Kinetics {
     /// OpenSim tables to write (file name, table): inverse dynamics, muscle forces, joint
     /// reaction forces, predicted GRF&M.
     Tables(Vec<(String, Table)>),
-    /// Why there is nothing (shown in the summary and the report).
-    NotAvailable(String),
+    /// Why there is nothing.
+    NotAvailable(KineticsUnavailable),
 }
 
 /// Kinetics from the recording's calibrated frames with the host pipeline
@@ -35,23 +77,25 @@ pub fn kinetics_from_frames(
     body: &BodyDimensions,
     model: Option<&Path>,
 ) -> Kinetics {
-    use crate::kinetics::{
-        kinematics_from_frames as fit, mapping::Mapping, predict, KineticsOptions,
-    };
+    match kinetics_tables(frames, body, model) {
+        Ok(tables) => Kinetics::Tables(tables),
+        Err(why) => Kinetics::NotAvailable(why),
+    }
+}
+
+fn kinetics_tables(
+    frames: &[&SegmentFrame],
+    body: &BodyDimensions,
+    model: Option<&Path>,
+) -> Result<Vec<(String, Table)>, KineticsUnavailable> {
     let model = match model {
-        Some(p) => match stride_msk::model::Model::from_file(p) {
-            Ok(m) => m,
-            Err(e) => return Kinetics::NotAvailable(format!("kinetics: {e}")),
-        },
+        Some(p) => stride_msk::model::Model::from_file(p)?,
         None => stride_msk::builtin::lower_limb(&stride_msk::builtin::Subject::new(
             body.height_m as f64,
             body.mass_kg as f64,
         )),
     };
-    let mapping = match Mapping::default_for(&model) {
-        Ok(m) => m,
-        Err(e) => return Kinetics::NotAvailable(format!("kinetics: {e}")),
-    };
+    let mapping = Mapping::default_for(&model)?;
     let owned: Vec<SegmentFrame> = frames.iter().map(|f| **f).collect();
     let opts = KineticsOptions {
         height_m: (body.height_m > 0.0).then_some(body.height_m as f64),
@@ -59,20 +103,15 @@ pub fn kinetics_from_frames(
     };
     let mut warnings = Vec::new();
     let time = |f: &SegmentFrame| f.t.micros as f64 * 1e-6;
-    let kin = match fit(&model, &mapping, &owned, &time, &opts, &mut warnings) {
-        Ok(k) => k,
-        Err(e) => return Kinetics::NotAvailable(format!("kinetics: {e}")),
-    };
-    let k = match predict(
+    let (kin, k) = imu_kinetics(
         &model,
-        &kin.motion,
+        &mapping,
+        &owned,
+        &time,
         body.mass_kg as f64,
         &opts,
         &mut warnings,
-    ) {
-        Ok(k) => k,
-        Err(e) => return Kinetics::NotAvailable(format!("kinetics: {e}")),
-    };
+    )?;
     let table = |name: &str, labels: Vec<String>, rows: Vec<Vec<f64>>, deg: bool| Table {
         name: name.into(),
         in_degrees: deg,
@@ -155,7 +194,7 @@ pub fn kinetics_from_frames(
                 .collect()
         })
         .collect();
-    Kinetics::Tables(vec![
+    Ok(vec![
         ("model_coordinates.mot".into(), coords),
         (
             "muscle_forces.sto".into(),
@@ -181,7 +220,7 @@ pub fn kinetics_from_frames(
 pub struct Outputs {
     pub written: Vec<PathBuf>,
     pub notes: Vec<String>,
-    pub metrics: serde_json::Value,
+    pub metrics: Metrics,
 }
 
 /// One foot's stances from the hub's contact states.
@@ -194,18 +233,27 @@ pub fn hub_stances(frames: &[&SegmentFrame], foot: usize) -> Vec<Stance> {
     gait::stances(&t, &c)
 }
 
-fn mean_sd(v: &[f64]) -> serde_json::Value {
-    if v.is_empty() {
-        return serde_json::Value::Null;
+/// The files of one analysis folder, in the order they are written.
+struct Folder<'a> {
+    out: &'a Path,
+    written: Vec<PathBuf>,
+}
+
+impl Folder<'_> {
+    /// Writes `name` with `write` and lists it.
+    fn write(
+        &mut self,
+        name: &str,
+        write: impl FnOnce(&Path) -> std::io::Result<()>,
+    ) -> Result<(), AnalysisError> {
+        let path = self.out.join(name);
+        write(&path).map_err(|source| AnalysisError::Write {
+            path: path.clone(),
+            source,
+        })?;
+        self.written.push(path);
+        Ok(())
     }
-    let n = v.len() as f64;
-    let m = v.iter().sum::<f64>() / n;
-    let sd = if v.len() > 1 {
-        (v.iter().map(|x| (x - m).powi(2)).sum::<f64>() / (n - 1.0)).sqrt()
-    } else {
-        0.0
-    };
-    json!({"mean": m, "sd": sd, "n": v.len()})
 }
 
 /// Runs the analysis of `rec` into `out` (which exists). `progress(done, total, stage)`.
@@ -215,15 +263,14 @@ pub fn analyze(
     reference: Option<&Path>,
     model: Option<&Path>,
     progress: &mut dyn FnMut(u64, u64, &str),
-) -> Result<Outputs, String> {
+) -> Result<Outputs, AnalysisError> {
     let frames = &rec.decoded.frames;
     let cal = export::calibrated(frames);
     if cal.is_empty() {
-        return Err(format!(
-            "{}: none of its {} frames is calibrated (no N-pose calibration): nothing to analyse",
-            rec.path.display(),
-            frames.len()
-        ));
+        return Err(AnalysisError::NotCalibrated {
+            path: rec.path.clone(),
+            frames: frames.len(),
+        });
     }
     let body = rec
         .decoded
@@ -235,12 +282,87 @@ pub fn analyze(
             mass_kg: f32::NAN,
         });
     let bw = body.mass_kg as f64 * GRAVITY;
-    let mut written = Vec::new();
+    let mut folder = Folder {
+        out,
+        written: Vec::new(),
+    };
     let mut notes = Vec::new();
-    let werr = |p: &Path, e: std::io::Error| format!("writing {}: {e}", p.display());
     let total = cal.len() as u64 * 3;
 
-    // Joint angles, in chunks so long recordings show progress.
+    let angles = joint_angles(&cal, total, progress);
+    folder.write("joint_angles.mot", |p| angles.write(p))?;
+    let grf = export::hub_grf(&cal);
+    folder.write("hub_grf.mot", |p| grf.write(p))?;
+    progress(cal.len() as u64 * 2, total, "hub GRF&M");
+
+    // Gait events from the hub's contact detection, and the gait parameters over them.
+    let st = [hub_stances(&cal, 0), hub_stances(&cal, 1)];
+    folder.write("gait_events.csv", |p| {
+        std::fs::write(p, gait_events_csv(&st))
+    })?;
+    let feet = Feet {
+        right: foot_metrics(&st[0], 0, &grf, &angles, bw)?,
+        left: foot_metrics(&st[1], 1, &grf, &angles, bw)?,
+    };
+    let strides: Vec<f64> = st
+        .iter()
+        .flat_map(|s| gait::cycles(s).into_iter().map(|(a, b)| b - a))
+        .collect();
+    let cadence = if strides.is_empty() {
+        None
+    } else {
+        Some(120.0 / (strides.iter().sum::<f64>() / strides.len() as f64))
+    };
+
+    // Kinetics from the host's pipeline.
+    match kinetics_from_frames(&cal, &body, model) {
+        Kinetics::Tables(tables) => {
+            for (name, table) in tables {
+                folder.write(&name, |p| table.write(p))?;
+            }
+        }
+        Kinetics::NotAvailable(why) => notes.push(why.to_string()),
+    }
+    progress(total, total, "kinetics");
+
+    let agreement_rows = match reference {
+        Some(r) => Some(reference_agreement(r, &grf, bw, &mut folder, &mut notes)?),
+        None => None,
+    };
+
+    let t = &grf.time;
+    let metrics = Metrics {
+        agreement_with_reference: agreement_rows,
+        body: Body {
+            height_m: finite(body.height_m),
+            mass_kg: finite(body.mass_kg),
+        },
+        cadence_steps_per_min: cadence,
+        calibrated_frames: cal.len(),
+        duration_s: t[t.len() - 1] - t[0],
+        feet,
+        frames: frames.len(),
+        notes: notes.clone(),
+    };
+    folder.write("metrics.json", |p| {
+        std::fs::write(p, summary::metrics_json(&metrics))
+    })?;
+    folder.write("session.json", |p| {
+        std::fs::write(p, summary::session_json(&session_summary(rec)))
+    })?;
+    Ok(Outputs {
+        written: folder.written,
+        notes,
+        metrics,
+    })
+}
+
+/// Joint angles, in chunks so long recordings show progress.
+fn joint_angles(
+    cal: &[&SegmentFrame],
+    total: u64,
+    progress: &mut dyn FnMut(u64, u64, &str),
+) -> Table {
     let mut angles = export::joint_angles(&[]);
     for (k, chunk) in cal.chunks(2400).enumerate() {
         let t = export::joint_angles(chunk);
@@ -248,247 +370,215 @@ pub fn analyze(
         angles.rows.extend(t.rows);
         progress((k * 2400 + chunk.len()) as u64, total, "joint angles");
     }
-    let p = out.join("joint_angles.mot");
-    angles.write(&p).map_err(|e| werr(&p, e))?;
-    written.push(p);
+    angles
+}
 
-    let grf = export::hub_grf(&cal);
-    let p = out.join("hub_grf.mot");
-    grf.write(&p).map_err(|e| werr(&p, e))?;
-    written.push(p);
-    progress(cal.len() as u64 * 2, total, "hub GRF&M");
-
-    // Gait events from the hub's contact detection.
-    let st = [hub_stances(&cal, 0), hub_stances(&cal, 1)];
-    let p = out.join("gait_events.csv");
+/// `gait_events.csv`: each foot's heel strikes and toe offs.
+fn gait_events_csv(st: &[Vec<Stance>; 2]) -> String {
     let mut csv = String::from("foot,heel_strike_s,toe_off_s\n");
     for (foot, name) in [(0, "right"), (1, "left")] {
         for s in &st[foot] {
             csv += &format!("{name},{:.6},{:.6}\n", s.heel_strike, s.toe_off);
         }
     }
-    std::fs::write(&p, csv).map_err(|e| werr(&p, e))?;
-    written.push(p);
+    csv
+}
 
-    // Gait parameters.
-    let mut params = serde_json::Map::new();
-    let t: Vec<f64> = grf.time.clone();
-    for (foot, name) in [(0, "right"), (1, "left")] {
-        let cyc = gait::cycles(&st[foot]);
-        let stride: Vec<f64> = cyc.iter().map(|(a, b)| b - a).collect();
-        let stance_pct: Vec<f64> = st[foot]
-            .windows(2)
-            .map(|w| {
-                (w[0].toe_off - w[0].heel_strike) / (w[1].heel_strike - w[0].heel_strike) * 100.0
-            })
-            .collect();
-        let fy_col = grf
-            .column(&format!("{}force_vy", GRF_PREFIX[foot]))
-            .ok_or("internal: no vertical force column")?;
-        let fy = grf.column_values(fy_col);
-        let peaks: Vec<f64> = st[foot]
-            .iter()
-            .filter_map(|s| {
-                t.iter()
-                    .zip(&fy)
-                    .filter(|(ti, _)| **ti >= s.heel_strike && **ti <= s.toe_off)
-                    .map(|(_, f)| *f)
-                    .reduce(f64::max)
-            })
-            .map(|f| if bw.is_finite() { f / bw * 100.0 } else { f })
-            .collect();
-        let knee = angles
-            .column(if foot == 0 {
-                "knee_angle_r"
-            } else {
-                "knee_angle_l"
-            })
-            .ok_or("internal: no knee column")?;
-        let kv = angles.column_values(knee);
-        let rom: Vec<f64> = gait::normalised(&angles.time, &kv, &cyc)
-            .iter()
-            .map(|c| {
-                let (lo, hi) = c
-                    .iter()
-                    .fold((f64::MAX, f64::MIN), |(a, b), &x| (a.min(x), b.max(x)));
-                hi - lo
-            })
-            .collect();
-        params.insert(
-            name.into(),
-            json!({
-                "stances": st[foot].len(),
-                "stride_time_s": mean_sd(&stride),
-                "stance_percent_of_cycle": mean_sd(&stance_pct),
-                "peak_vertical_grf": mean_sd(&peaks),
-                "peak_vertical_grf_unit": if bw.is_finite() { "%BW" } else { "N" },
-                "knee_flexion_rom_deg": mean_sd(&rom),
-            }),
-        );
-    }
-    let strides: Vec<f64> = st
-        .iter()
-        .flat_map(|s| gait::cycles(s).into_iter().map(|(a, b)| b - a))
+/// One foot's gait parameters over its stances `st`: stride time, stance as a share of the
+/// cycle, peak vertical GRF (%BW with a body weight `bw`, else N), knee flexion range.
+fn foot_metrics(
+    st: &[Stance],
+    foot: usize,
+    grf: &Table,
+    angles: &Table,
+    bw: f64,
+) -> Result<FootMetrics, AnalysisError> {
+    let t = &grf.time;
+    let cyc = gait::cycles(st);
+    let stride: Vec<f64> = cyc.iter().map(|(a, b)| b - a).collect();
+    let stance_pct: Vec<f64> = st
+        .windows(2)
+        .map(|w| (w[0].toe_off - w[0].heel_strike) / (w[1].heel_strike - w[0].heel_strike) * 100.0)
         .collect();
-    let cadence = if strides.is_empty() {
-        serde_json::Value::Null
-    } else {
-        (120.0 / (strides.iter().sum::<f64>() / strides.len() as f64)).into()
-    };
-
-    // Kinetics from the host's pipeline.
-    match kinetics_from_frames(&cal, &body, model) {
-        Kinetics::Tables(tables) => {
-            for (name, table) in tables {
-                let p = out.join(&name);
-                table.write(&p).map_err(|e| werr(&p, e))?;
-                written.push(p);
-            }
-        }
-        Kinetics::NotAvailable(why) => notes.push(why),
-    }
-    progress(total, total, "kinetics");
-
-    // Agreement with a reference (force plates), over each of its full stances.
-    let mut agreement_json = serde_json::Value::Null;
-    if let Some(r) = reference {
-        let table = Table::read(r).map_err(|e| e.to_string())?;
-        let p = out.join("reference_grf.mot");
-        std::fs::copy(r, &p).map_err(|e| werr(&p, e))?;
-        written.push(p);
-        let mut rows = Vec::new();
-        let norm = |v: f64| if bw.is_finite() { v / bw * 100.0 } else { v };
-        for (foot, name) in [(0, "right"), (1, "left")] {
-            let col = |k: &str, tb: &Table| tb.column(&format!("{}force_v{k}", GRF_PREFIX[foot]));
-            let (Some(ry), Some(_)) = (col("y", &table), col("y", &grf)) else {
-                notes.push(format!(
-                    "{}: no {}force_vy column for the {name} foot",
-                    r.display(),
-                    GRF_PREFIX[foot]
-                ));
-                continue;
-            };
-            let ref_st = gait::stances_from_force(
-                &table.time,
-                &table.column_values(ry),
-                CONTACT_THRESHOLD_N,
-            );
-            let inside: Vec<(f64, f64)> = ref_st
+    let fy_col = grf
+        .column(&format!("{}force_vy", GRF_PREFIX[foot]))
+        .ok_or(AnalysisError::MissingColumn("vertical force"))?;
+    let fy = grf.column_values(fy_col);
+    let peaks: Vec<f64> = st
+        .iter()
+        .filter_map(|s| {
+            t.iter()
+                .zip(&fy)
+                .filter(|(ti, _)| **ti >= s.heel_strike && **ti <= s.toe_off)
+                .map(|(_, f)| *f)
+                .reduce(f64::max)
+        })
+        .map(|f| if bw.is_finite() { f / bw * 100.0 } else { f })
+        .collect();
+    let knee = angles
+        .column(if foot == 0 {
+            "knee_angle_r"
+        } else {
+            "knee_angle_l"
+        })
+        .ok_or(AnalysisError::MissingColumn("knee"))?;
+    let kv = angles.column_values(knee);
+    let rom: Vec<f64> = gait::normalised(&angles.time, &kv, &cyc)
+        .iter()
+        .map(|c| {
+            let (lo, hi) = c
                 .iter()
-                .map(|s| (s.heel_strike, s.toe_off))
-                .filter(|(a, b)| *a >= t[0] && *b <= t[t.len() - 1])
-                .collect();
-            for (comp, k) in [
-                ("vertical", "y"),
-                ("anteroposterior", "x"),
-                ("mediolateral", "z"),
-            ] {
-                let (Some(rc), Some(hc)) = (col(k, &table), col(k, &grf)) else {
-                    continue;
-                };
-                let (rv, hv) = (table.column_values(rc), grf.column_values(hc));
-                let pairs: Vec<(Vec<f64>, Vec<f64>)> = inside
-                    .iter()
-                    .map(|&(a, b)| {
-                        (
-                            resample(&table.time, &rv, a, b, 101)
-                                .into_iter()
-                                .map(norm)
-                                .collect(),
-                            resample(&t, &hv, a, b, 101).into_iter().map(norm).collect(),
-                        )
-                    })
-                    .collect();
-                if pairs.is_empty() {
-                    continue;
-                }
-                let ag = agreement(&pairs);
-                rows.push(json!({
-                    "foot": name, "component": comp, "stances": ag.curves,
-                    "rho": ag.rho, "category": category(ag.rho),
-                    "rmsd": ag.rmsd, "unit": if bw.is_finite() { "%BW" } else { "N" },
-                    "rrmsd_percent": ag.rrmsd, "magnitude_percent": ag.magnitude, "phase_percent": ag.phase,
-                }));
-            }
-        }
-        if rows.is_empty() {
-            notes.push(format!(
-                "{}: no full stance of the reference lies inside the recording",
-                r.display()
-            ));
-        }
-        agreement_json = rows.into();
-    }
-
-    let metrics = json!({
-        "frames": frames.len(),
-        "calibrated_frames": cal.len(),
-        "duration_s": t[t.len() - 1] - t[0],
-        "body": {"height_m": finite(body.height_m), "mass_kg": finite(body.mass_kg)},
-        "cadence_steps_per_min": cadence,
-        "feet": params,
-        "agreement_with_reference": agreement_json,
-        "notes": notes,
-    });
-    let p = out.join("metrics.json");
-    std::fs::write(
-        &p,
-        serde_json::to_string_pretty(&metrics).unwrap_or_default(),
-    )
-    .map_err(|e| werr(&p, e))?;
-    written.push(p);
-
-    let p = out.join("session.json");
-    std::fs::write(&p, session_json(rec).to_string()).map_err(|e| werr(&p, e))?;
-    written.push(p);
-    Ok(Outputs {
-        written,
-        notes,
-        metrics,
+                .fold((f64::MAX, f64::MIN), |(a, b), &x| (a.min(x), b.max(x)));
+            hi - lo
+        })
+        .collect();
+    Ok(FootMetrics {
+        knee_flexion_rom_deg: MeanSd::of(&rom),
+        peak_vertical_grf: MeanSd::of(&peaks),
+        peak_vertical_grf_unit: unit(bw).into(),
+        stance_percent_of_cycle: MeanSd::of(&stance_pct),
+        stances: st.len(),
+        stride_time_s: MeanSd::of(&stride),
     })
 }
 
-fn finite(v: f32) -> serde_json::Value {
-    if v.is_finite() {
-        (v as f64).into()
+/// Forces' unit: %BW with a body weight, else N.
+fn unit(bw: f64) -> &'static str {
+    if bw.is_finite() {
+        "%BW"
     } else {
-        serde_json::Value::Null
+        "N"
     }
 }
 
-/// The recording's health and provenance, for the report.
-pub fn session_json(rec: &Recording) -> serde_json::Value {
+/// Agreement of the hub's GRF with a reference (force plates) over each of the reference's
+/// full stances inside the recording; copies the reference into the folder.
+fn reference_agreement(
+    r: &Path,
+    grf: &Table,
+    bw: f64,
+    folder: &mut Folder,
+    notes: &mut Vec<String>,
+) -> Result<Vec<Agreement>, AnalysisError> {
+    let t = &grf.time;
+    let table = Table::read(r)?;
+    folder.write("reference_grf.mot", |p| std::fs::copy(r, p).map(|_| ()))?;
+    let mut rows = Vec::new();
+    let norm = |v: f64| if bw.is_finite() { v / bw * 100.0 } else { v };
+    for (foot, name) in [(0, "right"), (1, "left")] {
+        let col = |k: &str, tb: &Table| tb.column(&format!("{}force_v{k}", GRF_PREFIX[foot]));
+        let (Some(ry), Some(_)) = (col("y", &table), col("y", grf)) else {
+            notes.push(format!(
+                "{}: no {}force_vy column for the {name} foot",
+                r.display(),
+                GRF_PREFIX[foot]
+            ));
+            continue;
+        };
+        let ref_st =
+            gait::stances_from_force(&table.time, &table.column_values(ry), CONTACT_THRESHOLD_N);
+        let inside: Vec<(f64, f64)> = ref_st
+            .iter()
+            .map(|s| (s.heel_strike, s.toe_off))
+            .filter(|(a, b)| *a >= t[0] && *b <= t[t.len() - 1])
+            .collect();
+        for (comp, k) in [
+            ("vertical", "y"),
+            ("anteroposterior", "x"),
+            ("mediolateral", "z"),
+        ] {
+            let (Some(rc), Some(hc)) = (col(k, &table), col(k, grf)) else {
+                continue;
+            };
+            let (rv, hv) = (table.column_values(rc), grf.column_values(hc));
+            let pairs: Vec<(Vec<f64>, Vec<f64>)> = inside
+                .iter()
+                .map(|&(a, b)| {
+                    (
+                        resample(&table.time, &rv, a, b, 101)
+                            .into_iter()
+                            .map(norm)
+                            .collect(),
+                        resample(t, &hv, a, b, 101).into_iter().map(norm).collect(),
+                    )
+                })
+                .collect();
+            if pairs.is_empty() {
+                continue;
+            }
+            let ag = agreement(&pairs);
+            rows.push(Agreement {
+                category: category(ag.rho).into(),
+                component: comp.into(),
+                foot: name.into(),
+                magnitude_percent: ag.magnitude,
+                phase_percent: ag.phase,
+                rho: ag.rho,
+                rmsd: ag.rmsd,
+                rrmsd_percent: ag.rrmsd,
+                stances: ag.curves,
+                unit: unit(bw).into(),
+            });
+        }
+    }
+    if rows.is_empty() {
+        notes.push(format!(
+            "{}: no full stance of the reference lies inside the recording",
+            r.display()
+        ));
+    }
+    Ok(rows)
+}
+
+fn finite(v: f32) -> Option<f64> {
+    v.is_finite().then_some(v as f64)
+}
+
+/// The recording's health and provenance, for the report (`session.json`).
+pub fn session_summary(rec: &Recording) -> Session {
     let h = &rec.health;
-    let bins: Vec<_> = h
+    let rows = h
         .bins
         .iter()
         .map(|b| {
             let flagged: u32 = b.sensors.iter().map(|s| s[0] + s[1] + s[2] + s[3]).sum();
-            json!([b.frames, b.lost, b.corrupt, flagged])
+            [b.frames, b.lost, b.corrupt, flagged].map(u64::from)
         })
         .collect();
-    let sensors: Vec<_> = Segment::ALL
+    let sensors = Segment::ALL
         .iter()
         .map(|s| {
             let t = h.totals[s.index()];
-            json!({"segment": s.name(), "failed": t[0], "mag_disturbed": t[1], "saturated": t[2], "stale": t[3]})
+            SensorTotals {
+                failed: t[0],
+                mag_disturbed: t[1],
+                saturated: t[2],
+                segment: s.name().into(),
+                stale: t[3],
+            }
         })
         .collect();
-    json!({
-        "recording": rec.path.display().to_string(),
-        "device": rec.decoded.device.as_ref().map(|d| json!({
-            "board": d.board.as_str(), "firmware": d.firmware_version.as_str(),
-            "protocol": d.protocol_version, "frame_rate_hz": d.frame_rate_hz,
-            "sample_rate_hz": d.sample_rate_hz, "sensors_present": d.sensors_present,
-        })),
-        "frames": rec.decoded.frames.len(),
-        "lost": rec.stats.lost,
-        "corrupt": rec.stats.corrupt,
-        "schema_mismatch": rec.stats.schema_mismatch,
-        "integrity": rec.describe_integrity(),
-        "ended_cleanly": rec.ended_cleanly,
-        "notes": rec.notes.iter().map(|(_, n)| n.clone()).collect::<Vec<_>>(),
-        "per_second": {"columns": ["frames", "lost", "corrupt", "sensor_flags"], "rows": bins},
-        "sensors": sensors,
-    })
+    Session {
+        corrupt: rec.stats.corrupt,
+        device: rec.decoded.device.as_ref().map(|d| summary::Device {
+            board: d.board.as_str().into(),
+            firmware: d.firmware_version.as_str().into(),
+            frame_rate_hz: d.frame_rate_hz,
+            protocol: d.protocol_version,
+            sample_rate_hz: d.sample_rate_hz,
+            sensors_present: d.sensors_present,
+        }),
+        ended_cleanly: rec.ended_cleanly,
+        frames: rec.decoded.frames.len(),
+        integrity: rec.describe_integrity(),
+        lost: rec.stats.lost,
+        notes: rec.notes.iter().map(|(_, n)| n.clone()).collect(),
+        per_second: PerSecond {
+            columns: PER_SECOND_COLUMNS.map(String::from).to_vec(),
+            rows,
+        },
+        recording: rec.path.display().to_string(),
+        schema_mismatch: rec.stats.schema_mismatch,
+        sensors,
+    }
 }

@@ -2,16 +2,16 @@
 //! and muscle recruitment, writing OpenSim-compatible results.
 
 use super::CliError;
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use stride_lab::formats::storage::Table;
 use stride_msk::analyze::{
     analyze, coordinates_motion, read_coordinate_actuators, AnalyzeOptions, Results,
 };
 use stride_msk::external::ExternalLoads;
 use stride_msk::model::MotionType;
 use stride_msk::recruit::ConeForm;
-use stride_lab::formats::storage::Table;
 use stride_msk::Model;
-use std::io::Write;
-use std::path::{Path, PathBuf};
 
 /// Analyse a trial with an OpenSim model, or a stride recording.
 ///
@@ -227,10 +227,12 @@ pub fn run_recording(a: &Args, path: &Path) -> Result<(), CliError> {
         a.model.as_deref(),
         &mut progress,
     )
-    .map_err(CliError::InvalidData)?;
+    // Every analysis error has always exited 3 (the recording's data), writes included.
+    .map_err(|e| CliError::InvalidData(e.to_string()))?;
     bar.finish_and_clear();
     if a.json {
-        let mut v = outs.metrics.clone();
+        let mut v = serde_json::to_value(&outs.metrics)
+            .map_err(|e| CliError::Failed(format!("the summary as JSON: {e}")))?;
         v["written"] = outs
             .written
             .iter()
@@ -242,7 +244,7 @@ pub fn run_recording(a: &Args, path: &Path) -> Result<(), CliError> {
         println!(
             "stride analyze: {} frames ({} calibrated) from {}; wrote {} files to {}",
             rec.decoded.frames.len(),
-            outs.metrics["calibrated_frames"],
+            outs.metrics.calibrated_frames,
             path.display(),
             outs.written.len(),
             a.out.display()

@@ -1,0 +1,63 @@
+//! The session health section: frames, losses and sensor flags per second of the recorder's
+//! clock, and each sensor's flagged frames (from `session.json`).
+
+use super::svg::{esc, Plot, Series, COLORS};
+use super::Section;
+use crate::summary::Session;
+use std::fmt::Write;
+
+/// Sensor health and data loss over the session.
+pub(super) fn session_health(s: &Session) -> Section {
+    let rows = &s.per_second.rows;
+    let t: Vec<f64> = (0..rows.len()).map(|i| i as f64 + 0.5).collect();
+    let get = |k: usize| -> Vec<f64> { rows.iter().map(|r| r[k] as f64).collect() };
+    let rate = Plot {
+        id: "frame-rate".into(),
+        title: "Frames received per second".into(),
+        x_label: "session time (s, recorder clock)".into(),
+        y_label: "frames per second (Hz)".into(),
+        series: vec![Series::new("frames", t.clone(), get(0), COLORS[0])],
+    };
+    let mut lost = Series::new("lost", t.clone(), get(1), COLORS[1]);
+    lost.dashed = false;
+    let loss = Plot {
+        id: "data-loss".into(),
+        title: "Data loss and sensor flags per second".into(),
+        x_label: "session time (s, recorder clock)".into(),
+        y_label: "count per second".into(),
+        series: vec![
+            lost,
+            Series::new("corrupt frames", t.clone(), get(2), COLORS[3]),
+            Series::new("sensor flags (all sensors)", t, get(3), COLORS[4]),
+        ],
+    };
+    let mut table = String::from(
+        "<table><tr><th>segment</th><th>failed</th><th>magnetically disturbed</th><th>saturated</th><th>stale</th></tr>",
+    );
+    for r in &s.sensors {
+        let cell = |n: u64| format!("<td class=\"{}\">{n}</td>", if n > 0 { "warn" } else { "" });
+        let _ = write!(
+            table,
+            "<tr><td>{}</td>{}{}{}{}</tr>",
+            esc(&r.segment),
+            cell(r.failed),
+            cell(r.mag_disturbed),
+            cell(r.saturated),
+            cell(r.stale)
+        );
+    }
+    table += "</table><p class=\"note\">Frames in which each sensor was flagged by the hub.</p>";
+    let summary = format!(
+        "{} frames, {} lost, {} corrupt, {} of another protocol version. {}",
+        s.frames,
+        s.lost,
+        s.corrupt,
+        s.schema_mismatch,
+        esc(&s.integrity)
+    );
+    Section {
+        title: "Sensor health and data loss".into(),
+        plots: vec![rate, loss],
+        note: format!("<p>{summary}</p>{table}"),
+    }
+}
