@@ -5,7 +5,7 @@
 use std::io::{Read, Write};
 use std::net::TcpStream;
 use std::time::Duration;
-use stride_core::protocol::{encode, HostMessage, MAX_WIRE};
+use stride_core::protocol::{encode, EncodeError, HostMessage, MAX_WIRE};
 
 /// How often a read returns when nothing arrives.
 pub const READ_TIMEOUT: Duration = Duration::from_millis(50);
@@ -44,9 +44,20 @@ pub enum Link {
 
 /// Why the connection failed.
 #[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
 pub enum LinkError {
+    /// The TCP connection could not be made or set up.
     #[error("cannot connect to {source_}: {err}")]
-    Connect { source_: String, err: String },
+    Connect {
+        source_: String,
+        err: std::io::Error,
+    },
+    /// The serial port could not be opened.
+    #[error("cannot connect to {source_}: {err}")]
+    Serial {
+        source_: String,
+        err: serialport::Error,
+    },
     #[error("{source_}: {err}")]
     Io {
         source_: String,
@@ -54,25 +65,32 @@ pub enum LinkError {
     },
 }
 
+/// A command that did not fit a wire frame (inside the `io::Error` [`Link::send`] returns).
+#[derive(Debug, thiserror::Error)]
+#[error("{0}")]
+pub struct EncodeFailed(pub EncodeError);
+
 impl Link {
     pub fn open(source: &Source) -> Result<Link, LinkError> {
-        let fail = |err: String| LinkError::Connect {
+        let fail = |err: std::io::Error| LinkError::Connect {
             source_: source.to_string(),
             err,
         };
         match source {
             Source::Tcp(addr) => {
-                let s = TcpStream::connect(addr).map_err(|e| fail(e.to_string()))?;
-                s.set_read_timeout(Some(READ_TIMEOUT))
-                    .map_err(|e| fail(e.to_string()))?;
-                s.set_nodelay(true).map_err(|e| fail(e.to_string()))?;
+                let s = TcpStream::connect(addr).map_err(fail)?;
+                s.set_read_timeout(Some(READ_TIMEOUT)).map_err(fail)?;
+                s.set_nodelay(true).map_err(fail)?;
                 Ok(Link::Tcp(s))
             }
             Source::Serial { path, baud } => {
                 let p = serialport::new(path, *baud)
                     .timeout(READ_TIMEOUT)
                     .open()
-                    .map_err(|e| fail(e.to_string()))?;
+                    .map_err(|err| LinkError::Serial {
+                        source_: source.to_string(),
+                        err,
+                    })?;
                 Ok(Link::Serial(p))
             }
         }
@@ -114,7 +132,7 @@ impl Link {
     /// Sends a command with sequence number `seq`; returns the wire bytes sent.
     pub fn send(&mut self, msg: &HostMessage, seq: u32) -> std::io::Result<Vec<u8>> {
         let mut wire = [0u8; MAX_WIRE];
-        let n = encode(msg, seq, &mut wire).map_err(|e| std::io::Error::other(e.to_string()))?;
+        let n = encode(msg, seq, &mut wire).map_err(|e| std::io::Error::other(EncodeFailed(e)))?;
         match self {
             Link::Tcp(s) => {
                 s.write_all(&wire[..n])?;

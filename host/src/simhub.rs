@@ -8,15 +8,36 @@
 
 use std::io::{Read, Write};
 use std::net::{TcpListener, TcpStream};
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
 use std::time::{Duration, Instant};
 use stride_core::hub::Hub;
 use stride_core::pipeline::PipelineConfig;
-use stride_core::protocol::{Decoder, HostMessage};
+use stride_core::protocol::{Decoder, EncodeError, HostMessage};
 use stride_sim::session::QEMU_IDENTITY;
 use stride_sim::Scenario;
+
+/// Why the firmware could not be served under QEMU.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum SimHubError {
+    #[error(
+        "firmware image {} does not exist; build it with `cargo build --release` in firmware/",
+        elf.display()
+    )]
+    NoFirmware { elf: PathBuf },
+    #[error("cannot start qemu-system-arm: {0}")]
+    StartQemu(#[source] std::io::Error),
+    #[error("QEMU did not connect UART0 and its Ethernet tunnel within 10 s")]
+    QemuTimeout,
+    /// A setup command did not fit a wire frame.
+    #[error("{0}")]
+    Encode(EncodeError),
+    /// The sockets between the client, QEMU's UART0 and its bus tunnel.
+    #[error(transparent)]
+    Io(#[from] std::io::Error),
+}
 
 /// What a served session did.
 #[derive(Clone, Debug, Default, PartialEq)]
@@ -157,47 +178,43 @@ pub fn serve_qemu(
     scenario: &Scenario,
     realtime: bool,
     stop: &AtomicBool,
-) -> Result<Served, String> {
+) -> Result<Served, SimHubError> {
     use stride_core::protocol::{encode, MAX_WIRE};
     if !elf.exists() {
-        return Err(format!(
-            "firmware image {} does not exist; build it with `cargo build --release` in firmware/",
-            elf.display()
-        ));
+        return Err(SimHubError::NoFirmware {
+            elf: elf.to_path_buf(),
+        });
     }
-    let l0 = TcpListener::bind("127.0.0.1:0").map_err(|e| e.to_string())?;
-    let l1 = TcpListener::bind("127.0.0.1:0").map_err(|e| e.to_string())?;
-    let p0 = l0.local_addr().map_err(|e| e.to_string())?.port();
-    let p1 = l1.local_addr().map_err(|e| e.to_string())?.port();
-    let (mut client, _) = listener.accept().map_err(|e| e.to_string())?;
+    let l0 = TcpListener::bind("127.0.0.1:0")?;
+    let l1 = TcpListener::bind("127.0.0.1:0")?;
+    let p0 = l0.local_addr()?.port();
+    let p1 = l1.local_addr()?.port();
+    let (mut client, _) = listener.accept()?;
     let mut child = std::process::Command::new("qemu-system-arm")
         .args(stride_sim::qemu::qemu_args(elf, p0, p1))
         .stdin(std::process::Stdio::null())
         .stdout(std::process::Stdio::null())
         .stderr(std::process::Stdio::null())
         .spawn()
-        .map_err(|e| format!("cannot start qemu-system-arm: {e}"))?;
-    let result = (|| -> Result<Served, String> {
-        let accept = |l: &TcpListener| -> Result<TcpStream, String> {
-            l.set_nonblocking(true).map_err(|e| e.to_string())?;
+        .map_err(SimHubError::StartQemu)?;
+    let result = (|| -> Result<Served, SimHubError> {
+        let accept = |l: &TcpListener| -> Result<TcpStream, SimHubError> {
+            l.set_nonblocking(true)?;
             let deadline = Instant::now() + Duration::from_secs(10);
             loop {
                 match l.accept() {
                     Ok((s, _)) => {
-                        s.set_nonblocking(false).map_err(|e| e.to_string())?;
-                        s.set_nodelay(true).map_err(|e| e.to_string())?;
+                        s.set_nonblocking(false)?;
+                        s.set_nodelay(true)?;
                         return Ok(s);
                     }
                     Err(e) if e.kind() == std::io::ErrorKind::WouldBlock => {
                         if Instant::now() > deadline {
-                            return Err(
-                                "QEMU did not connect UART0 and its Ethernet tunnel within 10 s"
-                                    .into(),
-                            );
+                            return Err(SimHubError::QemuTimeout);
                         }
                         std::thread::sleep(Duration::from_millis(5));
                     }
-                    Err(e) => return Err(e.to_string()),
+                    Err(e) => return Err(e.into()),
                 }
             }
         };
@@ -208,12 +225,12 @@ pub fn serve_qemu(
         // The scenario's setup goes first, with sequence numbers of its own; the client's
         // commands follow with theirs (the hub counts a restart, nothing is lost).
         for (seq, cmd) in scenario_setup(scenario).enumerate() {
-            let n = encode(&cmd, seq as u32, &mut wire).map_err(|e| e.to_string())?;
-            uart0.write_all(&wire[..n]).map_err(|e| e.to_string())?;
+            let n = encode(&cmd, seq as u32, &mut wire).map_err(SimHubError::Encode)?;
+            uart0.write_all(&wire[..n])?;
         }
         // Client → UART0 in a thread; the bus tunnel in another; UART0 → client here.
-        let mut c_in = client.try_clone().map_err(|e| e.to_string())?;
-        let mut u0_out = uart0.try_clone().map_err(|e| e.to_string())?;
+        let mut c_in = client.try_clone()?;
+        let mut u0_out = uart0.try_clone()?;
         // The client closing its end is seen here (a hub that stopped streaming at the
         // client's Stop would otherwise leave nothing to write and find out).
         let closed = Arc::new(AtomicBool::new(false));
@@ -231,7 +248,7 @@ pub fn serve_qemu(
             let st = d.stats();
             (st.ok, st.corrupt + st.schema_mismatch + st.malformed)
         });
-        let tunnel_ctl = tunnel.try_clone().map_err(|e| e.to_string())?;
+        let tunnel_ctl = tunnel.try_clone()?;
         // The firmware's sensor bus, tunnelled over Ethernet, served from the simulated parts.
         // Its first tick waits until the hub streams (the client's Start), as a hub takes
         // samples only while streaming; the simulated walk then starts with its N-pose.
@@ -263,9 +280,7 @@ pub fn serve_qemu(
             let _ = r;
             bus.now_ns() / 1_000_000
         });
-        uart0
-            .set_read_timeout(Some(Duration::from_millis(50)))
-            .map_err(|e| e.to_string())?;
+        uart0.set_read_timeout(Some(Duration::from_millis(50)))?;
         let mut buf = [0u8; 8192];
         let mut hub = Decoder::<stride_core::protocol::HubMessage>::new();
         loop {

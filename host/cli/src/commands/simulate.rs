@@ -1,11 +1,11 @@
 //! `stride simulate`: a simulated hub to connect `stride live` or `stride record` to.
 
 use super::CliError;
-use stride_host::simhub;
 use std::io::Write;
 use std::net::TcpListener;
 use std::path::PathBuf;
 use std::sync::atomic::AtomicBool;
+use stride_host::simhub;
 use stride_sim::Scenario;
 
 /// Serve simulated walking as a hub on a TCP port.
@@ -63,9 +63,8 @@ pub fn run(a: Args) -> Result<(), CliError> {
     let scenario = Scenario::walk(a.seconds, a.seed);
     let stop = AtomicBool::new(false);
     let served = match &a.firmware {
-        Some(elf) => {
-            simhub::serve_qemu(&l, elf, &scenario, !a.fast, &stop).map_err(CliError::Failed)?
-        }
+        Some(elf) => simhub::serve_qemu(&l, elf, &scenario, !a.fast, &stop)
+            .map_err(|e| CliError::Failed(e.to_string()))?,
         None => simhub::serve_in_process(&l, &scenario, !a.fast, &stop)
             .map_err(|e| CliError::Failed(format!("{addr}: {e}")))?,
     };
