@@ -1,0 +1,182 @@
+//! The host's musculoskeletal kinetics of a recording ([`crate::kinetics`]) as the OpenSim
+//! tables the analysis writes: fitted coordinates, muscle forces, joint reactions, predicted
+//! GRF&M.
+
+use crate::export::GRF_PREFIX;
+use crate::kinetics::mapping::{Mapping, MappingError};
+use crate::kinetics::{imu_kinetics, KineticsError, KineticsOptions};
+use std::path::Path;
+use stride_core::body::BodyDimensions;
+use stride_core::protocol::SegmentFrame;
+use stride_lab::formats::storage::Table;
+use stride_msk::OsimError;
+
+/// Why there are no kinetics for a recording (shown in the summary and the report).
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum KineticsUnavailable {
+    #[error("kinetics: {0}")]
+    Model(#[from] OsimError),
+    #[error("kinetics: {0}")]
+    Mapping(#[from] MappingError),
+    #[error("kinetics: {0}")]
+    Run(#[from] KineticsError),
+}
+
+/// What the host's musculoskeletal pipeline produced for a recording.
+pub enum Kinetics {
+    /// OpenSim tables to write (file name, table): inverse dynamics, muscle forces, joint
+    /// reaction forces, predicted GRF&M.
+    Tables(Vec<(String, Table)>),
+    /// Why there is nothing.
+    NotAvailable(KineticsUnavailable),
+}
+
+/// Kinetics from the recording's calibrated frames with the host pipeline
+/// ([`crate::kinetics`]): the model (`model`, else stride's built-in lower-limb model scaled to
+/// the recorded body) fitted to the segment orientations, inverse dynamics, muscle recruitment
+/// with foot contact actuators (predicted GRF&M) and joint reaction forces. Writes the fitted
+/// coordinates, muscle forces, joint reactions and the predicted GRF&M as OpenSim tables.
+pub fn kinetics_from_frames(
+    frames: &[&SegmentFrame],
+    body: &BodyDimensions,
+    model: Option<&Path>,
+) -> Kinetics {
+    match kinetics_tables(frames, body, model) {
+        Ok(tables) => Kinetics::Tables(tables),
+        Err(why) => Kinetics::NotAvailable(why),
+    }
+}
+
+fn kinetics_tables(
+    frames: &[&SegmentFrame],
+    body: &BodyDimensions,
+    model: Option<&Path>,
+) -> Result<Vec<(String, Table)>, KineticsUnavailable> {
+    let model = match model {
+        Some(p) => stride_msk::model::Model::from_file(p)?,
+        None => stride_msk::builtin::lower_limb(&stride_msk::builtin::Subject::new(
+            body.height_m as f64,
+            body.mass_kg as f64,
+        )),
+    };
+    let mapping = Mapping::default_for(&model)?;
+    let owned: Vec<SegmentFrame> = frames.iter().map(|f| **f).collect();
+    let opts = KineticsOptions {
+        height_m: (body.height_m > 0.0).then_some(body.height_m as f64),
+        ..KineticsOptions::default()
+    };
+    let mut warnings = Vec::new();
+    let time = |f: &SegmentFrame| f.t.micros as f64 * 1e-6;
+    let (kin, k) = imu_kinetics(
+        &model,
+        &mapping,
+        &owned,
+        &time,
+        body.mass_kg as f64,
+        &opts,
+        &mut warnings,
+    )?;
+    let table = |name: &str, labels: Vec<String>, rows: Vec<Vec<f64>>, deg: bool| Table {
+        name: name.into(),
+        in_degrees: deg,
+        labels,
+        time: k.times.clone(),
+        rows,
+    };
+    let coords = Table {
+        name: "Coordinates".into(),
+        in_degrees: true,
+        labels: model.coordinates.iter().map(|c| c.name.clone()).collect(),
+        time: kin.motion.times.clone(),
+        rows: kin
+            .motion
+            .q
+            .iter()
+            .map(|q| {
+                q.iter()
+                    .zip(&model.coordinates)
+                    .map(|(v, c)| {
+                        if c.motion == stride_msk::model::MotionType::Rotational {
+                            v.to_degrees()
+                        } else {
+                            *v
+                        }
+                    })
+                    .collect()
+            })
+            .collect(),
+    };
+    let mut jr_labels = Vec::new();
+    for j in &k.joints {
+        for c in [
+            "force_ap", "force_pd", "force_ml", "moment_x", "moment_y", "moment_z",
+        ] {
+            jr_labels.push(format!("{j}_{c}"));
+        }
+    }
+    let jr_rows = k
+        .reactions
+        .iter()
+        .map(|r| {
+            r.iter()
+                .flat_map(|j| j.force.into_iter().chain(j.moment))
+                .collect()
+        })
+        .collect();
+    let mut grf_labels = Vec::new();
+    for p in GRF_PREFIX {
+        for c in [
+            "force_vx", "force_vy", "force_vz", "force_px", "force_py", "force_pz", "torque_x",
+            "torque_y", "torque_z",
+        ] {
+            grf_labels.push(format!("{p}{c}"));
+        }
+    }
+    let grf_rows = k
+        .feet
+        .iter()
+        .map(|feet| {
+            feet.iter()
+                .flat_map(|f| {
+                    let cop = if f.cop.x.is_finite() {
+                        f.cop
+                    } else {
+                        nalgebra::Vector3::zeros()
+                    };
+                    [
+                        f.force.x,
+                        f.force.y,
+                        f.force.z,
+                        cop.x,
+                        cop.y,
+                        cop.z,
+                        0.0,
+                        f.free_moment,
+                        0.0,
+                    ]
+                })
+                .collect()
+        })
+        .collect();
+    Ok(vec![
+        ("model_coordinates.mot".into(), coords),
+        (
+            "muscle_forces.sto".into(),
+            table(
+                "MuscleForces",
+                k.muscle_names.clone(),
+                k.muscle_forces.clone(),
+                false,
+            ),
+        ),
+        (
+            "joint_reactions.sto".into(),
+            table("JointReactions", jr_labels, jr_rows, false),
+        ),
+        (
+            "predicted_grf.mot".into(),
+            table("PredictedGRF", grf_labels, grf_rows, false),
+        ),
+    ])
+}
