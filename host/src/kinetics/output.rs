@@ -104,6 +104,7 @@ pub(super) fn residual_names(prob: &Problem) -> (Vec<String>, Vec<usize>) {
         .unzip()
 }
 
+/// A run's output before its first frame: the names of its joints and muscles.
 pub(super) fn empty_kinetics(model: &Model, joints: &[ReportedJoint]) -> Kinetics {
     Kinetics {
         times: Vec::new(),
@@ -126,6 +127,8 @@ pub(super) fn empty_kinetics(model: &Model, joints: &[ReportedJoint]) -> Kinetic
     }
 }
 
+/// Appends the frame at `t`: its feet, joint reactions and muscle forces, and from the
+/// problem's solution `x` the residuals, the criterion's terms, the reserves used and `failure`.
 #[allow(clippy::too_many_arguments)]
 pub(super) fn record(
     out: &mut Kinetics,
