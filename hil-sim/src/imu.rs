@@ -33,6 +33,7 @@ use stride_core::body::{BodyModel, Dimensions};
 use stride_core::body::{Segment, SEGMENT_COUNT};
 use stride_core::imu::{ImuScale, RawImuSample, SampleSet, STANDARD_GRAVITY};
 use stride_core::pipeline::PELVIS_SENSOR_MOUNT;
+use stride_core::imu::STANDARD_GRAVITY_F64;
 
 /// Where a sensor sits on its segment.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -109,10 +110,10 @@ impl NoiseModel {
     /// (0.04 µT). Mounting within ±3°.
     pub const ICM42688_P: NoiseModel = NoiseModel {
         gyr_density: 2.8e-3 * std::f64::consts::PI / 180.0,
-        acc_density: 70e-6 * 9.80665,
+        acc_density: 70e-6 * STANDARD_GRAVITY_F64,
         bandwidth_hz: 258.0,
         gyr_bias: 0.2 * std::f64::consts::PI / 180.0,
-        acc_bias: 5e-3 * 9.80665,
+        acc_bias: 5e-3 * STANDARD_GRAVITY_F64,
         mag_noise: 0.04,
         misalignment: 3.0 * std::f64::consts::PI / 180.0,
     };

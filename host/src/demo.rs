@@ -7,6 +7,7 @@ use stride_core::body::{Segment, SEGMENT_COUNT};
 use stride_core::math::Quat;
 use stride_core::protocol::{Contact, DecoderStats, FrameFlags};
 use stride_sim::Scenario;
+use stride_core::imu::STANDARD_GRAVITY_F64;
 
 /// How the frames compare with the truth.
 #[derive(Clone, Debug, PartialEq)]
@@ -66,7 +67,7 @@ pub struct KineticsError {
 /// over the frame's samples, from `from_s` on.
 pub fn kinetics_error(scenario: &Scenario, decoded: &Decoded, from_s: f64) -> KineticsError {
     let imus = scenario.imus();
-    let bw = scenario.walker.mass_kg * 9.80665;
+    let bw = scenario.walker.mass_kg * STANDARD_GRAVITY_F64;
     let (mut e2, mut n, mut peak_est, mut peak_true) = (0.0, 0usize, 0.0f64, 0.0f64);
     let mut strikes = [0usize; 2];
     for w in decoded.frames.windows(2) {

@@ -11,8 +11,11 @@ use crate::sensors::{icm42688, mmc5983};
 use crate::time::Instant;
 use serde::{Deserialize, Serialize};
 
-/// Standard gravity, m/s² (CGPM 1901), used for sensor scale factors.
-pub const STANDARD_GRAVITY: f32 = 9.80665;
+/// Standard gravity, m/s² (CGPM 1901): the one definition, for the host's f64 arithmetic (body
+/// weight, %BW, the simulated sensors' noise in g).
+pub const STANDARD_GRAVITY_F64: f64 = 9.80665;
+/// Standard gravity, m/s², in the hub's f32: sensor scale factors, gravity in the body model.
+pub const STANDARD_GRAVITY: f32 = STANDARD_GRAVITY_F64 as f32;
 
 /// One node's raw reading at one tick.
 ///
@@ -207,6 +210,13 @@ impl SampleSet {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_hubs_gravity_is_the_nearest_f32_to_the_standard_value() {
+        // Derived from the f64 definition; the hub's arithmetic must see the same bits as the
+        // f32 literal it was written with before.
+        assert_eq!(STANDARD_GRAVITY.to_bits(), 9.806_65_f32.to_bits());
+    }
 
     #[test]
     fn the_count_range_test_is_the_scaled_one_for_every_count() {

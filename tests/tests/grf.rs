@@ -5,6 +5,7 @@ use stride_core::body::{kinematics, SEGMENT_COUNT};
 use stride_core::math::{Quat, Vec3};
 use stride_host::stream::decode_all;
 use stride_sim::{NoiseModel, Scenario};
+use stride_core::imu::STANDARD_GRAVITY_F64;
 
 fn v32(v: Vector3<f64>) -> Vec3 {
     Vec3::new(v.x as f32, v.y as f32, v.z as f32)
@@ -18,7 +19,7 @@ fn newton_euler_from_exact_kinematics_matches_the_walkers_ground_reaction() {
     let imus = s.imus();
     let model = imus.body_model();
     let h = 5e-4;
-    let bw = 72.0 * 9.80665;
+    let bw = 72.0 * STANDARD_GRAVITY_F64;
     let mut worst = (0.0f64, 0.0f64);
     for k in 0..200 {
         let t = 5.5 + k as f64 * 0.0173;
@@ -81,7 +82,7 @@ fn hub_grf_from_noiseless_imus_equals_the_walkers_ground_reaction_within_1_perce
     s.sim.noise = NoiseModel::NONE;
     let (d, _, _) = decode_all(&s.run_in_process());
     let imus = s.imus();
-    let bw = 72.0 * 9.80665;
+    let bw = 72.0 * STANDARD_GRAVITY_F64;
     let bwbh = bw * 1.75;
     let (mut f2, mut m2, mut n) = (0.0f64, 0.0f64, 0usize);
     let (mut vert_true, mut vert_est) = (Vec::new(), Vec::new());

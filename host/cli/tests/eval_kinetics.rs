@@ -464,7 +464,7 @@ fn loads_carried_by_the_feet_follow_a_moved_body_and_loads_in_ground_do_not() {
             .map(|(x, y)| (x - y).abs())
             .fold(0.0f64, f64::max)
     };
-    let bw = 72.6 * 9.80665;
+    let bw = 72.6 * stride_core::imu::STANDARD_GRAVITY_F64;
     assert!(worst(&base, &same) < 1e-6 * bw, "{}", worst(&base, &same));
     assert!(
         worst(&base, &carried) < 0.01 * bw,

@@ -27,7 +27,7 @@ use stride_lab::FormatError;
 
 /// Vertical force above which a reference force plate counts as contact, N.
 pub const CONTACT_THRESHOLD_N: f64 = 20.0;
-pub const GRAVITY: f64 = 9.80665;
+pub const GRAVITY: f64 = stride_core::imu::STANDARD_GRAVITY_F64;
 
 /// Why a recording could not be analysed.
 #[derive(Debug, thiserror::Error)]
