@@ -2,7 +2,12 @@
 // Numerical loops here index several parallel arrays at once; an index reads clearer.
 #![allow(clippy::needless_range_loop)]
 
+pub mod error;
 pub mod grf;
 pub mod kinetics;
 pub mod metric;
 pub mod orientation;
+pub mod trial;
+
+pub use error::EvalError;
+pub use trial::LoadedTrial;

@@ -1,14 +1,15 @@
 //! Orientation filters side by side on BROAD: stride 9D/6D (stride-core's fusion) and the peer VQF
 //! (the `vqf-rs` crate, default parameters, f64), on the same samples with per-sample `dt`.
 
-use stride_lab::formats::broad::{read_groups, read_trial, trial_files, BroadError, Trial, TrialGroups};
 use super::metric::{conj, mul, normalize, trial_error, TrialError, Q};
+use crate::EvalError;
 use std::collections::BTreeMap;
 use std::io::Write;
 use std::path::{Path, PathBuf};
 use stride_core::fusion::{FilterParams, OrientationFilter};
 use stride_core::imu::ImuSample;
 use stride_core::math::Vector;
+use stride_lab::formats::broad::{read_groups, read_trial, trial_files, Trial, TrialGroups};
 
 /// The filters compared, in report order.
 pub const FILTERS: [&str; 4] = ["stride-9d", "stride-6d", "vqf-9d", "vqf-6d"];
@@ -312,20 +313,20 @@ impl Report {
 }
 
 /// Evaluates every trial in `dir` (with `dir/trials.json`); optionally writes the estimates.
-pub fn evaluate(dir: &Path, write_estimates: Option<&Path>) -> Result<Report, BroadError> {
+pub fn evaluate(dir: &Path, write_estimates: Option<&Path>) -> Result<Report, EvalError> {
     let groups = read_groups(&dir.join("trials.json"))?;
     let files = trial_files(dir)?;
     if let Some(out) = write_estimates {
-        std::fs::create_dir_all(out).map_err(|e| BroadError::Io {
+        std::fs::create_dir_all(out).map_err(|source| EvalError::Io {
             path: out.to_path_buf(),
-            msg: e.to_string(),
+            source,
         })?;
     }
     let next = std::sync::atomic::AtomicUsize::new(0);
     let workers = std::thread::available_parallelism()
         .map_or(1, |n| n.get())
         .clamp(1, 4);
-    type One = Result<TrialResult, BroadError>;
+    type One = Result<TrialResult, EvalError>;
     let results: Vec<One> = std::thread::scope(|s| {
         let handles: Vec<_> = (0..workers)
             .map(|_| {
@@ -364,7 +365,7 @@ pub fn evaluate(dir: &Path, write_estimates: Option<&Path>) -> Result<Report, Br
 /// A trial's name, each filter's error and the sensor latency its data show.
 type TrialResult = (String, Vec<(String, TrialError)>, Option<f64>);
 
-fn evaluate_trial(path: &Path, write_estimates: Option<&Path>) -> Result<TrialResult, BroadError> {
+fn evaluate_trial(path: &Path, write_estimates: Option<&Path>) -> Result<TrialResult, EvalError> {
     let trial = read_trial(path)?;
     let latency = sensor_latency(&trial);
     let mut errs = Vec::new();
@@ -376,9 +377,9 @@ fn evaluate_trial(path: &Path, write_estimates: Option<&Path>) -> Result<TrialRe
         ));
         if let Some(dir) = write_estimates {
             let out: PathBuf = dir.join(format!("{}.{f}.csv", trial.name));
-            write_csv(&out, &est).map_err(|e| BroadError::Io {
+            write_csv(&out, &est).map_err(|source| EvalError::Io {
                 path: out.clone(),
-                msg: e.to_string(),
+                source,
             })?;
         }
     }

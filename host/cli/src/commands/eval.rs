@@ -1,9 +1,10 @@
 //! `stride eval`: evaluations against reference data.
 
 use super::CliError;
-use stride_lab::formats::broad::BroadError;
+use std::path::{Path, PathBuf};
 use stride_eval::orientation::{evaluate, table};
-use std::path::PathBuf;
+use stride_eval::EvalError;
+use stride_lab::formats::broad::BroadError;
 
 /// Evaluate stride against reference data.
 #[derive(clap::Args, Debug)]
@@ -226,6 +227,28 @@ pub struct OrientationArgs {
     pub write_estimates: Option<PathBuf>,
 }
 
+/// An evaluation's error as the CLI's: what it could not write (or, for BROAD, read at all) is
+/// a failure; input it could not read or use is invalid data.
+fn cli_error(e: EvalError) -> CliError {
+    match e {
+        EvalError::Io { .. } | EvalError::Broad(BroadError::Io { .. }) => {
+            CliError::Failed(e.to_string())
+        }
+        _ => CliError::InvalidData(e.to_string()),
+    }
+}
+
+/// [`cli_error`] for `--write-curves` into `dir`, the folder named.
+fn curves_error(e: EvalError, dir: &Path) -> CliError {
+    match e {
+        EvalError::Io { source, .. } => CliError::Failed(format!(
+            "cannot write curves to {}: {source}",
+            dir.display()
+        )),
+        e => cli_error(e),
+    }
+}
+
 pub fn run(a: Args) -> Result<(), CliError> {
     match a.what {
         What::Orientation(o) => orientation(o),
@@ -235,10 +258,7 @@ pub fn run(a: Args) -> Result<(), CliError> {
 }
 
 fn orientation(a: OrientationArgs) -> Result<(), CliError> {
-    let report = evaluate(&a.broad, a.write_estimates.as_deref()).map_err(|e| match e {
-        BroadError::Io { .. } => CliError::Failed(e.to_string()),
-        BroadError::Invalid { .. } => CliError::InvalidData(e.to_string()),
-    })?;
+    let report = evaluate(&a.broad, a.write_estimates.as_deref()).map_err(cli_error)?;
     print!("{}", table(&report));
     if let Some(path) = &a.json {
         let text = serde_json::to_string_pretty(&report.to_json())
@@ -252,8 +272,7 @@ fn orientation(a: OrientationArgs) -> Result<(), CliError> {
 
 fn grf(a: GrfArgs) -> Result<(), CliError> {
     use stride_eval::grf;
-    let report =
-        grf::evaluate(&a.trial, a.seed).map_err(|e| CliError::InvalidData(e.to_string()))?;
+    let report = grf::evaluate(&a.trial, a.seed).map_err(cli_error)?;
     print!("{}", grf::table(&report));
     if let Some(path) = &a.json {
         let text = serde_json::to_string_pretty(&grf::to_json(&report))
@@ -263,9 +282,7 @@ fn grf(a: GrfArgs) -> Result<(), CliError> {
         println!("wrote {}", path.display());
     }
     if let Some(dir) = &a.write_curves {
-        let files = grf::write_curves(&report, dir).map_err(|e| {
-            CliError::Failed(format!("cannot write curves to {}: {e}", dir.display()))
-        })?;
+        let files = grf::write_curves(&report, dir).map_err(|e| curves_error(e, dir))?;
         println!("wrote {} curve files to {}", files.len(), dir.display());
     }
     Ok(())
@@ -399,121 +416,13 @@ fn kinetics(a: KineticsArgs) -> Result<(), CliError> {
         },
     };
     let report = kinetics::evaluate_with(&a.trial, a.model.as_deref(), a.seed, &opts, &choices)
-        .map_err(|e| CliError::InvalidData(e.to_string()))?;
+        .map_err(cli_error)?;
     for w in &report.warnings {
         eprintln!("warning: {w}");
     }
     print!("{}", kinetics::table(&report));
     if let Some(path) = &a.json {
-        let mut json = grf::to_json(&report.report);
-        json["model"] = serde_json::json!(report.model);
-        json["frames"] = serde_json::json!(report.frames);
-        json["residual_frames"] = serde_json::json!(report.residual_frames);
-        json["trial_frames"] = serde_json::json!(report.trial_frames);
-        let reserves = |u: &kinetics::ReserveUse| {
-            serde_json::json!({
-                "frames": u.frames,
-                "peak_nm": u.peaks.iter().map(|(n, m)| (n.clone(), serde_json::json!(m))).collect::<serde_json::Map<_, _>>(),
-            })
-        };
-        json["reserves"] = serde_json::json!({
-            "predicted": reserves(&report.reserves[0]),
-            "reference": reserves(&report.reserves[1]),
-        });
-        json["ms_per_frame"] = serde_json::json!(report.ms_per_frame);
-        json["events"] = serde_json::json!(report
-            .events
-            .iter()
-            .map(|e| serde_json::json!({"source": e.source, "heel_strike_ms": e.heel_strike_ms, "toe_off_ms": e.toe_off_ms, "heel_strike_bias_ms": e.heel_strike_bias_ms, "toe_off_bias_ms": e.toe_off_bias_ms, "stances": e.stances}))
-            .collect::<Vec<_>>());
-        json["pd_breakdown"] = serde_json::json!(report
-            .pd_breakdown
-            .iter()
-            .map(|b| {
-                let mut o = serde_json::json!({
-                    "joint": b.joint,
-                    "rmsd_double_support": b.rmsd_double,
-                    "rmsd_single_support": b.rmsd_single,
-                });
-                for (name, a) in &b.sources {
-                    o[*name] = serde_json::json!({"rho": a.rho, "rmsd": a.rmsd});
-                }
-                o["with_reference"] = serde_json::json!(b
-                    .with_reference
-                    .iter()
-                    .map(|(phase, a)| (
-                        phase.replace(' ', "_"),
-                        serde_json::json!({"rho": a.rho, "rmsd": a.rmsd})
-                    ))
-                    .collect::<serde_json::Map<_, _>>());
-                o
-            })
-            .collect::<Vec<_>>());
-        json["coordinate_offsets"] = serde_json::json!(report
-            .coordinate_offsets
-            .iter()
-            .map(|c| (
-                c.name.clone(),
-                serde_json::json!({"mean_deg": c.mean, "rms_deg": c.rms, "rho": c.rho})
-            ))
-            .collect::<serde_json::Map<_, _>>());
-        if let Some(c) = &report.cop_carried {
-            json["cop_against_carried"] = serde_json::json!(kinetics::COP_PHASES
-                .iter()
-                .zip(c.phases.iter().zip(&c.frames))
-                .map(|(name, (p, n))| (
-                    name.replace(' ', "_"),
-                    serde_json::json!({"forward_mean_m": p[0], "forward_rms_m": p[1], "lateral_mean_m": p[2], "lateral_rms_m": p[3], "frames": n})
-                ))
-                .collect::<serde_json::Map<_, _>>());
-        }
-        let named = |v: &[(String, f64)]| {
-            serde_json::Value::Object(
-                v.iter()
-                    .map(|(n, x)| (n.clone(), serde_json::json!(x)))
-                    .collect(),
-            )
-        };
-        json["single_support_residuals"] = serde_json::json!({
-            "predicted": named(&report.single_support_residuals),
-            "reference": named(&report.reference_single_support_residuals),
-            "carried": named(&report.carried_single_support_residuals),
-        });
-        let along_json = |c: &kinetics::CopAlongFoot| {
-            serde_json::json!({
-                "percentiles": kinetics::COP_ALONG_PERCENTILES,
-                "carried": c.carried,
-                "predicted": c.predicted,
-                "frames": c.frames,
-            })
-        };
-        if let Some(c) = &report.cop_along {
-            json["cop_along_foot"] = along_json(c);
-        }
-        if let Some(c) = &report.optical_cop_along {
-            json["optical_cop_along_foot"] = along_json(c);
-        }
-        // A ceiling's components as {name: {rho, rmsd}}.
-        let ceiling_json = |c: &[(&str, stride_lab::metrics::Agreement)]| {
-            serde_json::Value::Object(
-                c.iter()
-                    .map(|(name, a)| {
-                        (
-                            name.to_string(),
-                            serde_json::json!({"rho": a.rho, "rmsd": a.rmsd}),
-                        )
-                    })
-                    .collect(),
-            )
-        };
-        json["ceiling_carried"] = ceiling_json(&report.ceiling_carried);
-        json["ceiling"] = ceiling_json(&report.ceiling);
-        json["optical_predicted"] = ceiling_json(&report.optical_predicted);
-        json["optical_predicted_consistent"] = ceiling_json(&report.optical_predicted_consistent);
-        let v = report.optical_floor_velocity;
-        json["optical_floor_velocity_m_s"] = serde_json::json!([v.x, v.y, v.z]);
-        json["optical_ik_model"] = serde_json::json!(report.ik_model);
-        json["reference_kinematics"] = serde_json::json!(report.reference_kinematics);
+        let json = kinetics::to_json(&report);
         let text = serde_json::to_string_pretty(&json)
             .map_err(|e| CliError::Failed(format!("encoding JSON: {e}")))?;
         std::fs::write(path, text + "\n")
@@ -521,9 +430,7 @@ fn kinetics(a: KineticsArgs) -> Result<(), CliError> {
         println!("wrote {}", path.display());
     }
     if let Some(dir) = &a.write_curves {
-        let files = grf::write_curves(&report.report, dir).map_err(|e| {
-            CliError::Failed(format!("cannot write curves to {}: {e}", dir.display()))
-        })?;
+        let files = grf::write_curves(&report.report, dir).map_err(|e| curves_error(e, dir))?;
         println!("wrote {} curve files to {}", files.len(), dir.display());
     }
     Ok(())

@@ -1,0 +1,78 @@
+//! What can go wrong in an evaluation: the input that could not be read or used, with the error
+//! that said so kept as the source.
+
+use std::path::PathBuf;
+use stride_lab::formats::broad::BroadError;
+
+/// What went wrong in `stride eval orientation`, `grf` or `kinetics`.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum EvalError {
+    /// The trial description (`trial.toml`), or the segment motion its markers give.
+    #[error(transparent)]
+    Trial(#[from] stride_lab::TrialError),
+    /// The trial's marker file (`.trc`).
+    #[error(transparent)]
+    Markers(#[from] stride_lab::formats::trc::TrcError),
+    /// A storage file (`.mot`, `.sto`): the force plates or the optical IK.
+    #[error(transparent)]
+    Storage(#[from] stride_lab::FormatError),
+    /// OpenSim input: the model, the external loads, the reference's coordinates on the model.
+    #[error(transparent)]
+    Osim(#[from] stride_msk::OsimError),
+    /// The host pipeline's kinetics (IMU-driven or the reference run).
+    #[error(transparent)]
+    Kinetics(#[from] stride_host::kinetics::KineticsError),
+    /// A BROAD trial or its folder.
+    #[error(transparent)]
+    Broad(#[from] BroadError),
+    /// The model cannot be mapped onto stride's segments (stride-host says why).
+    #[error("{0}")]
+    Mapping(String),
+    /// The model has no feet to place the contacts on (stride-host says why).
+    #[error("{0}")]
+    FootGeometry(String),
+    /// The force file lacks a column the trial's `[feet]` names.
+    #[error("{}: no column {column:?} (named in the trial's [feet])", path.display())]
+    ForceColumn { path: PathBuf, column: String },
+    /// The optical IK lacks a joint angle's column.
+    #[error("{}: no column {column}", path.display())]
+    IkColumn { path: PathBuf, column: String },
+    /// The plates show no stance starting and ending inside the recording.
+    #[error("{}: no complete stance (vertical force rising above and falling below {threshold_n} N) in the force file", path.display())]
+    NoStance { path: PathBuf, threshold_n: f64 },
+    /// The trial names no external loads for the reference run.
+    #[error("{}: the optical reference needs [files] external_loads = \"….xml\"", trial.display())]
+    NoExternalLoads { trial: PathBuf },
+    /// The trial names no IK and the model carries too few of its markers for stride's own.
+    #[error("{}: the optical reference needs [files] ik = \"….mot\", or a model carrying at least {min} of the trial's markers for stride's own IK ({model} carries {shared})", trial.display())]
+    NoReferenceIk {
+        trial: PathBuf,
+        model: String,
+        min: usize,
+        shared: usize,
+    },
+    /// A coordinate asked for the ceiling run (`--ceiling-optical`) the model lacks.
+    #[error("--ceiling-optical {coordinate}: model {model} has no such coordinate")]
+    UnknownCoordinate { coordinate: String, model: String },
+    /// The trial's IK covers none of the marker frames, so its markers cannot be placed.
+    #[error("{}: covers none of the times of {}, so the trial's markers cannot be placed on {model}", ik.display(), markers.display())]
+    IkOutsideMarkers {
+        ik: PathBuf,
+        markers: PathBuf,
+        model: String,
+    },
+    /// stride's marker IK of the trial's markers failed.
+    #[error("{}: stride's marker IK on {model}: {source}", markers.display())]
+    MarkerIk {
+        markers: PathBuf,
+        model: String,
+        source: stride_msk::ik::MarkerIkError,
+    },
+    /// A file or folder the evaluation writes.
+    #[error("cannot write {}: {source}", path.display())]
+    Io {
+        path: PathBuf,
+        source: std::io::Error,
+    },
+}

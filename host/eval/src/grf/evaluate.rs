@@ -1,0 +1,191 @@
+//! `eval grf`'s steps: the hub's predicted GRF&M against the plates over each full stance, and
+//! its hip, knee and ankle flexion against the trial's optical IK over the recording.
+
+use super::component::{seed_figures, Component, GrfReport, TABLE_ORDER};
+use super::hub::run_hub;
+use super::stances::{percent_bw, plate_stance, push_stance_curves, GROUND_COMPONENTS};
+use crate::trial::LoadedTrial;
+use crate::EvalError;
+use nalgebra::Vector3;
+use std::path::Path;
+use stride_core::body::kinematics::leg_angles;
+use stride_core::body::Side;
+use stride_core::protocol::SegmentFrame;
+use stride_lab::formats::storage::Table;
+use stride_lab::metrics::{agreement, resample};
+use stride_sim::imu::Motion;
+
+/// Runs `eval grf` on the trial `spec_path` describes, the virtual IMUs' noise from `seed`:
+/// the trial loaded once → the hub on its virtual IMUs → ground reactions against the plates →
+/// joint angles against the optical IK.
+pub fn evaluate(spec_path: &Path, seed: u64) -> Result<GrfReport, EvalError> {
+    let trial = LoadedTrial::load(spec_path)?;
+    let stance = trial.stances()?;
+    let frames = run_hub(&trial, seed);
+    // The frames' times in the recording's clock.
+    let motion = &trial.motion;
+    let t_rec: Vec<f64> = frames
+        .iter()
+        .map(|f| f.t.micros as f64 * 1e-6 - motion.sim_time(0.0) + motion.trial_t0)
+        .collect();
+    let mut components = ground_reactions(&trial, &stance, &frames, &t_rec);
+    components.extend(joint_angles(&trial, &frames, &t_rec)?);
+    Ok(GrfReport {
+        trial: trial.spec.name.clone(),
+        height_m: trial.motion.height_m,
+        mass_kg: trial.spec.subject.mass_kg,
+        stances: stance.len(),
+        components,
+    })
+}
+
+/// The six ground reaction components of the hub's frames (at recording times `t_rec`, world
+/// = lab frame) against the plates over each stance, in the seed's table order.
+fn ground_reactions(
+    trial: &LoadedTrial,
+    stance: &[(usize, f64, f64)],
+    frames: &[SegmentFrame],
+    t_rec: &[f64],
+) -> Vec<Component> {
+    let (forces, motion) = (&trial.plates, &trial.motion);
+    let mass = trial.spec.subject.mass_kg;
+    let bw = mass * 9.80665;
+    let bwbh = bw * motion.height_m;
+    // Force in %BW and moment in %BW·BH, appended to the six component series.
+    let push_normalised = |series: &mut Vec<Vec<f64>>, f: Vector3<f64>, m: Vector3<f64>| {
+        for (s, v) in series.iter_mut().zip(percent_bw(f, m, bw, bwbh)) {
+            s.push(v);
+        }
+    };
+    let names = GROUND_COMPONENTS;
+    let mut curves: Vec<Vec<(Vec<f64>, Vec<f64>)>> = vec![Vec::new(); names.len()];
+    for &(side, t0, t1) in stance {
+        // Measured: 6 components over the stance.
+        let (tm, meas) = plate_stance(
+            forces,
+            (side, t0, t1),
+            |t| motion.poses(motion.sim_time(t))[0].origin,
+            bw,
+            bwbh,
+        );
+        let mut pred: Vec<Vec<f64>> = vec![Vec::new(); 6];
+        let mut tp = Vec::new();
+        for (k, fr) in frames.iter().enumerate() {
+            let t = t_rec[k];
+            if t < t0 - 0.02 || t > t1 + 0.02 {
+                continue;
+            }
+            let foot = &fr.feet[side];
+            let f = Vector3::new(
+                foot.force.v.x as f64,
+                foot.force.v.y as f64,
+                foot.force.v.z as f64,
+            );
+            // The hub gives the COP relative to its pelvis: the moment about the floor point
+            // below the pelvis follows directly.
+            let cop = if foot.cop[0].is_finite() {
+                Vector3::new(foot.cop[0] as f64, 0.0, foot.cop[1] as f64)
+            } else {
+                Vector3::zeros()
+            };
+            let free = if foot.free_moment.is_finite() {
+                foot.free_moment as f64
+            } else {
+                0.0
+            };
+            let m = cop.cross(&f) + Vector3::new(0.0, free, 0.0);
+            push_normalised(&mut pred, f, m);
+            tp.push(t);
+        }
+        push_stance_curves(&mut curves, (&tm, &meas), (&tp, &pred), (t0, t1));
+    }
+    let mut components: Vec<Component> = names
+        .iter()
+        .zip(curves)
+        .map(|(&name, c)| Component::ground_reaction(name, c, seed_figures(name)))
+        .collect();
+    // Reorder to the seed's table: AP, ML, vertical; frontal, sagittal, transverse.
+    components.sort_by_key(|c| TABLE_ORDER.iter().position(|n| *n == c.name));
+    components
+}
+
+/// Hip, knee and ankle flexion of the hub's frames against the trial's optical IK, both sides
+/// pooled, over the recording at 100 Hz; none without an IK file.
+fn joint_angles(
+    trial: &LoadedTrial,
+    frames: &[SegmentFrame],
+    t_rec: &[f64],
+) -> Result<Vec<Component>, EvalError> {
+    let mut components = Vec::new();
+    let Some(ik_path) = trial.spec.ik_path() else {
+        return Ok(components);
+    };
+    let ik = Table::read(&ik_path)?;
+    let scale = if ik.in_degrees {
+        1.0
+    } else {
+        180.0 / std::f64::consts::PI
+    };
+    for (name, label, sign) in [
+        ("hip_flexion", "hip_flexion", 1.0),
+        ("knee_flexion", "knee_angle", -1.0),
+        ("ankle_flexion", "ankle_angle", 1.0),
+    ] {
+        let mut pairs = Vec::new();
+        for side in Side::BOTH {
+            let suffix = if side == Side::Right { "_r" } else { "_l" };
+            let Some(c) = ik.column(&format!("{label}{suffix}")) else {
+                return Err(EvalError::IkColumn {
+                    path: ik_path,
+                    column: format!("{label}{suffix}"),
+                });
+            };
+            let t0 = ik
+                .time
+                .first()
+                .copied()
+                .unwrap_or(0.0)
+                .max(t_rec.first().copied().unwrap_or(0.0));
+            let t1 = ik
+                .time
+                .last()
+                .copied()
+                .unwrap_or(0.0)
+                .min(t_rec.last().copied().unwrap_or(0.0));
+            if t1 <= t0 {
+                continue;
+            }
+            let meas: Vec<f64> = ik
+                .column_values(c)
+                .iter()
+                .map(|v| v * scale * sign)
+                .collect();
+            let pred: Vec<f64> = frames
+                .iter()
+                .map(|f| {
+                    let q = f.segments.map(|s| s.orientation.q);
+                    let a = leg_angles(&q, side);
+                    let v = match name {
+                        "hip_flexion" => a.hip_flexion,
+                        "knee_flexion" => a.knee_flexion,
+                        _ => a.ankle_dorsiflexion,
+                    };
+                    (v as f64).to_degrees()
+                })
+                .collect();
+            let n = ((t1 - t0) * 100.0) as usize + 1;
+            pairs.push((
+                resample(&ik.time, &meas, t0, t1, n),
+                resample(t_rec, &pred, t0, t1, n),
+            ));
+        }
+        components.push(Component {
+            name,
+            unit: "deg",
+            agreement: agreement(&pairs),
+            curves: pairs,
+            seed: seed_figures(name),
+        });
+    }
+    Ok(components)
+}
