@@ -96,7 +96,12 @@ fn a_trial_naming_a_missing_marker_is_refused_with_the_file_and_marker() {
     std::fs::write(&bad, text.replace("\"R.Shank.Front\"", "\"R.Shank.Frnt\"")).expect("write");
     let result = stride_eval::grf::evaluate(&bad, 1);
     let _ = std::fs::remove_file(&bad);
-    let err = result.err().expect("must fail").to_string();
+    let err = result.err().expect("must fail");
+    assert!(
+        matches!(&err, stride_eval::EvalError::Trial(e) if e.path == bad),
+        "{err:?}"
+    );
+    let err = err.to_string();
     assert!(
         err.contains("R.Shank.Frnt") && err.contains("subject01_walk1.trc"),
         "{err}"
@@ -111,7 +116,8 @@ fn a_malformed_trial_file_names_itself() {
     std::fs::write(&path, "name = \"x\"\n[subject]\nmass_kg = 70\n").expect("write");
     let err = stride_eval::grf::evaluate(&path, 1)
         .err()
-        .expect("must fail")
-        .to_string();
+        .expect("must fail");
+    assert!(matches!(err, stride_eval::EvalError::Trial(_)), "{err:?}");
+    let err = err.to_string();
     assert!(err.contains("trial.toml") && err.contains("files"), "{err}");
 }

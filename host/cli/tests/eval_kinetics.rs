@@ -260,8 +260,7 @@ fn the_built_in_model_driven_by_the_imus_beats_the_seeds_predicted_ground_reacti
     let Some(trial) = trial() else { return };
     let opts = stride_host::kinetics::KineticsOptions::default();
     let builtin = std::path::Path::new("builtin");
-    let r =
-        stride_eval::kinetics::evaluate(&trial, Some(builtin), 1, &opts).expect("evaluates");
+    let r = stride_eval::kinetics::evaluate(&trial, Some(builtin), 1, &opts).expect("evaluates");
     assert_eq!(r.model, "built-in lower-limb model");
     // The optical IK was solved for gait2392 and the built-in model carries no markers: the
     // reference is stride's IK with the trial's markers placed on the model's bodies.
@@ -289,9 +288,8 @@ fn the_built_in_model_driven_by_the_imus_beats_the_seeds_predicted_ground_reacti
         reference_ik: stride_eval::kinetics::ReferenceIk::Trial,
         ..Default::default()
     };
-    let borrowed =
-        stride_eval::kinetics::evaluate_with(&trial, Some(builtin), 1, &opts, &choices)
-            .expect("evaluates");
+    let borrowed = stride_eval::kinetics::evaluate_with(&trial, Some(builtin), 1, &opts, &choices)
+        .expect("evaluates");
     assert!(!borrowed.ik_model);
     for name in ["ankle_force_pd", "knee_force_pd"] {
         let (placed, by_name) = (get(name), component(&borrowed, name));
@@ -315,8 +313,13 @@ fn a_trial_without_an_optical_reference_is_refused_naming_the_file() {
     let opts = stride_host::kinetics::KineticsOptions::default();
     let err = match stride_eval::kinetics::evaluate(&path, None, 1, &opts) {
         Ok(_) => panic!("accepted a trial without external loads"),
-        Err(e) => e.to_string(),
+        Err(e) => e,
     };
+    assert!(
+        matches!(&err, stride_eval::EvalError::NoExternalLoads { trial } if *trial == path),
+        "{err:?}"
+    );
+    let err = err.to_string();
     assert!(
         err.contains("no_loads.toml") && err.contains("external_loads"),
         "{err}"
@@ -356,8 +359,8 @@ fn the_ceiling_with_every_coordinate_from_the_optical_ik_is_the_reference() {
         ceiling_optical: all.clone(),
         ..Default::default()
     };
-    let r = stride_eval::kinetics::evaluate_with(&trial, None, 1, &opts, &choices)
-        .expect("evaluates");
+    let r =
+        stride_eval::kinetics::evaluate_with(&trial, None, 1, &opts, &choices).expect("evaluates");
     assert_eq!(r.ceiling_optical, all);
     // The loads carried by the IMU-driven feet: every joint compared.
     assert_eq!(r.ceiling_carried.len(), 3, "{:?}", r.ceiling_carried);
@@ -386,9 +389,13 @@ fn the_ceiling_with_every_coordinate_from_the_optical_ik_is_the_reference() {
         },
     ) {
         Ok(_) => panic!("accepted an unknown coordinate"),
-        Err(e) => e.to_string(),
+        Err(e) => e,
     };
-    assert!(err.contains("knee_angle_x"), "{err}");
+    assert!(
+        matches!(&err, stride_eval::EvalError::UnknownCoordinate { coordinate, .. } if coordinate == "knee_angle_x"),
+        "{err:?}"
+    );
+    assert!(err.to_string().contains("knee_angle_x"), "{err}");
 }
 
 #[test]
@@ -536,8 +543,8 @@ fn optical_motion_with_loads(
     stride_msk::analyze::Motion,
 ) {
     let spec = stride_lab::trial::TrialSpec::load(trial).expect("trial");
-    let model = stride_msk::model::Model::from_file(spec.model_path().expect("model"))
-        .expect("model");
+    let model =
+        stride_msk::model::Model::from_file(spec.model_path().expect("model")).expect("model");
     let loads = stride_msk::external::ExternalLoads::from_file(
         spec.external_loads_path().expect("loads"),
         &model,
@@ -641,8 +648,8 @@ fn the_reference_can_stand_on_strides_own_marker_ik() {
         reference_ik: stride_eval::kinetics::ReferenceIk::Stride,
         ..Default::default()
     };
-    let own = stride_eval::kinetics::evaluate_with(&trial, None, 1, &opts, &choices)
-        .expect("evaluates");
+    let own =
+        stride_eval::kinetics::evaluate_with(&trial, None, 1, &opts, &choices).expect("evaluates");
     assert!(
         own.reference_kinematics.starts_with("stride's marker IK") && own.ik_model,
         "{}",
@@ -672,8 +679,20 @@ fn the_reference_can_stand_on_strides_own_marker_ik() {
         &choices,
     ) {
         Ok(_) => panic!("solved an IK without markers"),
-        Err(e) => e.to_string(),
+        Err(e) => e,
     };
+    // The marker IK's own error is kept as the source.
+    assert!(
+        matches!(
+            &err,
+            stride_eval::EvalError::MarkerIk {
+                source: stride_msk::ik::MarkerIkError::TooFewMarkers(0),
+                ..
+            }
+        ),
+        "{err:?}"
+    );
+    let err = err.to_string();
     assert!(err.contains("share only 0 markers"), "{err}");
     // A trial without its own IK file gets stride's IK on a model that carries its markers.
     let path = trial_without(&trial, "ik = ", "no_ik.toml");
@@ -761,8 +780,7 @@ fn a_model_whose_muscles_cannot_evert_the_foot_is_balanced_by_named_reserves() {
     let model = dir.join("subject01_without_evertors.osim");
     std::fs::write(&model, text).expect("writes the model");
     let opts = stride_host::kinetics::KineticsOptions::default();
-    let r =
-        stride_eval::kinetics::evaluate(&trial, Some(&model), 1, &opts).expect("evaluates");
+    let r = stride_eval::kinetics::evaluate(&trial, Some(&model), 1, &opts).expect("evaluates");
     let v = component(&r, "grf_vertical");
     assert!(v.rho >= 0.98 && v.rmsd <= 6.0, "vertical {v:?}");
     let knee = component(&r, "knee_force_pd");

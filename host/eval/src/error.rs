@@ -34,45 +34,80 @@ pub enum EvalError {
     FootGeometry(String),
     /// The force file lacks a column the trial's `[feet]` names.
     #[error("{}: no column {column:?} (named in the trial's [feet])", path.display())]
-    ForceColumn { path: PathBuf, column: String },
+    ForceColumn {
+        /// The force file.
+        path: PathBuf,
+        /// The column missing.
+        column: String,
+    },
     /// The optical IK lacks a joint angle's column.
     #[error("{}: no column {column}", path.display())]
-    IkColumn { path: PathBuf, column: String },
+    IkColumn {
+        /// The IK file.
+        path: PathBuf,
+        /// The column missing.
+        column: String,
+    },
     /// The plates show no stance starting and ending inside the recording.
     #[error("{}: no complete stance (vertical force rising above and falling below {threshold_n} N) in the force file", path.display())]
-    NoStance { path: PathBuf, threshold_n: f64 },
+    NoStance {
+        /// The force file.
+        path: PathBuf,
+        /// The vertical force over which a foot counts as loaded, N.
+        threshold_n: f64,
+    },
     /// The trial names no external loads for the reference run.
     #[error("{}: the optical reference needs [files] external_loads = \"….xml\"", trial.display())]
-    NoExternalLoads { trial: PathBuf },
+    NoExternalLoads {
+        /// The trial description.
+        trial: PathBuf,
+    },
     /// The trial names no IK and the model carries too few of its markers for stride's own.
     #[error("{}: the optical reference needs [files] ik = \"….mot\", or a model carrying at least {min} of the trial's markers for stride's own IK ({model} carries {shared})", trial.display())]
     NoReferenceIk {
+        /// The trial description.
         trial: PathBuf,
+        /// The model's name as the report gives it.
         model: String,
+        /// The fewest shared markers stride's IK is solved on.
         min: usize,
+        /// The trial's markers the model carries.
         shared: usize,
     },
     /// A coordinate asked for the ceiling run (`--ceiling-optical`) the model lacks.
     #[error("--ceiling-optical {coordinate}: model {model} has no such coordinate")]
-    UnknownCoordinate { coordinate: String, model: String },
+    UnknownCoordinate {
+        /// The name asked for.
+        coordinate: String,
+        /// The model's name as the report gives it.
+        model: String,
+    },
     /// The trial's IK covers none of the marker frames, so its markers cannot be placed.
     #[error("{}: covers none of the times of {}, so the trial's markers cannot be placed on {model}", ik.display(), markers.display())]
     IkOutsideMarkers {
+        /// The trial's IK file.
         ik: PathBuf,
+        /// The trial's marker file.
         markers: PathBuf,
+        /// The model's name as the report gives it.
         model: String,
     },
     /// stride's marker IK of the trial's markers failed.
     #[error("{}: stride's marker IK on {model}: {source}", markers.display())]
     MarkerIk {
+        /// The trial's marker file.
         markers: PathBuf,
+        /// The model's name as the report gives it.
         model: String,
+        /// What the IK said.
         source: stride_msk::ik::MarkerIkError,
     },
     /// A file or folder the evaluation writes.
     #[error("cannot write {}: {source}", path.display())]
     Io {
+        /// The file or folder.
         path: PathBuf,
+        /// What the system said.
         source: std::io::Error,
     },
 }

@@ -18,11 +18,15 @@ pub const STANCE_THRESHOLD_N: f64 = 20.0;
 /// from).
 #[derive(Clone, Debug)]
 pub struct LoadedTrial {
+    /// The description (`trial.toml`).
     pub spec: TrialSpec,
     /// The `trial.toml` it was loaded from.
     pub path: PathBuf,
+    /// The marker file (`[files] markers`).
     pub markers: Markers,
+    /// The segments' motion from the markers, with the N-pose lead-in.
     pub motion: MarkerMotion,
+    /// The force file (`[files] forces`) by the columns of `[feet]`.
     pub plates: Plates,
 }
 

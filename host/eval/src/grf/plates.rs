@@ -11,9 +11,11 @@ use stride_lab::trial::TrialSpec;
 pub struct Plates {
     /// Sample times, s (the recording's).
     pub t: Vec<f64>,
-    /// Per foot: force (N), COP (m), free moment about Y (N·m).
+    /// Per foot: the force, N.
     pub f: [Vec<Vector3<f64>>; 2],
+    /// Per foot: the centre of pressure, m.
     pub p: [Vec<Vector3<f64>>; 2],
+    /// Per foot: the free moment about Y, N·m.
     pub ty: [Vec<f64>; 2],
 }
 

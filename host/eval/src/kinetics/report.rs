@@ -105,8 +105,9 @@ pub struct KineticsReport {
 
 impl Evaluation<'_> {
     /// The report of the runs: their `components`, the diagnostics `d`, the ceiling run's
-    /// coordinates from the optical IK as asked (`ceiling_optical`). The warnings come in the
-    /// order the steps met them had the two motions been made before the two runs' kinetics.
+    /// coordinates from the optical IK as asked (`ceiling_optical`). The warnings are the two
+    /// motions' (IMU-driven, then reference), then the two runs' kinetics', then the
+    /// diagnostics'.
     pub(crate) fn into_report(
         self,
         components: Vec<Component>,
