@@ -13,7 +13,7 @@
 //! - [`stances`]: the plates' stances and the per-stance curves in %BW and %BW·BH (shared with
 //!   `eval kinetics`).
 //! - [`component`]: the compared components, the report and the seed's figures.
-//! - [`table`]: the seed's table as text (its row and cell formats shared with `eval kinetics`).
+//! - [`table`](mod@table): the seed's table as text (its row and cell formats shared with `eval kinetics`).
 //! - [`export`]: the JSON summary and the curves as CSV.
 
 pub mod component;

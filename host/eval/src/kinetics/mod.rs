@@ -20,7 +20,7 @@
 //! - [`choices`]: the evaluation's own choices (`--reference-ik`, `--ceiling-optical`).
 //! - [`model`]: the model both runs drive and the trial's external loads on it.
 //! - [`imu_run`]: IMC-PGRF, the IMU-driven run on the hub's frames.
-//! - [`reference`]: OMC-MGRF, the reference run; [`reference_ik`] its kinematics (the trial's
+//! - [`reference`](mod@reference): OMC-MGRF, the reference run; [`reference_ik`] its kinematics (the trial's
 //!   IK, stride's marker IK, or the trial's markers placed on the model).
 //! - [`evaluation`]: both runs on one trial and model, as the comparisons read them.
 //! - The comparisons, the seed's three tables: [`ground`] (GRF&M), [`joints`] (JRF&M),
@@ -31,7 +31,7 @@
 //!   pressure), [`double_support`] (the split between the feet), [`pd_breakdown`] (proximodistal
 //!   forces by source and phase), [`residuals`] (the recruitment's residuals and reserves),
 //!   [`events`] (gait events); [`sampling`] reads series at other times.
-//! - The output: [`report`] (the report), [`table`] (as text), [`json`] (as JSON).
+//! - The output: [`report`] (the report), [`table`](mod@table) (as text), [`json`] (as JSON).
 
 pub mod angles;
 pub mod ceilings;
