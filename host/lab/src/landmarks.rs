@@ -109,4 +109,3 @@ pub fn score(a: &[(V3, Q)], b: &[(V3, Q)], prior: V3) -> V3 {
     // The centre in the world at frame 0, as seen by cluster a.
     a[0].0 + a[0].1 * ca
 }
-

@@ -4,14 +4,15 @@
 use super::dynamics::{inverse_dynamics, BodyLoad, IdWork};
 use super::error::OsimError;
 use super::external::ExternalLoads;
-use stride_lab::signal::{lowpass_iir, pad, quintic_derivatives};
 use super::function::CubicSpline;
 use super::kinematics::{body_poses, geometry, Geometry, GeometryWork};
 use super::model::{CoordinateActuator, Model, MotionType, Xform};
+use super::osim::xml::{line_of, parse_document, read_text};
 use super::recruit::{Actuator, ConeForm, Layout, Recruiter};
-use stride_lab::formats::storage::{coordinate_label, Table};
 use std::path::Path;
 use std::time::Instant;
+use stride_lab::formats::storage::{coordinate_label, Table};
+use stride_lab::signal::{lowpass_iir, pad, quintic_derivatives};
 
 /// Coordinates, speeds and accelerations at the analysed frames (model coordinate order, SI).
 #[derive(Clone, Debug)]
@@ -74,8 +75,14 @@ pub fn coordinates_motion(
         let ts: Vec<f64> = (0..m).map(|i| t0 + i as f64 * dt).collect();
         let mut cols = Vec::new();
         for c in 0..table.labels.len() {
-            let s = CubicSpline::natural(table.time.clone(), table.column_values(c))
-                .map_err(|e| OsimError::new(file, None, e))?;
+            let s = CubicSpline::natural(table.time.clone(), table.column_values(c)).map_err(
+                |source| OsimError::Spline {
+                    file: file.to_path_buf(),
+                    line: None,
+                    context: String::new(),
+                    source,
+                },
+            )?;
             cols.push(ts.iter().map(|&t| s.eval(t).0).collect());
         }
         (ts, cols)
@@ -168,16 +175,9 @@ pub fn read_coordinate_actuators(
     path: &Path,
     model: &Model,
 ) -> Result<Vec<CoordinateActuator>, OsimError> {
-    let src = std::fs::read_to_string(path)
-        .map_err(|e| OsimError::new(path, None, format!("cannot read: {e}")))?;
-    let doc = roxmltree::Document::parse(&src).map_err(|e| {
-        OsimError::new(
-            path,
-            Some(e.pos().row as usize),
-            format!("malformed XML: {e}"),
-        )
-    })?;
-    let line = |n: roxmltree::Node| Some(doc.text_pos_at(n.range().start).row as usize);
+    let src = read_text(path)?;
+    let doc = parse_document(&src, path)?;
+    let line = |n: roxmltree::Node| Some(line_of(&doc, n));
     let set = doc
         .descendants()
         .find(|n| n.has_tag_name("ForceSet"))

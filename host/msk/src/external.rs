@@ -8,10 +8,11 @@ use super::dynamics::BodyLoad;
 use super::error::OsimError;
 use super::function::CubicSpline;
 use super::model::{Model, Xform};
-use stride_lab::formats::storage::Table;
+use super::osim::xml::{line_of, parse_document, read_text};
 use nalgebra::Vector3;
-use roxmltree::{Document, Node};
+use roxmltree::Node;
 use std::path::Path;
+use stride_lab::formats::storage::Table;
 
 #[derive(Clone, Debug)]
 pub struct ExternalForce {
@@ -42,16 +43,9 @@ fn text<'a>(n: Node<'a, '_>, name: &str) -> &'a str {
 impl ExternalLoads {
     pub fn from_file(path: impl AsRef<Path>, model: &Model) -> Result<Self, OsimError> {
         let path = path.as_ref();
-        let src = std::fs::read_to_string(path)
-            .map_err(|e| OsimError::new(path, None, format!("cannot read: {e}")))?;
-        let doc = Document::parse(&src).map_err(|e| {
-            OsimError::new(
-                path,
-                Some(e.pos().row as usize),
-                format!("malformed XML: {e}"),
-            )
-        })?;
-        let line = |n: Node| Some(doc.text_pos_at(n.range().start).row as usize);
+        let src = read_text(path)?;
+        let doc = parse_document(&src, path)?;
+        let line = |n: Node| Some(line_of(&doc, n));
         let el = doc
             .descendants()
             .find(|n| n.has_tag_name("ExternalLoads"))
@@ -93,8 +87,13 @@ impl ExternalLoads {
                 ));
             }
             let mk = |c: usize| {
-                CubicSpline::natural(table.time.clone(), table.column_values(c)).map_err(|e| {
-                    OsimError::new(&data_path, None, format!("column {}: {e}", table.labels[c]))
+                CubicSpline::natural(table.time.clone(), table.column_values(c)).map_err(|source| {
+                    OsimError::Spline {
+                        file: data_path.clone(),
+                        line: None,
+                        context: format!("column {}", table.labels[c]),
+                        source,
+                    }
                 })
             };
             Ok(Some([mk(cols[0])?, mk(cols[1])?, mk(cols[2])?]))

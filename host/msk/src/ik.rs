@@ -10,8 +10,8 @@
 
 use super::kinematics::body_poses;
 use super::model::{Model, MotionType, Xform};
-use stride_lab::formats::storage::Table;
 use nalgebra::{DMatrix, DVector, Vector3};
+use stride_lab::formats::storage::Table;
 
 /// Solver settings.
 #[derive(Clone, Debug)]

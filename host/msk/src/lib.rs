@@ -11,6 +11,7 @@ pub mod function;
 pub mod ik;
 pub mod kinematics;
 pub mod model;
+pub mod osim;
 pub mod recruit;
 
 pub use error::OsimError;

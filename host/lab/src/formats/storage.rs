@@ -1,7 +1,7 @@
 //! OpenSim `.mot` / `.sto` tables (header lines up to `endheader`, then a label line and rows).
 
-use crate::error::FormatError;
 use super::number::parse_f64;
+use crate::error::FormatError;
 use std::io::Write;
 use std::path::Path;
 
@@ -27,12 +27,15 @@ impl Table {
 
     pub fn read(path: impl AsRef<Path>) -> Result<Table, FormatError> {
         let path = path.as_ref();
-        let text = std::fs::read_to_string(path)
-            .map_err(|e| FormatError::new(path, None, format!("cannot read: {e}")))?;
+        let text = std::fs::read_to_string(path).map_err(|source| FormatError::Read {
+            path: path.to_path_buf(),
+            source,
+        })?;
         Self::parse(&text, path)
     }
 
     pub fn parse(text: &str, path: &Path) -> Result<Table, FormatError> {
+        let file = || path.to_path_buf();
         let mut lines = text.lines().enumerate();
         let mut name = String::new();
         let mut in_degrees = false;
@@ -53,32 +56,21 @@ impl Table {
             }
         }
         if !saw_end {
-            return Err(FormatError::new(
-                path,
-                None,
-                "no 'endheader' line: not an OpenSim .mot/.sto file",
-            ));
+            return Err(FormatError::NoEndheader { path: file() });
         }
         let (li, label_line) = loop {
             match lines.next() {
                 Some((i, l)) if !l.trim().is_empty() => break (i, l),
                 Some(_) => continue,
-                None => {
-                    return Err(FormatError::new(
-                        path,
-                        None,
-                        "no column labels after 'endheader'",
-                    ))
-                }
+                None => return Err(FormatError::NoLabels { path: file() }),
             }
         };
         let mut labels: Vec<String> = split_fields(label_line).map(str::to_string).collect();
         if labels.first().map(|s| s.to_ascii_lowercase()) != Some("time".into()) {
-            return Err(FormatError::new(
-                path,
-                Some(li + 1),
-                "the first column label must be 'time'",
-            ));
+            return Err(FormatError::NoTimeColumn {
+                path: file(),
+                line: li + 1,
+            });
         }
         labels.remove(0);
         let mut time = Vec::new();
@@ -89,29 +81,27 @@ impl Table {
             }
             let mut vals = Vec::with_capacity(labels.len() + 1);
             for f in split_fields(line) {
-                vals.push(parse_f64(f).ok_or_else(|| {
-                    FormatError::new(path, Some(i + 1), format!("'{f}' is not a number"))
+                vals.push(parse_f64(f).ok_or_else(|| FormatError::NotANumber {
+                    path: file(),
+                    line: i + 1,
+                    field: f.to_string(),
                 })?);
             }
             if vals.len() != labels.len() + 1 {
-                return Err(FormatError::new(
-                    path,
-                    Some(i + 1),
-                    format!(
-                        "{} values, expected {} (time and {} labels)",
-                        vals.len(),
-                        labels.len() + 1,
-                        labels.len()
-                    ),
-                ));
+                return Err(FormatError::Columns {
+                    path: file(),
+                    line: i + 1,
+                    found: vals.len(),
+                    labels: labels.len(),
+                });
             }
             if let Some(&t0) = time.last() {
                 if vals[0].is_nan() || vals[0] <= t0 {
-                    return Err(FormatError::new(
-                        path,
-                        Some(i + 1),
-                        format!("time {} does not increase", vals[0]),
-                    ));
+                    return Err(FormatError::TimeNotIncreasing {
+                        path: file(),
+                        line: i + 1,
+                        time: vals[0],
+                    });
                 }
             }
             time.push(vals[0]);
@@ -119,7 +109,7 @@ impl Table {
             rows.push(vals);
         }
         if rows.is_empty() {
-            return Err(FormatError::new(path, None, "no data rows"));
+            return Err(FormatError::NoRows { path: file() });
         }
         Ok(Table {
             name,

@@ -3,11 +3,11 @@
 //!
 //! - [`butterworth`]: zero-phase low-pass filters (the seed's 2nd order; OpenSim's 3rd order
 //!   with its padding);
-//! - [`spline`]: interpolating splines on evenly spaced samples (natural cubic; quintic
-//!   derivatives).
+//! - [`spline`]: interpolating splines (cubic on any knots: natural and Forsythe–Malcolm–Moler;
+//!   natural cubic on evenly spaced samples; quintic derivatives).
 
 pub mod butterworth;
 pub mod spline;
 
 pub use butterworth::{lowpass2, lowpass_iir, pad};
-pub use spline::{quintic_derivatives, UniformSpline};
+pub use spline::{quintic_derivatives, CubicSpline, UniformSpline};

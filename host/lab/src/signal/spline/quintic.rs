@@ -1,53 +1,7 @@
-//! Interpolating splines on evenly spaced samples: a natural cubic one to sample a signal
-//! between its knots ([`UniformSpline`]) and a quintic one for derivatives at the knots
-//! ([`quintic_derivatives`]: the interpolating quintic spline OpenSim fits with
-//! `GCVSplineSet(5, …)` at zero error variance, GCVSPL, Woltring 1986, *Adv. Eng. Software*
-//! 8:104; here a uniform-knot quintic B-spline interpolant whose end conditions differ from
-//! GCVSPL's natural ones only near the padded ends).
-
-/// A natural cubic spline through evenly spaced knots (C², so what is sampled from it has
-/// continuous first and second derivatives); outside the knots it holds the end values.
-#[derive(Clone, Debug)]
-pub struct UniformSpline {
-    t0: f64,
-    h: f64,
-    y: Vec<f64>,
-    m: Vec<f64>, // second derivatives
-}
-
-impl UniformSpline {
-    pub fn new(t0: f64, h: f64, y: Vec<f64>) -> UniformSpline {
-        let n = y.len();
-        let mut m = vec![0.0; n];
-        if n >= 3 {
-            // Tridiagonal system for natural end conditions (Thomas algorithm).
-            let mut c = vec![0.0; n];
-            let mut d = vec![0.0; n];
-            for i in 1..n - 1 {
-                let rhs = 6.0 * (y[i + 1] - 2.0 * y[i] + y[i - 1]) / (h * h);
-                let denom = 4.0 - c[i - 1];
-                c[i] = 1.0 / denom;
-                d[i] = (rhs - d[i - 1]) / denom;
-            }
-            for i in (1..n - 1).rev() {
-                m[i] = d[i] - c[i] * m[i + 1];
-            }
-        }
-        UniformSpline { t0, h, y, m }
-    }
-
-    pub fn eval(&self, t: f64) -> f64 {
-        let n = self.y.len();
-        let u = ((t - self.t0) / self.h).clamp(0.0, (n - 1) as f64);
-        let i = (u.floor() as usize).min(n - 2);
-        let s = u - i as f64;
-        let (a, b) = (1.0 - s, s);
-        let h2 = self.h * self.h;
-        a * self.y[i]
-            + b * self.y[i + 1]
-            + ((a * a * a - a) * self.m[i] + (b * b * b - b) * self.m[i + 1]) * h2 / 6.0
-    }
-}
+//! Derivatives at the knots of the interpolating quintic spline through evenly spaced samples:
+//! the spline OpenSim fits with `GCVSplineSet(5, …)` at zero error variance (GCVSPL, Woltring
+//! 1986, *Adv. Eng. Software* 8:104); here a uniform-knot quintic B-spline interpolant whose end
+//! conditions differ from GCVSPL's natural ones only near the padded ends.
 
 /// First and second derivatives at the samples of the interpolating quintic spline through
 /// uniformly spaced `y` (interval `h`).
@@ -157,20 +111,5 @@ mod tests {
                 d2[i]
             );
         }
-    }
-
-
-    #[test]
-    fn uniform_spline_passes_through_its_knots_and_is_natural() {
-        let y: Vec<f64> = (0..20).map(|i| ((i as f64) * 0.3).sin()).collect();
-        let s = UniformSpline::new(1.0, 0.1, y.clone());
-        for (i, v) in y.iter().enumerate() {
-            assert!((s.eval(1.0 + 0.1 * i as f64) - v).abs() < 1e-12);
-        }
-        // A straight line is reproduced exactly between the knots (natural ends, m = 0).
-        let line = UniformSpline::new(0.0, 0.5, (0..8).map(|i| 2.0 * i as f64 - 1.0).collect());
-        assert!((line.eval(1.25) - 4.0).abs() < 1e-12);
-        // Outside the knots the spline holds its end values.
-        assert_eq!(line.eval(-3.0), -1.0);
     }
 }
