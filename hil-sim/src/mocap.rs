@@ -31,10 +31,7 @@ pub const STAND_S: f64 = 2.0;
 pub const BLEND_S: f64 = 1.5;
 
 fn err(spec_path: &Path, message: String) -> TrialError {
-    TrialError {
-        path: spec_path.to_path_buf(),
-        message,
-    }
+    TrialError::invalid(spec_path, message)
 }
 
 /// Motion of the 17 segments reconstructed from markers.

@@ -6,12 +6,86 @@ use serde::Deserialize;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
-/// What is wrong with a trial description.
+/// What is wrong with a trial description (or with the trial's data it describes), naming the
+/// `trial.toml`: `file: message`.
 #[derive(Debug, thiserror::Error)]
-#[error("{}: {message}", path.display())]
-pub struct TrialError {
-    pub path: PathBuf,
-    pub message: String,
+#[non_exhaustive]
+pub enum TrialError {
+    /// The file could not be read at all.
+    #[error("{}: cannot read: {source}", path.display())]
+    Read {
+        path: PathBuf,
+        #[source]
+        source: std::io::Error,
+    },
+    /// Not valid TOML, or not the fields a trial has; `offset` is the byte range's start.
+    #[error("{}: {source}", path.display())]
+    Toml {
+        path: PathBuf,
+        offset: Option<usize>,
+        #[source]
+        source: toml::de::Error,
+    },
+    /// `subject.mass_kg` outside 10–300 kg.
+    #[error("{}: subject.mass_kg = {mass_kg} is not a human mass", path.display())]
+    Mass { path: PathBuf, mass_kg: f64 },
+    /// A segment of [`REQUIRED_SEGMENTS`] not mapped.
+    #[error("{}: segments.{segment} is missing", path.display())]
+    MissingSegment { path: PathBuf, segment: String },
+    /// A segment mapped to fewer markers than its frame needs.
+    #[error("{}: segments.{segment} names {found} markers, needs at least {needed}", path.display())]
+    TooFewMarkers {
+        path: PathBuf,
+        segment: String,
+        found: usize,
+        needed: usize,
+    },
+    /// A segment key that is not one of [`REQUIRED_SEGMENTS`].
+    #[error("{}: segments.{segment} is not a segment stride knows", path.display())]
+    UnknownSegment { path: PathBuf, segment: String },
+    /// A marker's IK weight that is negative or not finite.
+    #[error("{}: ik.weights.\"{marker}\" = {weight}: a weight is a finite number ≥ 0", path.display())]
+    IkWeight {
+        path: PathBuf,
+        marker: String,
+        weight: f64,
+    },
+    /// A held coordinate's value that is not a number.
+    #[error("{}: ik.fixed.{coordinate} = {value} is not a number", path.display())]
+    IkFixed {
+        path: PathBuf,
+        coordinate: String,
+        value: f64,
+    },
+    /// The trial's data do not hold what the description says (a marker missing from the
+    /// marker file, a subject the markers do not fit).
+    #[error("{}: {message}", path.display())]
+    Invalid { path: PathBuf, message: String },
+}
+
+impl TrialError {
+    /// What the trial's data (described by the `trial.toml` at `path`) do not satisfy.
+    pub fn invalid(path: &Path, message: impl Into<String>) -> Self {
+        Self::Invalid {
+            path: path.to_path_buf(),
+            message: message.into(),
+        }
+    }
+
+    /// The `trial.toml` the error is about.
+    pub fn path(&self) -> &Path {
+        match self {
+            Self::Read { path, .. }
+            | Self::Toml { path, .. }
+            | Self::Mass { path, .. }
+            | Self::MissingSegment { path, .. }
+            | Self::TooFewMarkers { path, .. }
+            | Self::UnknownSegment { path, .. }
+            | Self::IkWeight { path, .. }
+            | Self::IkFixed { path, .. }
+            | Self::Invalid { path, .. } => path,
+        }
+    }
 }
 
 /// The force-file columns of one foot: prefixes completed by `x`, `y`, `z`.
@@ -108,27 +182,38 @@ pub const REQUIRED_SEGMENTS: [(&str, usize); 15] = [
 
 impl TrialSpec {
     pub fn load(path: &Path) -> Result<TrialSpec, TrialError> {
-        let err = |message: String| TrialError {
-            path: path.to_path_buf(),
-            message,
-        };
-        let text = std::fs::read_to_string(path).map_err(|e| err(format!("cannot read: {e}")))?;
-        let mut spec: TrialSpec = toml::from_str(&text).map_err(|e| err(e.to_string()))?;
+        let file = || path.to_path_buf();
+        let text = std::fs::read_to_string(path).map_err(|source| TrialError::Read {
+            path: file(),
+            source,
+        })?;
+        let mut spec: TrialSpec = toml::from_str(&text).map_err(|source| TrialError::Toml {
+            path: file(),
+            offset: source.span().map(|r| r.start),
+            source,
+        })?;
         spec.dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
         if !(spec.subject.mass_kg > 10.0 && spec.subject.mass_kg < 300.0) {
-            return Err(err(format!(
-                "subject.mass_kg = {} is not a human mass",
-                spec.subject.mass_kg
-            )));
+            return Err(TrialError::Mass {
+                path: file(),
+                mass_kg: spec.subject.mass_kg,
+            });
         }
         for (seg, n) in REQUIRED_SEGMENTS {
             match spec.segments.get(seg) {
-                None => return Err(err(format!("segments.{seg} is missing"))),
+                None => {
+                    return Err(TrialError::MissingSegment {
+                        path: file(),
+                        segment: seg.to_string(),
+                    })
+                }
                 Some(m) if m.len() < n => {
-                    return Err(err(format!(
-                        "segments.{seg} names {} markers, needs at least {n}",
-                        m.len()
-                    )))
+                    return Err(TrialError::TooFewMarkers {
+                        path: file(),
+                        segment: seg.to_string(),
+                        found: m.len(),
+                        needed: n,
+                    })
                 }
                 _ => {}
             }
@@ -138,9 +223,10 @@ impl TrialSpec {
             .keys()
             .find(|k| !REQUIRED_SEGMENTS.iter().any(|(s, _)| s == k))
         {
-            return Err(err(format!(
-                "segments.{extra} is not a segment stride knows"
-            )));
+            return Err(TrialError::UnknownSegment {
+                path: file(),
+                segment: extra.clone(),
+            });
         }
         if let Some((name, w)) = spec
             .ik
@@ -148,12 +234,18 @@ impl TrialSpec {
             .iter()
             .find(|(_, w)| !(w.is_finite() && **w >= 0.0))
         {
-            return Err(err(format!(
-                "ik.weights.\"{name}\" = {w}: a weight is a finite number ≥ 0"
-            )));
+            return Err(TrialError::IkWeight {
+                path: file(),
+                marker: name.clone(),
+                weight: *w,
+            });
         }
         if let Some((name, v)) = spec.ik.fixed.iter().find(|(_, v)| !v.is_finite()) {
-            return Err(err(format!("ik.fixed.{name} = {v} is not a number")));
+            return Err(TrialError::IkFixed {
+                path: file(),
+                coordinate: name.clone(),
+                value: *v,
+            });
         }
         Ok(spec)
     }
@@ -221,8 +313,21 @@ mod tests {
     #[test]
     fn a_negative_ik_weight_names_the_marker() {
         let e = load_with("[ik.weights]\n\"L.Heel\" = -1.0\n").expect_err("refused");
-        assert!(e.message.contains("ik.weights.\"L.Heel\""), "{e}");
+        assert!(e.to_string().contains("ik.weights.\"L.Heel\""), "{e}");
+        assert!(
+            matches!(&e, TrialError::IkWeight { marker, .. } if marker == "L.Heel"),
+            "{e:?}"
+        );
         let e = load_with("[ik]\nweight = 1\n").expect_err("unknown key");
-        assert!(e.message.contains("weight"), "{e}");
+        assert!(
+            matches!(
+                &e,
+                TrialError::Toml {
+                    offset: Some(_),
+                    ..
+                }
+            ) && e.to_string().contains("weight"),
+            "{e}"
+        );
     }
 }

@@ -70,6 +70,7 @@ impl MarkerIkSettings {
 
 /// What went wrong.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
 pub enum MarkerIkError {
     #[error("the model and the marker data share only {0} markers; IK needs at least 4")]
     TooFewMarkers(usize),

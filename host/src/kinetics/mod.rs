@@ -1272,11 +1272,13 @@ fn solve_conic(
 ) -> Result<stride_msk::recruit::Solution, KineticsError> {
     let r = match slot {
         Some(r) => r,
-        None => {
-            slot.insert(Recruiter::new(layout(), coeff, rhs).map_err(KineticsError::Recruitment)?)
-        }
+        None => slot.insert(
+            Recruiter::new(layout(), coeff, rhs)
+                .map_err(|e| KineticsError::Recruitment(e.to_string()))?,
+        ),
     };
-    r.solve(coeff, rhs).map_err(KineticsError::Recruitment)
+    r.solve(coeff, rhs)
+        .map_err(|e| KineticsError::Recruitment(e.to_string()))
 }
 
 /// The widened layout with the reserve actuators opened to ±[`RESERVE_BOUND`].

@@ -180,7 +180,7 @@ pub fn run_analysis(a: &Args, threads: usize) -> Result<Analysis, CliError> {
         &opts,
         &mut warnings,
     )
-    .map_err(CliError::Failed)?;
+    .map_err(|e| CliError::Failed(e.to_string()))?;
     Ok(Analysis {
         model,
         results,
@@ -270,8 +270,8 @@ pub fn run(a: Args) -> Result<(), CliError> {
         .map_err(|e| CliError::Failed(format!("writing {}: {e}", a.out.display())))?;
     let r = &an.results;
     let n = r.times.len();
-    for (t, s) in &r.failures {
-        eprintln!("stride: warning: recruitment at t = {t:.4} s: {s}");
+    for failure in &r.failures {
+        eprintln!("stride: warning: {failure}");
     }
     println!(
         "stride analyze: {} frames, {} coordinates, {} muscles; per frame {:.3} ms kinematics, {:.3} ms inverse dynamics, {:.3} ms recruitment; total {:.3} s; wrote {}",

@@ -32,14 +32,56 @@ use stride_core::math::{Quat, Rotation, Vector};
 use stride_core::protocol::{FootLoad, FrameFlags, SegmentFrame, SegmentState, SensorStatus};
 use stride_core::time::Instant;
 
-/// A BVH error, naming the file and line.
+/// A BVH error, naming the file and line: `file:line: message` (line 0: the file as a whole).
 #[derive(Debug, thiserror::Error)]
-#[error("{}:{line}: {msg}", path.display())]
-pub struct BvhError {
-    pub path: PathBuf,
-    /// 1-based line (0: the file as a whole).
-    pub line: usize,
-    pub msg: String,
+#[non_exhaustive]
+pub enum BvhError {
+    /// The file could not be read at all.
+    #[error("{}:0: cannot read: {source}", path.display())]
+    Read {
+        path: PathBuf,
+        #[source]
+        source: std::io::Error,
+    },
+    /// The hierarchy or the motion is malformed at (1-based) `line`.
+    #[error("{}:{line}: {message}", path.display())]
+    Syntax {
+        path: PathBuf,
+        line: usize,
+        message: String,
+    },
+    /// A well-formed file whose skeleton or motion stride cannot map onto its segments (not an
+    /// Xsens MVN skeleton, too few frames).
+    #[error("{}:0: {message}", path.display())]
+    Skeleton { path: PathBuf, message: String },
+}
+
+impl BvhError {
+    /// The file the error is in.
+    pub fn path(&self) -> &Path {
+        match self {
+            Self::Read { path, .. } | Self::Syntax { path, .. } | Self::Skeleton { path, .. } => {
+                path
+            }
+        }
+    }
+
+    /// The 1-based line the error is at; 0 for the file as a whole.
+    pub fn line(&self) -> usize {
+        match self {
+            Self::Syntax { line, .. } => *line,
+            Self::Read { .. } | Self::Skeleton { .. } => 0,
+        }
+    }
+}
+
+/// A syntax error in `path` at `line`.
+fn syntax(path: &Path, line: usize, message: impl Into<String>) -> BvhError {
+    BvhError::Syntax {
+        path: path.to_path_buf(),
+        line,
+        message: message.into(),
+    }
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -81,11 +123,7 @@ struct Tokens<'a> {
 
 impl<'a> Tokens<'a> {
     fn err(&self, line: usize, msg: impl Into<String>) -> BvhError {
-        BvhError {
-            path: self.path.to_path_buf(),
-            line,
-            msg: msg.into(),
-        }
+        syntax(self.path, line, msg)
     }
     fn line(&self) -> usize {
         self.toks
@@ -129,10 +167,9 @@ impl<'a> Tokens<'a> {
 
 impl Bvh {
     pub fn read(path: &Path) -> Result<Bvh, BvhError> {
-        let text = std::fs::read_to_string(path).map_err(|e| BvhError {
+        let text = std::fs::read_to_string(path).map_err(|source| BvhError::Read {
             path: path.to_path_buf(),
-            line: 0,
-            msg: format!("cannot read: {e}"),
+            source,
         })?;
         Bvh::parse(&text, path)
     }
@@ -168,11 +205,7 @@ impl Bvh {
         let Some(ml) = motion_line else {
             return Err(t.err(t.line(), "no MOTION section"));
         };
-        let err = |line: usize, msg: String| BvhError {
-            path: path.to_path_buf(),
-            line,
-            msg,
-        };
+        let err = |line: usize, msg: String| syntax(path, line, msg);
         let mut header = |key: &str| -> Result<(usize, String), BvhError> {
             for (n, l) in lines.by_ref() {
                 if l.trim().is_empty() {
@@ -403,10 +436,9 @@ pub struct Imported {
 
 /// Maps a BVH onto stride's segments; `unit_m` is the file's length unit in metres (MVN: 0.01).
 pub fn to_frames(bvh: &Bvh, path: &Path, unit_m: f64) -> Result<Imported, BvhError> {
-    let err = |msg: String| BvhError {
+    let err = |message: String| BvhError::Skeleton {
         path: path.to_path_buf(),
-        line: 0,
-        msg,
+        message,
     };
     let mut idx = [0usize; SEGMENT_COUNT];
     for (seg, name) in MVN_JOINTS {

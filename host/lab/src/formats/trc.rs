@@ -5,13 +5,88 @@
 use crate::landmarks::V3;
 use std::path::{Path, PathBuf};
 
-/// What is wrong with a marker file, and where.
+/// What is wrong with a marker file, and where: `file, line N: message`.
 #[derive(Debug, thiserror::Error)]
-#[error("{}{}: {message}", path.display(), line.map(|l| format!(", line {l}")).unwrap_or_default())]
-pub struct TrcError {
-    pub path: PathBuf,
-    pub line: Option<usize>,
-    pub message: String,
+#[non_exhaustive]
+pub enum TrcError {
+    /// The file could not be read at all.
+    #[error("{}: cannot read: {source}", path.display())]
+    Read {
+        path: PathBuf,
+        #[source]
+        source: std::io::Error,
+    },
+    /// No `PathFileType` header (line 1), or fewer than the header's lines.
+    #[error("{}, line 1: not a .trc file (no PathFileType header)", path.display())]
+    NotTrc { path: PathBuf },
+    /// The header's `DataRate` (line 3) is missing or not a positive number.
+    #[error("{}, line 3: missing or invalid DataRate", path.display())]
+    DataRate { path: PathBuf },
+    /// The header's `Units` (line 3) are not mm, cm or m.
+    #[error("{}, line 3: unknown Units {units:?} (expected mm, cm or m)", path.display())]
+    Units {
+        path: PathBuf,
+        units: Option<String>,
+    },
+    /// The marker-name line (line 4) names none.
+    #[error("{}, line 4: no marker names", path.display())]
+    NoMarkers { path: PathBuf },
+    /// A data row without a frame number and a time.
+    #[error("{}, line {line}: a data row needs a frame number and a time", path.display())]
+    ShortRow { path: PathBuf, line: usize },
+    /// A row's time that is not a number.
+    #[error("{}, line {line}: time {field:?} is not a number", path.display())]
+    Time {
+        path: PathBuf,
+        line: usize,
+        field: String,
+    },
+    /// A marker coordinate that is not a number.
+    #[error("{}, line {line}: marker {marker}: {field:?} is not a number", path.display())]
+    Coordinate {
+        path: PathBuf,
+        line: usize,
+        marker: String,
+        field: String,
+    },
+    /// Fewer than 4 frames of data; `line` is the file's last.
+    #[error("{}, line {line}: only {frames} frames of data", path.display())]
+    TooFewFrames {
+        path: PathBuf,
+        line: usize,
+        frames: usize,
+    },
+}
+
+impl TrcError {
+    /// The file the error is in.
+    pub fn path(&self) -> &Path {
+        match self {
+            Self::Read { path, .. }
+            | Self::NotTrc { path }
+            | Self::DataRate { path }
+            | Self::Units { path, .. }
+            | Self::NoMarkers { path }
+            | Self::ShortRow { path, .. }
+            | Self::Time { path, .. }
+            | Self::Coordinate { path, .. }
+            | Self::TooFewFrames { path, .. } => path,
+        }
+    }
+
+    /// The (1-based) line the error is at; None if the file could not be read.
+    pub fn line(&self) -> Option<usize> {
+        match self {
+            Self::Read { .. } => None,
+            Self::NotTrc { .. } => Some(1),
+            Self::DataRate { .. } | Self::Units { .. } => Some(3),
+            Self::NoMarkers { .. } => Some(4),
+            Self::ShortRow { line, .. }
+            | Self::Time { line, .. }
+            | Self::Coordinate { line, .. }
+            | Self::TooFewFrames { line, .. } => Some(*line),
+        }
+    }
 }
 
 /// Marker trajectories in metres, in the file's axes.
@@ -30,23 +105,18 @@ impl Markers {
     }
 
     pub fn read(path: &Path) -> Result<Markers, TrcError> {
-        let text = std::fs::read_to_string(path).map_err(|e| TrcError {
+        let text = std::fs::read_to_string(path).map_err(|source| TrcError::Read {
             path: path.to_path_buf(),
-            line: None,
-            message: format!("cannot read: {e}"),
+            source,
         })?;
         Markers::parse(&text, path)
     }
 
     pub fn parse(text: &str, path: &Path) -> Result<Markers, TrcError> {
-        let err = |line: usize, message: String| TrcError {
-            path: path.to_path_buf(),
-            line: Some(line),
-            message,
-        };
+        let file = || path.to_path_buf();
         let lines: Vec<&str> = text.lines().collect();
         if lines.len() < 5 || !lines[0].starts_with("PathFileType") {
-            return Err(err(1, "not a .trc file (no PathFileType header)".into()));
+            return Err(TrcError::NotTrc { path: file() });
         }
         let keys: Vec<&str> = lines[1].split('\t').map(str::trim).collect();
         let vals: Vec<&str> = lines[2].split('\t').map(str::trim).collect();
@@ -58,16 +128,16 @@ impl Markers {
         let rate_hz: f64 = field("DataRate")
             .and_then(|v| v.parse().ok())
             .filter(|r: &f64| *r > 0.0 && r.is_finite())
-            .ok_or_else(|| err(3, "missing or invalid DataRate".into()))?;
+            .ok_or_else(|| TrcError::DataRate { path: file() })?;
         let scale = match field("Units") {
             Some("mm") => 1e-3,
             Some("cm") => 1e-2,
             Some("m") => 1.0,
             other => {
-                return Err(err(
-                    3,
-                    format!("unknown Units {other:?} (expected mm, cm or m)"),
-                ))
+                return Err(TrcError::Units {
+                    path: file(),
+                    units: other.map(str::to_string),
+                })
             }
         };
         let names: Vec<String> = lines[3]
@@ -78,7 +148,7 @@ impl Markers {
             .map(String::from)
             .collect();
         if names.is_empty() {
-            return Err(err(4, "no marker names".into()));
+            return Err(TrcError::NoMarkers { path: file() });
         }
         let mut time = Vec::new();
         let mut frames = Vec::new();
@@ -88,15 +158,16 @@ impl Markers {
             }
             let cols: Vec<&str> = line.split('\t').collect();
             if cols.len() < 2 {
-                return Err(err(
-                    i + 1,
-                    "a data row needs a frame number and a time".into(),
-                ));
+                return Err(TrcError::ShortRow {
+                    path: file(),
+                    line: i + 1,
+                });
             }
-            let t: f64 = cols[1]
-                .trim()
-                .parse()
-                .map_err(|_| err(i + 1, format!("time {:?} is not a number", cols[1])))?;
+            let t: f64 = cols[1].trim().parse().map_err(|_| TrcError::Time {
+                path: file(),
+                line: i + 1,
+                field: cols[1].to_string(),
+            })?;
             let mut row = Vec::with_capacity(names.len());
             for m in 0..names.len() {
                 let get = |c: usize| cols.get(2 + 3 * m + c).map(|s| s.trim()).unwrap_or("");
@@ -106,8 +177,11 @@ impl Markers {
                     continue;
                 }
                 let p = |s: &str| {
-                    s.parse::<f64>().map_err(|_| {
-                        err(i + 1, format!("marker {}: {s:?} is not a number", names[m]))
+                    s.parse::<f64>().map_err(|_| TrcError::Coordinate {
+                        path: file(),
+                        line: i + 1,
+                        marker: names[m].clone(),
+                        field: s.to_string(),
                     })
                 };
                 let v = V3::new(p(x)?, p(y)?, p(z)?) * scale;
@@ -117,10 +191,11 @@ impl Markers {
             frames.push(row);
         }
         if frames.len() < 4 {
-            return Err(err(
-                lines.len(),
-                format!("only {} frames of data", frames.len()),
-            ));
+            return Err(TrcError::TooFewFrames {
+                path: file(),
+                line: lines.len(),
+                frames: frames.len(),
+            });
         }
         Ok(Markers {
             rate_hz,
@@ -155,6 +230,10 @@ mod tests {
         assert!(
             text.contains("walk.trc") && text.contains("line 7") && text.contains("marker A"),
             "{text}"
+        );
+        assert!(
+            matches!(&e, TrcError::Coordinate { line: 7, marker, .. } if marker == "A"),
+            "{e:?}"
         );
     }
 }

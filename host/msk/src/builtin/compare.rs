@@ -13,10 +13,18 @@ use crate::Model;
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 
+/// Why the built-in model cannot be compared with a reference.
 #[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
 pub enum CompareError {
+    /// A reference file that cannot be read.
     #[error("{file}: cannot read: {err}")]
-    Read { file: PathBuf, err: std::io::Error },
+    Read {
+        file: PathBuf,
+        #[source]
+        err: std::io::Error,
+    },
+    /// A reference file that does not hold what it should, at `line`.
     #[error("{file}:{line}: {msg}")]
     Format {
         file: PathBuf,

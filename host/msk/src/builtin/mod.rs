@@ -53,6 +53,7 @@ impl Subject {
 
 /// Why a subject cannot be modelled.
 #[derive(Debug, thiserror::Error, PartialEq)]
+#[non_exhaustive]
 pub enum SubjectError {
     #[error("height {0} m is outside 0.5–2.5 m")]
     Height(f64),

@@ -5,12 +5,13 @@
 //! round-trip formatting, so reading the file back gives the same model bit for bit.
 
 use crate::function::Function;
-use crate::model::{Model, PointKind, Xform};
+use crate::model::{Model, PointKind, Xform, TRANSFORM_AXIS_NAMES};
 use nalgebra::{Matrix3, Vector3};
 use std::fmt::Write;
 
 /// Why a model cannot be written.
 #[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
 pub enum WriteError {
     #[error("joint {joint}: {what} is a spline, which this writer does not store (its knots are not kept by the model)")]
     Spline { joint: String, what: String },
@@ -241,14 +242,7 @@ pub fn to_osim(model: &Model, credits: &str) -> Result<String, WriteError> {
         );
         let _ = writeln!(o, "          </frames>");
         let _ = writeln!(o, "          <SpatialTransform>");
-        let names = [
-            "rotation1",
-            "rotation2",
-            "rotation3",
-            "translation1",
-            "translation2",
-            "translation3",
-        ];
+        let names = TRANSFORM_AXIS_NAMES;
         for (k, a) in j.axes.iter().enumerate() {
             let coord = a
                 .coord
