@@ -24,7 +24,7 @@ pub enum TrialError {
         path: PathBuf,
         offset: Option<usize>,
         #[source]
-        source: toml::de::Error,
+        source: Box<toml::de::Error>,
     },
     /// `subject.mass_kg` outside 10–300 kg.
     #[error("{}: subject.mass_kg = {mass_kg} is not a human mass", path.display())]
@@ -190,7 +190,7 @@ impl TrialSpec {
         let mut spec: TrialSpec = toml::from_str(&text).map_err(|source| TrialError::Toml {
             path: file(),
             offset: source.span().map(|r| r.start),
-            source,
+            source: Box::new(source),
         })?;
         spec.dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
         if !(spec.subject.mass_kg > 10.0 && spec.subject.mass_kg < 300.0) {

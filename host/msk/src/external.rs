@@ -8,7 +8,7 @@ use super::dynamics::BodyLoad;
 use super::error::OsimError;
 use super::function::CubicSpline;
 use super::model::{Model, Xform};
-use super::osim::xml::{line_of, parse_document, read_text};
+use super::osim::xml::{child_text, line_of, parse_document, read_text};
 use nalgebra::Vector3;
 use roxmltree::Node;
 use std::path::Path;
@@ -32,14 +32,6 @@ pub struct ExternalLoads {
     pub time_range: (f64, f64),
 }
 
-fn text<'a>(n: Node<'a, '_>, name: &str) -> &'a str {
-    n.children()
-        .find(|c| c.has_tag_name(name))
-        .and_then(|c| c.text())
-        .unwrap_or("")
-        .trim()
-}
-
 impl ExternalLoads {
     pub fn from_file(path: impl AsRef<Path>, model: &Model) -> Result<Self, OsimError> {
         let path = path.as_ref();
@@ -50,7 +42,7 @@ impl ExternalLoads {
             .descendants()
             .find(|n| n.has_tag_name("ExternalLoads"))
             .ok_or_else(|| OsimError::new(path, None, "no <ExternalLoads> element"))?;
-        let datafile = text(el, "datafile");
+        let datafile = child_text(el, "datafile");
         if datafile.is_empty() || datafile == "Unassigned" {
             return Err(OsimError::new(path, line(el), "<datafile> is missing"));
         }
@@ -111,12 +103,13 @@ impl ExternalLoads {
                     format!("unsupported load <{}>", f.tag_name().name()),
                 ));
             }
-            if matches!(text(f, "isDisabled"), "true") || matches!(text(f, "appliesForce"), "false")
+            if matches!(child_text(f, "isDisabled"), "true")
+                || matches!(child_text(f, "appliesForce"), "false")
             {
                 continue;
             }
             let name = f.attribute("name").unwrap_or("").to_string();
-            let applied = text(f, "applied_to_body");
+            let applied = child_text(f, "applied_to_body");
             let b = body(f, applied, "applied_to_body")?;
             if b == 0 {
                 return Err(OsimError::new(
@@ -125,7 +118,7 @@ impl ExternalLoads {
                     format!("{name}: applied_to_body is missing or ground"),
                 ));
             }
-            let force = columns(f, text(f, "force_identifier"))?.ok_or_else(|| {
+            let force = columns(f, child_text(f, "force_identifier"))?.ok_or_else(|| {
                 OsimError::new(path, line(f), format!("{name}: no force_identifier"))
             })?;
             forces.push(ExternalForce {
@@ -133,17 +126,17 @@ impl ExternalLoads {
                 body: b,
                 force_in: body(
                     f,
-                    text(f, "force_expressed_in_body"),
+                    child_text(f, "force_expressed_in_body"),
                     "force_expressed_in_body",
                 )?,
                 point_in: body(
                     f,
-                    text(f, "point_expressed_in_body"),
+                    child_text(f, "point_expressed_in_body"),
                     "point_expressed_in_body",
                 )?,
                 force,
-                point: columns(f, text(f, "point_identifier"))?,
-                torque: columns(f, text(f, "torque_identifier"))?,
+                point: columns(f, child_text(f, "point_identifier"))?,
+                torque: columns(f, child_text(f, "torque_identifier"))?,
             });
         }
         let time_range = match (table.time.first(), table.time.last()) {

@@ -2,7 +2,7 @@
 
 use crate::error::OsimError;
 use crate::model::{CoordinateActuator, Model};
-use crate::osim::xml::{line_of, parse_document, read_text};
+use crate::osim::xml::{child_text, line_of, parse_document, read_text};
 use std::path::Path;
 
 /// Reads the CoordinateActuators of an OpenSim ForceSet file (residual or reserve actuators).
@@ -21,14 +21,6 @@ pub fn read_coordinate_actuators(
         .children()
         .find(|c| c.has_tag_name("objects"))
         .ok_or_else(|| OsimError::new(path, line(set), "<ForceSet> has no <objects>"))?;
-    let get = |n: roxmltree::Node, t: &str| {
-        n.children()
-            .find(|c| c.has_tag_name(t))
-            .and_then(|c| c.text())
-            .map(str::trim)
-            .unwrap_or("")
-            .to_string()
-    };
     let mut out = Vec::new();
     for f in objects.children().filter(|c| c.is_element()) {
         if !f.has_tag_name("CoordinateActuator") {
@@ -42,7 +34,7 @@ pub fn read_coordinate_actuators(
             ));
         }
         let name = f.attribute("name").unwrap_or("").to_string();
-        let cn = get(f, "coordinate");
+        let cn = child_text(f, "coordinate");
         let coord = model
             .coordinate_index(cn.rsplit('/').next().unwrap_or(""))
             .ok_or_else(|| {
@@ -53,11 +45,11 @@ pub fn read_coordinate_actuators(
                 )
             })?;
         let num = |t: &str, d: f64| -> Result<f64, OsimError> {
-            let s = get(f, t);
+            let s = child_text(f, t);
             if s.is_empty() {
                 return Ok(d);
             }
-            stride_lab::formats::number::parse_f64(&s).ok_or_else(|| {
+            stride_lab::formats::number::parse_f64(s).ok_or_else(|| {
                 OsimError::new(
                     path,
                     line(f),

@@ -44,6 +44,11 @@ fn esc(s: &str) -> String {
         .replace('"', "&quot;")
 }
 
+/// Writes `<tag>value</tag>` on a line of its own after `indent`.
+fn element(out: &mut String, indent: &str, tag: &str, value: impl std::fmt::Display) {
+    let _ = writeln!(out, "{indent}<{tag}>{value}</{tag}>");
+}
+
 /// Body-fixed X-Y-Z angles of a rotation (inverse of `body_fixed_xyz`).
 fn xyz_angles(r: &Matrix3<f64>) -> Vector3<f64> {
     // R = Rx(a) Ry(b) Rz(c): R[0,2] = sin b, R[0,0] = cos b cos c, R[0,1] = −cos b sin c,
@@ -107,7 +112,7 @@ fn function(
             let _ = writeln!(out, "{indent}  <function>");
             function(out, inner, &format!("{indent}    "), false, ctx)?;
             let _ = writeln!(out, "{indent}  </function>");
-            let _ = writeln!(out, "{indent}  <scale>{}</scale>", num(*scale));
+            element(out, &format!("{indent}  "), "scale", num(*scale));
             let _ = writeln!(out, "{indent}</MultiplierFunction>");
         }
         Function::Composed { .. } => {
@@ -138,20 +143,13 @@ fn frame_path(model: &Model, body: usize) -> String {
 
 fn offset_frame(out: &mut String, name: &str, parent: &str, x: &Xform, indent: &str) {
     let _ = writeln!(out, "{indent}<PhysicalOffsetFrame name=\"{}\">", esc(name));
-    let _ = writeln!(
+    element(out, &format!("{indent}  "), "socket_parent", esc(parent));
+    element(out, &format!("{indent}  "), "translation", vec3(&x.trans));
+    element(
         out,
-        "{indent}  <socket_parent>{}</socket_parent>",
-        esc(parent)
-    );
-    let _ = writeln!(
-        out,
-        "{indent}  <translation>{}</translation>",
-        vec3(&x.trans)
-    );
-    let _ = writeln!(
-        out,
-        "{indent}  <orientation>{}</orientation>",
-        vec3(&xyz_angles(&x.rot))
+        &format!("{indent}  "),
+        "orientation",
+        vec3(&xyz_angles(&x.rot)),
     );
     let _ = writeln!(out, "{indent}</PhysicalOffsetFrame>");
 }
@@ -162,17 +160,17 @@ pub fn to_osim(model: &Model, credits: &str) -> Result<String, WriteError> {
     let _ = writeln!(o, "<?xml version=\"1.0\" encoding=\"UTF-8\" ?>");
     let _ = writeln!(o, "<OpenSimDocument Version=\"40000\">");
     let _ = writeln!(o, "  <Model name=\"{}\">", esc(&model.name));
-    let _ = writeln!(o, "    <credits>{}</credits>", esc(credits));
+    element(&mut o, "    ", "credits", esc(credits));
     let _ = writeln!(o, "    <length_units>meters</length_units>");
     let _ = writeln!(o, "    <force_units>N</force_units>");
-    let _ = writeln!(o, "    <gravity>{}</gravity>", vec3(&model.gravity));
+    element(&mut o, "    ", "gravity", vec3(&model.gravity));
     let _ = writeln!(o, "    <Ground name=\"{}\" />", esc(&model.bodies[0].name));
     let _ = writeln!(o, "    <BodySet name=\"bodyset\">\n      <objects>");
     for b in model.bodies.iter().skip(1) {
         let i = &b.inertia;
         let _ = writeln!(o, "        <Body name=\"{}\">", esc(&b.name));
-        let _ = writeln!(o, "          <mass>{}</mass>", num(b.mass));
-        let _ = writeln!(o, "          <mass_center>{}</mass_center>", vec3(&b.com));
+        element(&mut o, "          ", "mass", num(b.mass));
+        element(&mut o, "          ", "mass_center", vec3(&b.com));
         let _ = writeln!(
             o,
             "          <inertia>{} {} {} {} {} {}</inertia>",
@@ -191,24 +189,17 @@ pub fn to_osim(model: &Model, credits: &str) -> Result<String, WriteError> {
         let pname = format!("{}_offset", model.bodies[j.parent_body].name);
         let cname = format!("{}_offset", model.bodies[j.child_body].name);
         let _ = writeln!(o, "        <CustomJoint name=\"{}\">", esc(&j.name));
-        let _ = writeln!(
-            o,
-            "          <socket_parent_frame>{}</socket_parent_frame>",
-            esc(&pname)
-        );
-        let _ = writeln!(
-            o,
-            "          <socket_child_frame>{}</socket_child_frame>",
-            esc(&cname)
-        );
+        element(&mut o, "          ", "socket_parent_frame", esc(&pname));
+        element(&mut o, "          ", "socket_child_frame", esc(&cname));
         let _ = writeln!(o, "          <coordinates>");
         for &c in &j.coords {
             let c = &model.coordinates[c];
             let _ = writeln!(o, "            <Coordinate name=\"{}\">", esc(&c.name));
-            let _ = writeln!(
-                o,
-                "              <default_value>{}</default_value>",
-                num(c.default_value)
+            element(
+                &mut o,
+                "              ",
+                "default_value",
+                num(c.default_value),
             );
             let _ = writeln!(
                 o,
@@ -220,8 +211,8 @@ pub fn to_osim(model: &Model, credits: &str) -> Result<String, WriteError> {
                 num(c.range[0]),
                 num(c.range[1])
             );
-            let _ = writeln!(o, "              <clamped>{}</clamped>", c.clamped);
-            let _ = writeln!(o, "              <locked>{}</locked>", c.locked);
+            element(&mut o, "              ", "clamped", c.clamped);
+            element(&mut o, "              ", "locked", c.locked);
             let _ = writeln!(o, "            </Coordinate>");
         }
         let _ = writeln!(o, "          </coordinates>");
@@ -249,12 +240,8 @@ pub fn to_osim(model: &Model, credits: &str) -> Result<String, WriteError> {
                 .map(|c| model.coordinates[c].name.clone())
                 .unwrap_or_default();
             let _ = writeln!(o, "            <TransformAxis name=\"{}\">", names[k]);
-            let _ = writeln!(
-                o,
-                "              <coordinates>{}</coordinates>",
-                esc(&coord)
-            );
-            let _ = writeln!(o, "              <axis>{}</axis>", vec3(&a.axis));
+            element(&mut o, "              ", "coordinates", esc(&coord));
+            element(&mut o, "              ", "axis", vec3(&a.axis));
             function(
                 &mut o,
                 &a.func,
@@ -275,16 +262,8 @@ pub fn to_osim(model: &Model, credits: &str) -> Result<String, WriteError> {
     };
     for m in &model.muscles {
         let _ = writeln!(o, "        <{} name=\"{}\">", m.class, esc(&m.name));
-        let _ = writeln!(
-            o,
-            "          <min_control>{}</min_control>",
-            num(m.min_control)
-        );
-        let _ = writeln!(
-            o,
-            "          <max_control>{}</max_control>",
-            num(m.max_control)
-        );
+        element(&mut o, "          ", "min_control", num(m.min_control));
+        element(&mut o, "          ", "max_control", num(m.max_control));
         let _ = writeln!(o, "          <GeometryPath name=\"geometrypath\">");
         let _ = writeln!(o, "            <PathPointSet>\n              <objects>");
         for p in &m.points {
@@ -299,7 +278,7 @@ pub fn to_osim(model: &Model, credits: &str) -> Result<String, WriteError> {
                         o,
                         "{ind}  <socket_parent_frame>{parent}</socket_parent_frame>"
                     );
-                    let _ = writeln!(o, "{ind}  <location>{}</location>", vec3(&loc));
+                    element(&mut o, &format!("{ind}  "), "location", vec3(&loc));
                     let _ = writeln!(o, "{ind}</PathPoint>");
                 }
                 PointKind::Conditional { coord, range } => {
@@ -308,11 +287,12 @@ pub fn to_osim(model: &Model, credits: &str) -> Result<String, WriteError> {
                         o,
                         "{ind}  <socket_parent_frame>{parent}</socket_parent_frame>"
                     );
-                    let _ = writeln!(o, "{ind}  <location>{}</location>", vec3(&loc));
-                    let _ = writeln!(
-                        o,
-                        "{ind}  <socket_coordinate>{}</socket_coordinate>",
-                        coord_path(*coord)
+                    element(&mut o, &format!("{ind}  "), "location", vec3(&loc));
+                    element(
+                        &mut o,
+                        &format!("{ind}  "),
+                        "socket_coordinate",
+                        coord_path(*coord),
                     );
                     let _ = writeln!(
                         o,
@@ -360,50 +340,43 @@ pub fn to_osim(model: &Model, credits: &str) -> Result<String, WriteError> {
             "              </objects>\n              <groups />\n            </PathPointSet>"
         );
         let _ = writeln!(o, "          </GeometryPath>");
-        let _ = writeln!(
-            o,
-            "          <max_isometric_force>{}</max_isometric_force>",
-            num(m.max_isometric_force)
+        element(
+            &mut o,
+            "          ",
+            "max_isometric_force",
+            num(m.max_isometric_force),
         );
-        let _ = writeln!(
-            o,
-            "          <optimal_fiber_length>{}</optimal_fiber_length>",
-            num(m.optimal_fiber_length)
+        element(
+            &mut o,
+            "          ",
+            "optimal_fiber_length",
+            num(m.optimal_fiber_length),
         );
-        let _ = writeln!(
-            o,
-            "          <tendon_slack_length>{}</tendon_slack_length>",
-            num(m.tendon_slack_length)
+        element(
+            &mut o,
+            "          ",
+            "tendon_slack_length",
+            num(m.tendon_slack_length),
         );
-        let _ = writeln!(
-            o,
-            "          <pennation_angle_at_optimal>{}</pennation_angle_at_optimal>",
-            num(m.pennation_angle_at_optimal)
+        element(
+            &mut o,
+            "          ",
+            "pennation_angle_at_optimal",
+            num(m.pennation_angle_at_optimal),
         );
         let _ = writeln!(o, "        </{}>", m.class);
     }
     for a in &model.actuators {
         let _ = writeln!(o, "        <CoordinateActuator name=\"{}\">", esc(&a.name));
-        let _ = writeln!(
-            o,
-            "          <min_control>{}</min_control>",
-            num(a.min_control)
+        element(&mut o, "          ", "min_control", num(a.min_control));
+        element(&mut o, "          ", "max_control", num(a.max_control));
+        element(
+            &mut o,
+            "          ",
+            "coordinate",
+            esc(&model.coordinates[a.coord].name),
         );
-        let _ = writeln!(
-            o,
-            "          <max_control>{}</max_control>",
-            num(a.max_control)
-        );
-        let _ = writeln!(
-            o,
-            "          <coordinate>{}</coordinate>",
-            esc(&model.coordinates[a.coord].name)
-        );
-        let _ = writeln!(
-            o,
-            "          <optimal_force>{}</optimal_force>",
-            num(a.optimal_force)
-        );
+        element(&mut o, "          ", "optimal_force", num(a.optimal_force));
         let _ = writeln!(o, "        </CoordinateActuator>");
     }
     let _ = writeln!(o, "      </objects>\n      <groups />\n    </ForceSet>");

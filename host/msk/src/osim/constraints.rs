@@ -1,7 +1,7 @@
 //! The `<ConstraintSet>`: coordinate couplers, folded into the joints they drive; any other
 //! enforced constraint closes a chain and is refused.
 
-use super::xml::{child, elements, tag, text_of, Parser};
+use super::xml::{child, child_text, elements, tag, text_of, Parser};
 use crate::error::OsimError;
 use crate::function::Function;
 use crate::model::{Model, PointKind};
@@ -59,9 +59,7 @@ impl<'a, 'i> Parser<'a, 'i> {
         coord_idx: &HashMap<String, usize>,
     ) -> Result<Coupler, OsimError> {
         let label = self.label(o);
-        let names: Vec<&str> = child(o, "independent_coordinate_names")
-            .map(text_of)
-            .unwrap_or("")
+        let names: Vec<&str> = child_text(o, "independent_coordinate_names")
             .split_whitespace()
             .collect();
         let [independent] = names[..] else {
@@ -73,9 +71,7 @@ impl<'a, 'i> Parser<'a, 'i> {
                 ),
             ));
         };
-        let dependent = child(o, "dependent_coordinate_name")
-            .map(text_of)
-            .unwrap_or("");
+        let dependent = child_text(o, "dependent_coordinate_name");
         let index = |n: &str| {
             coord_idx.get(n).copied().ok_or_else(|| {
                 self.err(

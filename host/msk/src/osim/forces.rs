@@ -2,7 +2,7 @@
 //! `CoordinateActuator`s; other forces are not modelled and are warned of.
 
 use super::frames::FrameCtx;
-use super::xml::{child, elements, last_component, tag, text_of, Parser};
+use super::xml::{child, child_text, elements, last_component, tag, text_of, Parser};
 use crate::error::OsimError;
 use crate::model::{CoordinateActuator, Muscle};
 use roxmltree::Node;
@@ -48,7 +48,7 @@ impl<'a, 'i> Parser<'a, 'i> {
         coord_idx: &HashMap<String, usize>,
     ) -> Result<CoordinateActuator, OsimError> {
         let name = self.name_of(f);
-        let cn = child(f, "coordinate").map(text_of).unwrap_or("");
+        let cn = child_text(f, "coordinate");
         let coord = *coord_idx.get(last_component(cn)).ok_or_else(|| {
             self.err(
                 f,

@@ -2,7 +2,7 @@
 //! frame) of bodies and joints, and resolving a socket's frame path to a body and the frame's
 //! pose in it.
 
-use super::xml::{child, elements, tag, text_of, Parser};
+use super::xml::{child, child_text, elements, tag, text_of, Parser};
 use crate::error::OsimError;
 use crate::model::{body_fixed_xyz, Xform};
 use roxmltree::Node;
@@ -114,10 +114,7 @@ impl<'a, 'i> Parser<'a, 'i> {
 
     /// A `<PhysicalOffsetFrame>`.
     pub fn offset_frame(&self, f: Node<'a, 'i>) -> Result<Frame, OsimError> {
-        let parent = child(f, "socket_parent")
-            .map(text_of)
-            .unwrap_or("")
-            .to_string();
+        let parent = child_text(f, "socket_parent").to_string();
         let t = self.vec3_or_zero(f, "translation")?;
         let o = self.vec3_or_zero(f, "orientation")?;
         Ok(Frame {

@@ -1,10 +1,11 @@
 //! The `<JointSet>`: each joint's parent and child frames, its coordinates and its spatial
 //! transform (a `CustomJoint`'s `<SpatialTransform>`, or the fixed-axis joint types written as
-//! the equivalent transform); the tree order of the joints from ground.
+//! the equivalent transform, one table row each: [`FIXED_AXES`]); the tree order of the joints
+//! from ground.
 
 use super::coordinates::set_motion_types;
 use super::frames::{BodyFrames, FrameCtx};
-use super::xml::{child, elements, tag, text_of, Parser};
+use super::xml::{child, child_text, elements, tag, Parser};
 use crate::error::OsimError;
 use crate::function::Function;
 use crate::model::{
@@ -14,17 +15,39 @@ use nalgebra::Vector3;
 use roxmltree::Node;
 use std::collections::HashMap;
 
-/// The joint types read.
-const KNOWN: [&str; 9] = [
-    "CustomJoint",
-    "WeldJoint",
-    "PinJoint",
-    "SliderJoint",
-    "UniversalJoint",
-    "BallJoint",
-    "GimbalJoint",
-    "PlanarJoint",
-    "FreeJoint",
+const X: [f64; 3] = [1.0, 0.0, 0.0];
+const Y: [f64; 3] = [0.0, 1.0, 0.0];
+const Z: [f64; 3] = [0.0, 0.0, 1.0];
+
+/// A transform axis of a fixed-axis joint type: its direction and the index, among the joint's
+/// coordinates, of the one driving it.
+type FixedAxis = ([f64; 3], Option<usize>);
+
+/// An axis driven by the joint's `k`-th coordinate (as the coordinate itself).
+const fn q(axis: [f64; 3], k: usize) -> FixedAxis {
+    (axis, Some(k))
+}
+
+/// An axis no coordinate drives: zero.
+const fn f(axis: [f64; 3]) -> FixedAxis {
+    (axis, None)
+}
+
+/// The fixed-axis joint types as spatial transforms: per type, its axes in order (rotation1..3,
+/// then translation1..3), each a direction in the joint frame. A new joint type of this kind is
+/// a row here; any other is written as a `CustomJoint`.
+const FIXED_AXES: [(&str, [FixedAxis; 6]); 8] = [
+    ("WeldJoint", [f(X), f(Y), f(Z), f(X), f(Y), f(Z)]),
+    ("PinJoint", [q(Z, 0), f(X), f(Y), f(X), f(Y), f(Z)]),
+    ("SliderJoint", [f(X), f(Y), f(Z), q(X, 0), f(Y), f(Z)]),
+    ("UniversalJoint", [q(X, 0), q(Y, 1), f(Z), f(X), f(Y), f(Z)]),
+    ("BallJoint", [q(X, 0), q(Y, 1), q(Z, 2), f(X), f(Y), f(Z)]),
+    ("GimbalJoint", [q(X, 0), q(Y, 1), q(Z, 2), f(X), f(Y), f(Z)]),
+    ("PlanarJoint", [q(Z, 0), f(X), f(Y), q(X, 1), q(Y, 2), f(Z)]),
+    (
+        "FreeJoint",
+        [q(X, 0), q(Y, 1), q(Z, 2), q(X, 3), q(Y, 4), q(Z, 5)],
+    ),
 ];
 
 impl<'a, 'i> Parser<'a, 'i> {
@@ -102,7 +125,7 @@ impl<'a, 'i> Parser<'a, 'i> {
     ) -> Result<Joint, OsimError> {
         let kind = tag(&jn).to_string();
         let name = self.name_of(jn);
-        if !KNOWN.contains(&kind.as_str()) {
+        if kind != "CustomJoint" && !FIXED_AXES.iter().any(|(k, _)| *k == kind) {
             return Err(self.err(jn, format!("unsupported joint type <{kind}> ({name})")));
         }
         let joint_frames = self.joint_frames(jn, &name)?;
@@ -140,9 +163,8 @@ impl<'a, 'i> Parser<'a, 'i> {
         })
     }
 
-    /// The spatial transform of a fixed-axis joint type: its coordinates drive rotations about
-    /// and translations along the joint frame's axes (a PinJoint's about Z, a SliderJoint's
-    /// along X, …), the other axes are zero.
+    /// The spatial transform of a fixed-axis joint type ([`FIXED_AXES`]): its coordinates drive
+    /// rotations about and translations along the joint frame's axes, the other axes are zero.
     fn fixed_axes(
         &self,
         jn: Node<'a, 'i>,
@@ -150,111 +172,33 @@ impl<'a, 'i> Parser<'a, 'i> {
         name: &str,
         coords: &[usize],
     ) -> Result<Vec<TransformAxis>, OsimError> {
-        let ax = |v: [f64; 3], f: Function, c: Option<usize>| TransformAxis {
-            axis: Vector3::new(v[0], v[1], v[2]),
-            func: f,
-            coord: c,
+        let Some((_, axes)) = FIXED_AXES.iter().find(|(k, _)| *k == kind) else {
+            return Err(self.err(jn, format!("unsupported joint type <{kind}> ({name})")));
         };
-        let lin = || Function::Linear {
-            slope: 1.0,
-            intercept: 0.0,
-        };
-        let zero = || Function::Constant(0.0);
-        let need = |n: usize| -> Result<(), OsimError> {
-            if coords.len() != n {
-                Err(self.err(
-                    jn,
-                    format!(
-                        "{kind} {name} needs {n} coordinates, found {}",
-                        coords.len()
-                    ),
-                ))
-            } else {
-                Ok(())
-            }
-        };
-        let (x, y, z) = ([1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]);
-        let c = |i: usize| Some(coords[i]);
-        Ok(match kind {
-            "WeldJoint" => {
-                need(0)?;
-                vec![
-                    ax(x, zero(), None),
-                    ax(y, zero(), None),
-                    ax(z, zero(), None),
-                    ax(x, zero(), None),
-                    ax(y, zero(), None),
-                    ax(z, zero(), None),
-                ]
-            }
-            "PinJoint" => {
-                need(1)?;
-                vec![
-                    ax(z, lin(), c(0)),
-                    ax(x, zero(), None),
-                    ax(y, zero(), None),
-                    ax(x, zero(), None),
-                    ax(y, zero(), None),
-                    ax(z, zero(), None),
-                ]
-            }
-            "SliderJoint" => {
-                need(1)?;
-                vec![
-                    ax(x, zero(), None),
-                    ax(y, zero(), None),
-                    ax(z, zero(), None),
-                    ax(x, lin(), c(0)),
-                    ax(y, zero(), None),
-                    ax(z, zero(), None),
-                ]
-            }
-            "UniversalJoint" => {
-                need(2)?;
-                vec![
-                    ax(x, lin(), c(0)),
-                    ax(y, lin(), c(1)),
-                    ax(z, zero(), None),
-                    ax(x, zero(), None),
-                    ax(y, zero(), None),
-                    ax(z, zero(), None),
-                ]
-            }
-            "BallJoint" | "GimbalJoint" => {
-                need(3)?;
-                vec![
-                    ax(x, lin(), c(0)),
-                    ax(y, lin(), c(1)),
-                    ax(z, lin(), c(2)),
-                    ax(x, zero(), None),
-                    ax(y, zero(), None),
-                    ax(z, zero(), None),
-                ]
-            }
-            "PlanarJoint" => {
-                need(3)?;
-                vec![
-                    ax(z, lin(), c(0)),
-                    ax(x, zero(), None),
-                    ax(y, zero(), None),
-                    ax(x, lin(), c(1)),
-                    ax(y, lin(), c(2)),
-                    ax(z, zero(), None),
-                ]
-            }
-            "FreeJoint" => {
-                need(6)?;
-                vec![
-                    ax(x, lin(), c(0)),
-                    ax(y, lin(), c(1)),
-                    ax(z, lin(), c(2)),
-                    ax(x, lin(), c(3)),
-                    ax(y, lin(), c(4)),
-                    ax(z, lin(), c(5)),
-                ]
-            }
-            other => return Err(self.err(jn, format!("unsupported joint type <{other}> ({name})"))),
-        })
+        let n = axes.iter().filter(|(_, c)| c.is_some()).count();
+        if coords.len() != n {
+            return Err(self.err(
+                jn,
+                format!(
+                    "{kind} {name} needs {n} coordinates, found {}",
+                    coords.len()
+                ),
+            ));
+        }
+        Ok(axes
+            .iter()
+            .map(|&(v, c)| TransformAxis {
+                axis: Vector3::new(v[0], v[1], v[2]),
+                func: match c {
+                    Some(_) => Function::Linear {
+                        slope: 1.0,
+                        intercept: 0.0,
+                    },
+                    None => Function::Constant(0.0),
+                },
+                coord: c.map(|k| coords[k]),
+            })
+            .collect())
     }
 
     /// A CustomJoint's `<SpatialTransform>`: per axis, its direction, the coordinate (of this
@@ -286,11 +230,7 @@ impl<'a, 'i> Parser<'a, 'i> {
             if norm.is_nan() || norm <= 1e-12 {
                 return Err(self.err(ta, format!("joint {jname} {nm}: zero axis")));
             }
-            let cnames: Vec<&str> = child(ta, "coordinates")
-                .map(text_of)
-                .unwrap_or("")
-                .split_whitespace()
-                .collect();
+            let cnames: Vec<&str> = child_text(ta, "coordinates").split_whitespace().collect();
             if cnames.len() > 1 {
                 return Err(self.err(ta, format!("joint {jname} {nm}: functions of more than one coordinate are not supported")));
             }

@@ -47,6 +47,11 @@ pub(crate) fn text_of<'a>(n: Node<'a, '_>) -> &'a str {
     n.text().unwrap_or("").trim()
 }
 
+/// The text of the child element `name`, "" if there is none.
+pub(crate) fn child_text<'a>(n: Node<'a, '_>, name: &str) -> &'a str {
+    child(n, name).map(text_of).unwrap_or("")
+}
+
 /// The last component of a component path (`/jointset/hip_r/hip_flexion_r` → `hip_flexion_r`).
 pub(crate) fn last_component(path: &str) -> &str {
     path.trim().rsplit('/').next().unwrap_or("")

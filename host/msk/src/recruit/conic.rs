@@ -16,7 +16,7 @@
 //! `update_b` (which need `presolve_enable = false` and no dropped structural zeros).
 
 use super::error::RecruitError;
-use super::problem::{ConeForm, Layout};
+use super::problem::{row_scales, ConeForm, Layout};
 use clarabel::algebra::CscMatrix;
 use clarabel::solver::{DefaultSettings, DefaultSolver, IPSolver, SupportedConeT};
 
@@ -230,15 +230,7 @@ impl Instance {
     pub fn solve(&mut self, coeff: &[Vec<f64>], tau: &[f64]) -> Result<(), RecruitError> {
         // Each equilibrium row scaled by its largest coefficient (the solution is unchanged).
         let scale = &mut self.row_scale;
-        scale.iter_mut().for_each(|s| *s = 0.0);
-        for (a, c) in self.rows_of.iter().zip(coeff) {
-            for (&r, &v) in a.iter().zip(c) {
-                scale[r] = scale[r].max(v.abs());
-            }
-        }
-        scale
-            .iter_mut()
-            .for_each(|s| *s = if *s > 0.0 { 1.0 / *s } else { 1.0 });
+        row_scales(self.rows_of.iter().map(Vec::as_slice), coeff, scale);
         for (i, idx) in self.coeff_index.iter().enumerate() {
             for (k, &j) in idx.iter().enumerate() {
                 self.nzval[j] = coeff[i][k] * scale[self.rows_of[i][k]];

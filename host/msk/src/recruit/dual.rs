@@ -1,7 +1,7 @@
 //! Muscle recruitment by Newton's method on the dual ([`DualRecruiter`]), for problems of few
 //! equilibrium rows: no conic solver, warm-started from the previous frame.
 
-use super::problem::Layout;
+use super::problem::{row_scales, Layout};
 
 /// Muscle recruitment by Newton's method on the dual, for problems of few equilibrium rows.
 ///
@@ -67,14 +67,7 @@ impl DualRecruiter {
             .collect();
         // Row scaling by the largest coefficient.
         let mut scale = vec![0.0f64; n];
-        for (a, c) in acts.iter().zip(coeff) {
-            for (k, &r) in a.coords.iter().enumerate() {
-                scale[r] = scale[r].max(c[k].abs());
-            }
-        }
-        for s in scale.iter_mut() {
-            *s = if *s > 0.0 { 1.0 / *s } else { 1.0 };
-        }
+        row_scales(acts.iter().map(|a| a.coords.as_slice()), coeff, &mut scale);
         let b: Vec<f64> = (0..n).map(|r| tau[r] * scale[r]).collect();
         let prior = &self.prior;
         let activation = |i: usize, s: f64| -> (f64, f64) {

@@ -44,3 +44,22 @@ pub struct Layout {
     pub exponent: u32,
     pub cone: ConeForm,
 }
+
+/// Per equilibrium row, the reciprocal of its largest coefficient's magnitude (1 for a row
+/// without any): `rows` gives each actuator's rows, `coeff` its coefficients on them. Scaling
+/// each row by it leaves the solution unchanged and brings every row to order one.
+pub(super) fn row_scales<'r>(
+    rows: impl Iterator<Item = &'r [usize]>,
+    coeff: &[Vec<f64>],
+    scale: &mut [f64],
+) {
+    scale.iter_mut().for_each(|s| *s = 0.0);
+    for (a, c) in rows.zip(coeff) {
+        for (&r, &v) in a.iter().zip(c) {
+            scale[r] = scale[r].max(v.abs());
+        }
+    }
+    scale
+        .iter_mut()
+        .for_each(|s| *s = if *s > 0.0 { 1.0 / *s } else { 1.0 });
+}
