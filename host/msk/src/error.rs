@@ -42,6 +42,15 @@ pub enum OsimError {
         #[source]
         source: SplineError,
     },
+    /// A socket naming no frame of the model, at the socket's `line` and byte `offset`.
+    #[error("{}:{line}: {source}", file.display())]
+    Frame {
+        file: PathBuf,
+        line: usize,
+        offset: usize,
+        #[source]
+        source: crate::osim::FrameError,
+    },
     /// An element, a value or a reference that is missing, malformed or not supported; the
     /// message names it. `line` and `offset` (bytes from the file's start) locate it.
     #[error("{}: {message}", at(file, *line))]
@@ -105,6 +114,7 @@ impl OsimError {
             | Self::Xml { file, .. }
             | Self::Version { file, .. }
             | Self::Spline { file, .. }
+            | Self::Frame { file, .. }
             | Self::Invalid { file, .. } => file,
             Self::Table(e) => e.path(),
         }
@@ -113,7 +123,9 @@ impl OsimError {
     /// The line the error is at, when known.
     pub fn line(&self) -> Option<usize> {
         match self {
-            Self::Xml { line, .. } | Self::Version { line, .. } => Some(*line),
+            Self::Xml { line, .. } | Self::Version { line, .. } | Self::Frame { line, .. } => {
+                Some(*line)
+            }
             Self::Spline { line, .. } | Self::Invalid { line, .. } => *line,
             Self::Read { .. } => None,
             Self::Table(e) => e.line(),

@@ -3,7 +3,7 @@
 use nalgebra::Vector3;
 use stride_msk::dynamics::{inverse_dynamics, BodyLoad, IdWork};
 use stride_msk::kinematics::{geometry, Geometry, GeometryWork};
-use stride_msk::Model;
+use stride_msk::{Model, OsimError};
 
 fn model(joint: &str, extra_forces: &str) -> String {
     format!(
@@ -174,6 +174,54 @@ fn malformed_models_name_the_element_and_line() {
     );
     let e = Model::parse(&bad, "bad.osim").unwrap_err().to_string();
     assert!(e.contains("WeirdPoint"), "{e}");
+}
+
+#[test]
+fn errors_are_typed_with_their_line_and_byte_offset() {
+    // A socket naming no frame: the frame error, at the socket.
+    let bad = model(PIN, "").replace(
+        "<socket_child_frame>rod_offset</socket_child_frame>",
+        "<socket_child_frame>nowhere</socket_child_frame>",
+    );
+    let e = Model::parse(&bad, "bad.osim").unwrap_err();
+    let line = bad.lines().position(|l| l.contains(">nowhere<")).unwrap() + 1;
+    let offset = bad.find("<socket_child_frame>nowhere").unwrap();
+    assert!(
+        matches!(&e, OsimError::Frame { line: l, offset: o, .. } if *l == line && *o == offset),
+        "{e:?}"
+    );
+    assert_eq!(
+        e.to_string(),
+        format!("bad.osim:{line}: unknown frame 'nowhere'")
+    );
+    assert_eq!(
+        (e.file(), e.line()),
+        (std::path::Path::new("bad.osim"), Some(line))
+    );
+
+    // A value that is not a number: at the element, with its byte offset.
+    let bad = model(PIN, "").replace("<mass>2</mass>", "<mass>two</mass>");
+    let e = Model::parse(&bad, "bad.osim").unwrap_err();
+    let offset = bad.find("<mass>two").unwrap();
+    assert!(
+        matches!(&e, OsimError::Invalid { offset: Some(o), .. } if *o == offset),
+        "{e:?}"
+    );
+
+    // An OpenSim 3.x document and a broken one.
+    let old = model(PIN, "").replace("Version=\"40000\"", "Version=\"30000\"");
+    assert!(matches!(
+        Model::parse(&old, "old.osim"),
+        Err(OsimError::Version { version: 30000, .. })
+    ));
+    assert!(matches!(
+        Model::parse("<OpenSimDocument><Model>", "cut.osim"),
+        Err(OsimError::Xml { line: 1, .. })
+    ));
+    assert!(matches!(
+        Model::from_file("/nonexistent/model.osim"),
+        Err(OsimError::Read { .. })
+    ));
 }
 
 #[test]

@@ -2,16 +2,16 @@
 //! and muscle recruitment, writing OpenSim-compatible results.
 
 use super::CliError;
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use stride_lab::formats::storage::Table;
 use stride_msk::analyze::{
     analyze, coordinates_motion, read_coordinate_actuators, AnalyzeOptions, Results,
 };
 use stride_msk::external::ExternalLoads;
 use stride_msk::model::MotionType;
 use stride_msk::recruit::ConeForm;
-use stride_lab::formats::storage::Table;
 use stride_msk::Model;
-use std::io::Write;
-use std::path::{Path, PathBuf};
 
 /// Analyse a trial with an OpenSim model, or a stride recording.
 ///

@@ -635,5 +635,13 @@ Frame Time: 0.5
             .expect("not MVN")
             .to_string();
         assert!(e.contains("no joint 'Hips'"), "{e}");
+        assert!(matches!(
+            Bvh::parse(&bad_number, Path::new("a.bvh")),
+            Err(BvhError::Syntax { line: 8, .. })
+        ));
+        assert!(matches!(
+            to_frames(&b, Path::new("e.bvh"), 0.01),
+            Err(BvhError::Skeleton { .. })
+        ));
     }
 }

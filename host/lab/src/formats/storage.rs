@@ -161,3 +161,41 @@ pub fn coordinate_label(label: &str) -> &str {
     let l = label.strip_suffix("/value").unwrap_or(label);
     l.rsplit('/').next().unwrap_or(l)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const SMALL: &str =
+        "walk\nversion=1\ninDegrees=yes\nendheader\ntime\tknee\tankle\n0.0\t1\t2\n0.01\t3\t4\n";
+
+    #[test]
+    fn reads_labels_rows_and_degrees() {
+        let t = Table::parse(SMALL, Path::new("w.mot")).expect("parses");
+        assert_eq!((t.name.as_str(), t.in_degrees), ("walk", true));
+        assert_eq!(t.labels, ["knee", "ankle"]);
+        assert_eq!(t.time, [0.0, 0.01]);
+        assert_eq!(t.column_values(1), [2.0, 4.0]);
+    }
+
+    #[test]
+    fn errors_name_the_file_and_line() {
+        let bad = SMALL.replace("0.01\t3\t4", "0.01\tthree\t4");
+        let e = Table::parse(&bad, Path::new("w.mot")).expect_err("not a number");
+        assert_eq!(e.to_string(), "w.mot:7: 'three' is not a number");
+        assert!(matches!(&e, FormatError::NotANumber { line: 7, field, .. } if field == "three"));
+        assert_eq!((e.path(), e.line()), (Path::new("w.mot"), Some(7)));
+        let short = SMALL.replace("0.01\t3\t4", "0.01\t3");
+        let e = Table::parse(&short, Path::new("w.mot")).expect_err("a value missing");
+        assert_eq!(
+            e.to_string(),
+            "w.mot:7: 2 values, expected 3 (time and 2 labels)"
+        );
+        let e = Table::parse("no header\n", Path::new("x.sto")).expect_err("no endheader");
+        assert!(matches!(e, FormatError::NoEndheader { .. }) && e.line().is_none());
+        assert!(matches!(
+            Table::read("/nonexistent/x.sto"),
+            Err(FormatError::Read { .. })
+        ));
+    }
+}

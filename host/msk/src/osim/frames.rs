@@ -19,8 +19,9 @@ pub(crate) struct Frame {
 pub(crate) type BodyFrames = HashMap<(String, String), Frame>;
 
 /// A frame path that names no frame of the model.
-#[derive(Debug, thiserror::Error)]
-pub(crate) enum FrameError {
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum FrameError {
     #[error("frame '{0}': frames nested too deep (a cycle?)")]
     TooDeep(String),
     #[error("empty frame path")]
@@ -109,7 +110,12 @@ impl<'a, 'i> Parser<'a, 'i> {
         sock: Node<'a, 'i>,
     ) -> Result<(usize, Xform), OsimError> {
         ctx.resolve(text_of(sock))
-            .map_err(|e| self.err(sock, e.to_string()))
+            .map_err(|source| OsimError::Frame {
+                file: self.file.to_path_buf(),
+                line: self.line(sock),
+                offset: sock.range().start,
+                source,
+            })
     }
 
     /// A `<PhysicalOffsetFrame>`.

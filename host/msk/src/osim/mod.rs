@@ -32,3 +32,5 @@ mod markers;
 mod muscles;
 mod wrapping;
 pub(crate) mod xml;
+
+pub use frames::FrameError;
