@@ -10,8 +10,8 @@
 
 use super::kinematics::body_poses;
 use super::model::{Model, MotionType, Xform};
-use stride_lab::formats::storage::Table;
 use nalgebra::{DMatrix, DVector, Vector3};
+use stride_lab::formats::storage::Table;
 
 /// Solver settings.
 #[derive(Clone, Debug)]
@@ -70,6 +70,7 @@ impl MarkerIkSettings {
 
 /// What went wrong.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
 pub enum MarkerIkError {
     #[error("the model and the marker data share only {0} markers; IK needs at least 4")]
     TooFewMarkers(usize),

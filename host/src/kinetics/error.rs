@@ -23,8 +23,7 @@ pub enum KineticsError {
     /// The fitted coordinates could not be filtered and differentiated.
     #[error(transparent)]
     Motion(#[from] OsimError),
-    /// The conic recruitment program could not be set up or solved (stride-msk's recruiter
-    /// reports its reason as text).
+    /// The conic recruitment program could not be set up or solved.
     #[error("muscle recruitment: {0}")]
-    Recruitment(String),
+    Recruitment(#[from] stride_msk::recruit::RecruitError),
 }
