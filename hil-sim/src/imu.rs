@@ -31,9 +31,9 @@ use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, Normal};
 use stride_core::body::{BodyModel, Dimensions};
 use stride_core::body::{Segment, SEGMENT_COUNT};
+use stride_core::imu::STANDARD_GRAVITY_F64;
 use stride_core::imu::{ImuScale, RawImuSample, SampleSet, STANDARD_GRAVITY};
 use stride_core::pipeline::PELVIS_SENSOR_MOUNT;
-use stride_core::imu::STANDARD_GRAVITY_F64;
 
 /// Where a sensor sits on its segment.
 #[derive(Clone, Copy, Debug, PartialEq)]

@@ -16,14 +16,14 @@
 //!    world) and moves smoothly into the first frame, so the hub can converge and calibrate.
 
 use crate::imu::Motion;
+use crate::walker::{SegmentPose, Q, V3};
+use std::path::Path;
+use stride_core::body::{Dimensions, Segment, SEGMENT_COUNT};
 use stride_lab::formats::trc::Markers;
 use stride_lab::landmarks::{cluster, frame_xz, frame_yz, score, unit};
 use stride_lab::landmarks::{lumbar_point, pelvis_frame, trunk_frame};
 use stride_lab::signal::{lowpass2 as lowpass, UniformSpline as Spline};
 use stride_lab::trial::{TrialError, TrialSpec};
-use crate::walker::{SegmentPose, Q, V3};
-use std::path::Path;
-use stride_core::body::{Dimensions, Segment, SEGMENT_COUNT};
 
 /// Standing in N-pose before the recording, s.
 pub const STAND_S: f64 = 2.0;

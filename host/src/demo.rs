@@ -4,10 +4,10 @@
 use crate::stream::{decode_all, Decoded};
 use std::path::Path;
 use stride_core::body::{Segment, SEGMENT_COUNT};
+use stride_core::imu::STANDARD_GRAVITY_F64;
 use stride_core::math::Quat;
 use stride_core::protocol::{Contact, DecoderStats, FrameFlags};
 use stride_sim::Scenario;
-use stride_core::imu::STANDARD_GRAVITY_F64;
 
 /// How the frames compare with the truth.
 #[derive(Clone, Debug, PartialEq)]

@@ -6,12 +6,12 @@
 //! in OpenSense, set `sensor_to_opensim_rotations` to 0 0 0 (its default −90° about X is for
 //! Z-up exports).
 
-use stride_lab::formats::storage::Table;
 use std::io::Write;
 use stride_core::body::kinematics::{leg_angles, zxy_angles};
 use stride_core::body::{Segment, Side, SEGMENT_COUNT};
 use stride_core::math::Quat;
 use stride_core::protocol::{FrameFlags, SegmentFrame};
+use stride_lab::formats::storage::Table;
 
 /// How IMU columns are named in an OpenSense file.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

@@ -2,10 +2,10 @@
 
 use nalgebra::Vector3;
 use stride_core::body::{kinematics, SEGMENT_COUNT};
+use stride_core::imu::STANDARD_GRAVITY_F64;
 use stride_core::math::{Quat, Vec3};
 use stride_host::stream::decode_all;
 use stride_sim::{NoiseModel, Scenario};
-use stride_core::imu::STANDARD_GRAVITY_F64;
 
 fn v32(v: Vector3<f64>) -> Vec3 {
     Vec3::new(v.x as f32, v.y as f32, v.z as f32)

@@ -3,12 +3,10 @@
 //! gait2392's (when ../shared/data is present).
 
 use nalgebra::Vector3;
-use stride_msk::builtin::{compare, lower_limb, writer, MeasuredDimensions, Subject};
 use stride_msk::analyze::{recruitment_layout, AnalyzeOptions};
+use stride_msk::builtin::{compare, lower_limb, writer, MeasuredDimensions, Subject};
 use stride_msk::dynamics::{inverse_dynamics, BodyLoad, IdWork};
-use stride_msk::kinematics::{
-    body_poses, geometry, joint_transform, Geometry, GeometryWork,
-};
+use stride_msk::kinematics::{body_poses, geometry, joint_transform, Geometry, GeometryWork};
 use stride_msk::model::{CoordinateActuator, PointKind};
 use stride_msk::recruit::Recruiter;
 use stride_msk::Model;

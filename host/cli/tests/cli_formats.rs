@@ -5,8 +5,8 @@ mod common;
 use common::{exited, scratch, stride, succeeded};
 use std::fmt::Write as _;
 use std::path::PathBuf;
-use stride_lab::formats::storage::Table;
 use stride_host::recording::Recording;
+use stride_lab::formats::storage::Table;
 
 fn tmp(name: &str) -> PathBuf {
     scratch("formats", name)

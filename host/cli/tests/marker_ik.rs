@@ -6,10 +6,10 @@
 mod common;
 
 use nalgebra::Vector3;
+use stride_lab::formats::storage::Table;
 use stride_msk::ik::{solve, MarkerIkSettings};
 use stride_msk::kinematics::body_poses;
 use stride_msk::model::MotionType;
-use stride_lab::formats::storage::Table;
 use stride_msk::Model;
 
 /// The weighted squared marker error of pose `q` (model units) over one frame.
@@ -62,7 +62,8 @@ fn marker_ik_follows_opensims_ik_of_the_same_trial() {
     let trial = stride_lab::testdata::repo_root().join("trials/gait2392_subject01_walk1.toml");
     let spec = stride_lab::trial::TrialSpec::load(&trial).expect("trial");
     let model = Model::from_file(d.join("subject01_simbody.osim")).expect("model");
-    let markers = stride_lab::formats::trc::Markers::read(&d.join("subject01_walk1.trc")).expect("trc");
+    let markers =
+        stride_lab::formats::trc::Markers::read(&d.join("subject01_walk1.trc")).expect("trc");
     let reference = Table::read(d.join("subject01_walk1_ik.mot")).expect("ik");
     let (settings, unknown) = MarkerIkSettings::from_user(&model, &spec.ik.weights, &spec.ik.fixed);
     assert!(unknown.is_empty(), "{unknown:?}");

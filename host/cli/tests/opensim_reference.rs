@@ -116,12 +116,12 @@ fn moment_arms_and_lengths_match_opensim() {
     assert!(worst.0 <= 3e-3, "moment arm max {}", worst.0);
 }
 
+use stride_lab::formats::storage::Table;
 use stride_msk::analyze::{
     analyze, coordinates_motion, read_coordinate_actuators, AnalyzeOptions, Motion, Results,
 };
 use stride_msk::external::ExternalLoads;
 use stride_msk::model::MotionType;
-use stride_lab::formats::storage::Table;
 
 fn nearest(times: &[f64], t: f64) -> usize {
     let mut best = 0;

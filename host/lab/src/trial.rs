@@ -193,7 +193,7 @@ impl TrialSpec {
             source: Box::new(source),
         })?;
         spec.dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
-        if !(spec.subject.mass_kg > 10.0 && spec.subject.mass_kg < 300.0) {
+        if !stride_core::body::plausible_mass(spec.subject.mass_kg) {
             return Err(TrialError::Mass {
                 path: file(),
                 mass_kg: spec.subject.mass_kg,

@@ -100,10 +100,26 @@ impl Default for BodyDimensions {
     }
 }
 
+/// The heights stride takes for a person, m, inclusive: the one range every input (the hub's
+/// set-subject command, a trial, the built-in model, an import) is checked against.
+pub const HEIGHT_RANGE_M: (f64, f64) = (0.5, 2.5);
+/// The masses stride takes for a person, kg, inclusive.
+pub const MASS_RANGE_KG: (f64, f64) = (10.0, 300.0);
+
+/// Whether `height_m` is a plausible human height ([`HEIGHT_RANGE_M`]; NaN is not).
+pub fn plausible_height(height_m: f64) -> bool {
+    (HEIGHT_RANGE_M.0..=HEIGHT_RANGE_M.1).contains(&height_m)
+}
+
+/// Whether `mass_kg` is a plausible human mass ([`MASS_RANGE_KG`]; NaN is not).
+pub fn plausible_mass(mass_kg: f64) -> bool {
+    (MASS_RANGE_KG.0..=MASS_RANGE_KG.1).contains(&mass_kg)
+}
+
 impl BodyDimensions {
-    /// Plausible human dimensions (finite, 0.5–2.5 m, 10–300 kg).
+    /// Plausible human dimensions ([`HEIGHT_RANGE_M`], [`MASS_RANGE_KG`]).
     pub fn is_plausible(&self) -> bool {
-        (0.5..=2.5).contains(&self.height_m) && (10.0..=300.0).contains(&self.mass_kg)
+        plausible_height(f64::from(self.height_m)) && plausible_mass(f64::from(self.mass_kg))
     }
 }
 

@@ -1,10 +1,10 @@
 //! `stride convert`: a recording to the formats other tools read.
 
 use super::CliError;
-use stride_host::export::{self, ImuNames};
-use stride_host::recording::Recording;
 use std::io::Write;
 use std::path::PathBuf;
+use stride_host::export::{self, ImuNames};
+use stride_host::recording::Recording;
 
 /// Convert a recording (or an import) for other tools.
 ///

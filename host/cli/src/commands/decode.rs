@@ -1,9 +1,9 @@
 //! `stride decode`: decode a hub stream from a file or a TCP connection.
 
 use super::CliError;
-use stride_host::stream::{describe_losses, schema_error, StreamDecoder};
 use std::io::Read;
 use std::path::PathBuf;
+use stride_host::stream::{describe_losses, schema_error, StreamDecoder};
 
 /// Decode a hub → host stream and summarise it.
 ///

@@ -1,9 +1,9 @@
 //! `stride demo`: simulated walking through the hub's code, over the wire protocol, into the host.
 
 use super::CliError;
+use std::path::PathBuf;
 use stride_host::demo;
 use stride_host::stream::describe_losses;
-use std::path::PathBuf;
 use stride_sim::Scenario;
 
 /// Run simulated walking through the chain and compare with the simulation's truth.

@@ -1,9 +1,9 @@
 //! `stride ik`: marker inverse kinematics of a `.trc` on an OpenSim model.
 
 use super::CliError;
+use std::path::PathBuf;
 use stride_msk::ik::{solve, MarkerIkSettings};
 use stride_msk::Model;
-use std::path::PathBuf;
 
 /// Marker inverse kinematics of a .trc on an OpenSim model, written as a .mot.
 ///

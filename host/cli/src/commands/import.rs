@@ -1,10 +1,10 @@
 //! `stride import`: other systems' recordings as stride recordings.
 
 use super::CliError;
-use stride_lab::formats::bvh::{self, Bvh};
 use std::path::PathBuf;
 use stride_core::body::BodyDimensions;
 use stride_core::protocol::{encode, DeviceInfo, HubMessage, MAX_WIRE, PROTOCOL_VERSION};
+use stride_lab::formats::bvh::{self, Bvh};
 
 #[derive(clap::Args, Debug)]
 pub struct Args {

@@ -1,15 +1,15 @@
 //! `stride live`: watch a hub stream, with a status line; `stride record` shares the session.
 
 use super::CliError;
-use stride_host::health::Health;
-use stride_host::link::{Got, Link, Source};
-use stride_host::recording::Writer;
 use std::io::{IsTerminal, Write};
 use std::path::PathBuf;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
 use stride_core::body::BodyDimensions;
 use stride_core::protocol::HostMessage;
+use stride_host::health::Health;
+use stride_host::link::{Got, Link, Source};
+use stride_host::recording::Writer;
 
 /// Where the hub is.
 #[derive(clap::Args, Debug, Clone)]

@@ -1,8 +1,8 @@
 //! `stride model`: the built-in lower-limb model — write it as `.osim`, compare its moment arms.
 
 use super::CliError;
-use stride_msk::builtin::{compare, lower_limb, writer, MeasuredDimensions, Subject};
 use std::path::PathBuf;
+use stride_msk::builtin::{compare, lower_limb, writer, MeasuredDimensions, Subject};
 
 /// The built-in lower-limb musculoskeletal model.
 #[derive(clap::Args, Debug)]

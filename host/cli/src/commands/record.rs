@@ -2,8 +2,8 @@
 
 use super::live::{session, summary, CommandArgs, SourceArgs};
 use super::CliError;
-use stride_host::recording::Writer;
 use std::path::PathBuf;
+use stride_host::recording::Writer;
 
 /// Record a hub session to a file, losslessly.
 ///

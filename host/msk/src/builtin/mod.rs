@@ -31,6 +31,7 @@ use muscles::{Seg, MUSCLES, PCSA_REFERENCE_MASS, SPECIFIC_TENSION};
 use nalgebra::{Matrix3, Vector3};
 use segments::{masses, polyfit, Dims, MassProps};
 pub use stride_core::body::anthropometry::MeasuredDimensions;
+use stride_core::body::{plausible_height, plausible_mass, HEIGHT_RANGE_M, MASS_RANGE_KG};
 
 /// Who the model is scaled to.
 #[derive(Clone, Copy, Debug)]
@@ -55,9 +56,9 @@ impl Subject {
 #[derive(Debug, thiserror::Error, PartialEq)]
 #[non_exhaustive]
 pub enum SubjectError {
-    #[error("height {0} m is outside 0.5–2.5 m")]
+    #[error("height {0} m is outside {lo}–{hi} m", lo = HEIGHT_RANGE_M.0, hi = HEIGHT_RANGE_M.1)]
     Height(f64),
-    #[error("mass {0} kg is outside 10–300 kg")]
+    #[error("mass {0} kg is outside {lo}–{hi} kg", lo = MASS_RANGE_KG.0, hi = MASS_RANGE_KG.1)]
     Mass(f64),
     #[error("measured {0} = {1} m is not a plausible length (0–1.5 m)")]
     Dimension(&'static str, f64),
@@ -65,10 +66,10 @@ pub enum SubjectError {
 
 impl Subject {
     pub fn check(&self) -> Result<(), SubjectError> {
-        if !(0.5..=2.5).contains(&self.height_m) {
+        if !plausible_height(self.height_m) {
             return Err(SubjectError::Height(self.height_m));
         }
-        if !(10.0..=300.0).contains(&self.mass_kg) {
+        if !plausible_mass(self.mass_kg) {
             return Err(SubjectError::Mass(self.mass_kg));
         }
         let d = &self.dims;
