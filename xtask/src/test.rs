@@ -163,6 +163,17 @@ pub(crate) fn test() -> ExitCode {
     }
 
     let (ok, _) = run(
+        "rustfmt (workspace)",
+        cargo().current_dir(&root).args(["fmt", "--all", "--check"]),
+    );
+    t.check("rustfmt, workspace, no diff", ok);
+    let (ok, _) = run(
+        "rustfmt (firmware)",
+        cargo().current_dir(&fw).args(["fmt", "--check"]),
+    );
+    t.check("rustfmt, firmware, no diff", ok);
+
+    let (ok, _) = run(
         "clippy (workspace)",
         cargo().current_dir(&root).args([
             "clippy",
