@@ -31,10 +31,14 @@ impl Trial {
 
 /// A reading error; the message names the file.
 #[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
 pub enum BroadError {
-    /// The file could not be read at all.
-    #[error("cannot read {path}: {msg}")]
-    Io { path: PathBuf, msg: String },
+    /// The file or folder could not be read at all.
+    #[error("cannot read {path}: {source}")]
+    Io {
+        path: PathBuf,
+        source: std::io::Error,
+    },
     /// The file was read but is not what a BROAD trial holds.
     #[error("{path}: {msg}")]
     Invalid { path: PathBuf, msg: String },
@@ -110,9 +114,9 @@ fn rows<const C: usize>(
 
 /// Reads one trial file.
 pub fn read_trial(path: &Path) -> Result<Trial, BroadError> {
-    let bytes = std::fs::read(path).map_err(|e| BroadError::Io {
+    let bytes = std::fs::read(path).map_err(|source| BroadError::Io {
         path: path.to_path_buf(),
-        msg: e.to_string(),
+        source,
     })?;
     let mat = matfile::MatFile::parse(bytes.as_slice())
         .map_err(|e| invalid(path, format!("not a readable MATLAB v5 file ({e})")))?;
@@ -174,9 +178,9 @@ pub struct TrialGroups {
 
 /// Reads `trials.json`.
 pub fn read_groups(path: &Path) -> Result<TrialGroups, BroadError> {
-    let text = std::fs::read_to_string(path).map_err(|e| BroadError::Io {
+    let text = std::fs::read_to_string(path).map_err(|source| BroadError::Io {
         path: path.to_path_buf(),
-        msg: e.to_string(),
+        source,
     })?;
     let v: serde_json::Value =
         serde_json::from_str(&text).map_err(|e| invalid(path, format!("not valid JSON ({e})")))?;
@@ -221,9 +225,9 @@ pub fn read_groups(path: &Path) -> Result<TrialGroups, BroadError> {
 
 /// The `.mat` files in `dir`, sorted by name.
 pub fn trial_files(dir: &Path) -> Result<Vec<PathBuf>, BroadError> {
-    let rd = std::fs::read_dir(dir).map_err(|e| BroadError::Io {
+    let rd = std::fs::read_dir(dir).map_err(|source| BroadError::Io {
         path: dir.to_path_buf(),
-        msg: e.to_string(),
+        source,
     })?;
     let mut files: Vec<PathBuf> = rd
         .filter_map(|e| e.ok().map(|e| e.path()))
