@@ -119,7 +119,10 @@ pub fn plausible_mass(mass_kg: f64) -> bool {
 impl BodyDimensions {
     /// Plausible human dimensions ([`HEIGHT_RANGE_M`], [`MASS_RANGE_KG`]).
     pub fn is_plausible(&self) -> bool {
-        plausible_height(f64::from(self.height_m)) && plausible_mass(f64::from(self.mass_kg))
+        // In f32: the Cortex-M4F has no double-precision FPU, and the bounds are exact in f32.
+        let (h, m) = (HEIGHT_RANGE_M, MASS_RANGE_KG);
+        (h.0 as f32..=h.1 as f32).contains(&self.height_m)
+            && (m.0 as f32..=m.1 as f32).contains(&self.mass_kg)
     }
 }
 
