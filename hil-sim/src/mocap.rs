@@ -59,6 +59,12 @@ impl MarkerMotion {
         t_rec - self.trial_t0 + STAND_S + BLEND_S
     }
 
+    /// Recording time of sim time `t_sim`: the inverse of [`sim_time`](Self::sim_time), in the
+    /// marker file's own clock (a first frame at any time).
+    pub fn recording_time(&self, t_sim: f64) -> f64 {
+        t_sim - self.sim_time(0.0)
+    }
+
     /// Sim time at which the recording ends.
     pub fn end(&self) -> f64 {
         STAND_S + BLEND_S + self.trial_duration

@@ -121,3 +121,84 @@ fn a_malformed_trial_file_names_itself() {
     let err = err.to_string();
     assert!(err.contains("trial.toml") && err.contains("files"), "{err}");
 }
+
+/// `path`'s lines with the time column (`col`) of every row from line `first` on shifted by `dt`.
+fn shift_times(path: &std::path::Path, first: usize, col: usize, dt: f64) -> String {
+    let text = std::fs::read_to_string(path).expect("reads");
+    let mut out = String::new();
+    for (i, line) in text.lines().enumerate() {
+        let mut fields: Vec<String> = line.split('\t').map(str::to_string).collect();
+        if i >= first && fields.len() > col {
+            if let Ok(t) = fields[col].trim().parse::<f64>() {
+                fields[col] = format!("{:.8}", t + dt);
+            }
+        }
+        out.push_str(&fields.join("\t"));
+        out.push('\n');
+    }
+    out
+}
+
+#[test]
+fn a_trial_whose_files_start_later_gives_the_same_figures() {
+    let Some(trial) = trial() else { return };
+    let spec = stride_lab::trial::TrialSpec::load(&trial).expect("trial");
+    let dir = std::env::temp_dir().join(format!("stride-t0-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("temp dir");
+    // Every file of the trial 1.25 s later: markers, plates and the IK alike.
+    let dt = 1.25;
+    let ik = spec.ik_path().expect("the trial has an IK");
+    let mot_first = |p: &std::path::Path| {
+        let text = std::fs::read_to_string(p).expect("reads");
+        text.lines()
+            .position(|l| l.trim().eq_ignore_ascii_case("endheader"))
+            .expect("endheader")
+            + 2
+    };
+    let files = [
+        ("m.trc", shift_times(&spec.markers_path(), 5, 1, dt)),
+        (
+            "f.mot",
+            shift_times(&spec.forces_path(), mot_first(&spec.forces_path()), 0, dt),
+        ),
+        ("ik.mot", shift_times(&ik, mot_first(&ik), 0, dt)),
+    ];
+    for (name, text) in &files {
+        std::fs::write(dir.join(name), text).expect("write");
+    }
+    let original = std::fs::read_to_string(&trial).expect("reads");
+    let quoted = |p: std::path::PathBuf| format!("{:?}", p.display().to_string());
+    let mut text = String::new();
+    for line in original.lines() {
+        let key = line.split('=').next().unwrap_or("").trim();
+        let line = match key {
+            "markers" => format!("markers = {}", quoted(dir.join("m.trc"))),
+            "forces" => format!("forces = {}", quoted(dir.join("f.mot"))),
+            "ik" => format!("ik = {}", quoted(dir.join("ik.mot"))),
+            "model" => format!("model = {}", quoted(spec.model_path().expect("model"))),
+            "external_loads" => format!(
+                "external_loads = {}",
+                quoted(spec.external_loads_path().expect("loads"))
+            ),
+            _ => line.to_string(),
+        };
+        text.push_str(&line);
+        text.push('\n');
+    }
+    let later = dir.join("later.toml");
+    std::fs::write(&later, text).expect("write");
+    let a = stride_eval::grf::evaluate(&trial, 1).expect("evaluates");
+    let b = stride_eval::grf::evaluate(&later, 1).expect("evaluates the later trial");
+    let _ = std::fs::remove_dir_all(&dir);
+    assert_eq!(a.stances, b.stances);
+    assert_eq!(a.components.len(), b.components.len());
+    for (x, y) in a.components.iter().zip(&b.components) {
+        assert_eq!(x.name, y.name);
+        let (p, q) = (x.agreement, y.agreement);
+        assert!(
+            (p.rho - q.rho).abs() < 1e-3 && (p.rmsd - q.rmsd).abs() < 1e-2,
+            "{}: {p:?} at t0 = 0 against {q:?} at t0 = {dt}",
+            x.name
+        );
+    }
+}

@@ -26,7 +26,7 @@ pub fn evaluate(spec_path: &Path, seed: u64) -> Result<GrfReport, EvalError> {
     let motion = &trial.motion;
     let t_rec: Vec<f64> = frames
         .iter()
-        .map(|f| f.t.micros as f64 * 1e-6 - motion.sim_time(0.0) + motion.trial_t0)
+        .map(|f| motion.recording_time(f.t.micros as f64 * 1e-6))
         .collect();
     let mut components = ground_reactions(&trial, &stance, &frames, &t_rec);
     components.extend(joint_angles(&trial, &frames, &t_rec)?);

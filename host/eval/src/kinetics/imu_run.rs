@@ -38,8 +38,7 @@ impl ImuRun {
     ) -> Result<ImuRun, EvalError> {
         let model = &setup.model;
         let motion = &trial.motion;
-        let offset = motion.trial_t0 - motion.sim_time(0.0);
-        let to_trial = |f: &SegmentFrame| f.t.micros as f64 * 1e-6 + offset;
+        let to_trial = |f: &SegmentFrame| motion.recording_time(f.t.micros as f64 * 1e-6);
         let mut motion_warnings = Vec::new();
         let mapping = registered_mapping(trial, model, opts, &mut motion_warnings)?;
         let clock = Instant::now();

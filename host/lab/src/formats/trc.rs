@@ -99,6 +99,19 @@ pub struct Markers {
     pub frames: Vec<Vec<Option<V3>>>,
 }
 
+/// The names and values of a `.trc` header: tab-separated, one field each, or — where a writer
+/// padded them with runs of tabs or spaces — the whitespace-separated words when those line up
+/// (no header value holds a space).
+fn header_fields<'a>(names: &'a str, values: &'a str) -> (Vec<&'a str>, Vec<&'a str>) {
+    let words = |l: &'a str| l.split_whitespace().collect::<Vec<&'a str>>();
+    let (n, v) = (words(names), words(values));
+    if n.len() == v.len() {
+        return (n, v);
+    }
+    let fields = |l: &'a str| l.split('\t').map(str::trim).collect::<Vec<&'a str>>();
+    (fields(names), fields(values))
+}
+
 impl Markers {
     pub fn index(&self, name: &str) -> Option<usize> {
         self.names.iter().position(|n| n == name)
@@ -118,8 +131,10 @@ impl Markers {
         if lines.len() < 5 || !lines[0].starts_with("PathFileType") {
             return Err(TrcError::NotTrc { path: file() });
         }
-        let keys: Vec<&str> = lines[1].split('\t').map(str::trim).collect();
-        let vals: Vec<&str> = lines[2].split('\t').map(str::trim).collect();
+        // The header's names and values are tab-separated, one field each; some writers pad
+        // with runs of tabs or spaces instead, which only the whitespace-separated tokens line
+        // up (no header value holds a space).
+        let (keys, vals) = header_fields(lines[1], lines[2]);
         let field = |k: &str| {
             keys.iter()
                 .position(|x| *x == k)
@@ -129,7 +144,7 @@ impl Markers {
             .and_then(|v| v.parse().ok())
             .filter(|r: &f64| *r > 0.0 && r.is_finite())
             .ok_or_else(|| TrcError::DataRate { path: file() })?;
-        let scale = match field("Units") {
+        let scale = match field("Units").map(str::to_ascii_lowercase).as_deref() {
             Some("mm") => 1e-3,
             Some("cm") => 1e-2,
             Some("m") => 1.0,
@@ -235,5 +250,27 @@ mod tests {
             matches!(&e, TrcError::Coordinate { line: 7, marker, .. } if marker == "A"),
             "{e:?}"
         );
+    }
+
+    #[test]
+    fn a_header_padded_with_runs_of_tabs_reads_as_its_fields() {
+        // The values line padded so the columns line up, as some exporters write it, and the
+        // units in capitals; the data rows keep one tab per field, with a trailing blank one.
+        let text = "PathFileType\t4\t(X/Y/Z)\tw.trc\n\
+                    DataRate\tCameraRate\tNumFrames\tNumMarkers\tUnits\n\
+                    120\t\t120\t\t4\t\t1\t\tMM\n\
+                    Frame#\tTime\tHEE\t\t\t\n\
+                    \t\tX1\tY1\tZ1\n\
+                    1\t1.5\t10\t20\t30\t\n\
+                    2\t1.508333\t10\t20\t30\t\n\
+                    3\t1.516667\t\t\t\t\n\
+                    4\t1.525\t10\t20\t31\t\n";
+        let m = Markers::parse(text, Path::new("w.trc")).expect("reads");
+        assert_eq!(m.rate_hz, 120.0);
+        assert_eq!(m.names, vec!["HEE".to_string()]);
+        // Time as the file has it: the first frame at 1.5 s, no offset.
+        assert_eq!(m.time[0], 1.5);
+        assert_eq!(m.frames[0][0], Some(V3::new(0.01, 0.02, 0.03)));
+        assert_eq!(m.frames[2][0], None);
     }
 }
