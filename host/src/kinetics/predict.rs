@@ -129,7 +129,35 @@ pub fn predict_with_known(
         out.stage.recruitment += (c4 - c3).as_secs_f64();
         out.stage.reactions += (c5 - c4).as_secs_f64();
     }
+    if let Some(note) = no_ground_force_note(&out, mass_kg * model.gravity.norm(), model) {
+        warnings.push(note);
+    }
     Ok(out)
+}
+
+/// A walk whose predicted ground force never carries a tenth of the body's weight is not a
+/// prediction: the feet never met the floor the contacts were placed on. Says so, and what to
+/// check, instead of handing on zero forces as if they were results.
+fn no_ground_force_note(out: &Kinetics, weight_n: f64, model: &Model) -> Option<String> {
+    if out.feet.is_empty() || !(weight_n > 0.0) {
+        return None;
+    }
+    let up = -model.gravity.normalize();
+    let peak = out
+        .feet
+        .iter()
+        .map(|[l, r]| (l.force + r.force).dot(&up))
+        .fold(0.0f64, |m, v| if v.is_finite() { m.max(v) } else { m });
+    (peak < 0.1 * weight_n).then(|| {
+        format!(
+            "the foot contacts predicted almost no ground force in any of {} frames (peak \
+             {:.1} %BW): the feet never reached the contact floor; check the floor level \
+             (--contact-floor, the trial's floor against its stance feet) and the model's \
+             feet and their contact points",
+            out.feet.len(),
+            100.0 * peak / weight_n
+        )
+    })
 }
 
 /// The recruitment problem of a prediction: the muscles, the pelvis residuals (weighted by
@@ -383,6 +411,38 @@ mod tests {
         let mass: f64 = model.bodies.iter().map(|b| b.mass).sum();
         let mut warnings = Vec::new();
         predict(&model, &motion, mass, opts, &mut warnings).expect("standing frame")
+    }
+
+    #[test]
+    fn a_body_that_never_reaches_the_floor_is_named_not_passed_on_as_zero_forces() {
+        let model = lower_limb(&Subject::new(1.75, 70.0));
+        let mass: f64 = model.bodies.iter().map(|b| b.mass).sum();
+        let ty = model
+            .coordinates
+            .iter()
+            .position(|c| c.name == "pelvis_ty")
+            .expect("the built-in model's pelvis_ty");
+        let mut opts = KineticsOptions::default();
+        // Ground's plane as the floor, so a lifted body cannot bring its floor along.
+        opts.contact.floor = crate::kinetics::contact::FloorLevel::Ground;
+        let run = |lift: f64| {
+            let mut q = model.default_q();
+            q[ty] += lift;
+            let zero = vec![0.0; q.len()];
+            let motion = Motion {
+                times: vec![0.0, 0.01, 0.02],
+                q: vec![q; 3],
+                u: vec![zero.clone(); 3],
+                a: vec![zero; 3],
+            };
+            let mut warnings = Vec::new();
+            predict(&model, &motion, mass, &opts, &mut warnings).expect("predicts");
+            warnings
+        };
+        let named = |w: &[String]| w.iter().any(|w| w.contains("almost no ground force"));
+        assert!(!named(&run(0.0)), "standing on the floor: {:?}", run(0.0));
+        let lifted = run(0.5);
+        assert!(named(&lifted), "half a metre above the floor: {lifted:?}");
     }
 
     #[test]
