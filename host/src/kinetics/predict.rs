@@ -139,7 +139,7 @@ pub fn predict_with_known(
 /// prediction: the feet never met the floor the contacts were placed on. Says so, and what to
 /// check, instead of handing on zero forces as if they were results.
 fn no_ground_force_note(out: &Kinetics, weight_n: f64, model: &Model) -> Option<String> {
-    if out.feet.is_empty() || !(weight_n > 0.0) {
+    if out.feet.is_empty() || weight_n.is_nan() || weight_n <= 0.0 {
         return None;
     }
     let up = -model.gravity.normalize();
