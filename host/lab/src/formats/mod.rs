@@ -4,11 +4,13 @@
 //! - [`storage`]: OpenSim tables (`.mot`, `.sto`): coordinates, forces, results;
 //! - [`bvh`]: Xsens MVN exports as BioVision Hierarchy;
 //! - [`broad`]: the BROAD orientation benchmark's `.mat` trials (feature `broad`);
+//! - [`c3d`]: C3D motion-capture files (markers; with the `c3dio` crate);
 //! - [`number`]: numbers as these files write them.
 
 #[cfg(feature = "broad")]
 pub mod broad;
 pub mod bvh;
+pub mod c3d;
 pub mod number;
 pub mod storage;
 pub mod trc;
