@@ -11,9 +11,9 @@ pub enum EvalError {
     /// The trial description (`trial.toml`), or the segment motion its markers give.
     #[error(transparent)]
     Trial(#[from] stride_lab::TrialError),
-    /// The trial's marker file (`.trc`).
+    /// The trial's marker file (`.trc` or `.c3d`).
     #[error(transparent)]
-    Markers(#[from] stride_lab::formats::trc::TrcError),
+    Markers(#[from] stride_lab::formats::markers::MarkerFileError),
     /// A storage file (`.mot`, `.sto`): the force plates or the optical IK.
     #[error(transparent)]
     Storage(#[from] stride_lab::FormatError),

@@ -6,6 +6,7 @@ use crate::grf::plates::Plates;
 use crate::grf::stances::stances;
 use crate::EvalError;
 use std::path::{Path, PathBuf};
+use stride_lab::formats::markers::read_markers;
 use stride_lab::formats::trc::Markers;
 use stride_lab::trial::TrialSpec;
 use stride_sim::mocap::MarkerMotion;
@@ -36,7 +37,7 @@ impl LoadedTrial {
     pub fn load(path: &Path) -> Result<LoadedTrial, EvalError> {
         let spec = TrialSpec::load(path)?;
         let plates = Plates::read(&spec)?;
-        let markers = Markers::read(&spec.markers_path())?;
+        let markers = read_markers(&spec.markers_path())?;
         let motion = MarkerMotion::from_trial(&spec, path, &markers)?;
         Ok(LoadedTrial {
             spec,

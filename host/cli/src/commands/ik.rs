@@ -1,11 +1,11 @@
-//! `stride ik`: marker inverse kinematics of a `.trc` on an OpenSim model.
+//! `stride ik`: marker inverse kinematics of a `.trc` or `.c3d` on an OpenSim model.
 
 use super::CliError;
 use std::path::PathBuf;
 use stride_msk::ik::{solve, MarkerIkSettings};
 use stride_msk::Model;
 
-/// Marker inverse kinematics of a .trc on an OpenSim model, written as a .mot.
+/// Marker inverse kinematics of a .trc or .c3d on an OpenSim model, written as a .mot.
 ///
 /// What OpenSim's IK tool solves: per frame, the model coordinates that bring the model's
 /// markers nearest the measured ones of the same name, weighted least squares, warm-started;
@@ -27,7 +27,7 @@ pub struct Args {
     /// The OpenSim model (.osim) with its markers.
     #[arg(long)]
     pub model: PathBuf,
-    /// The marker file (.trc); default: the trial's [files] markers.
+    /// The marker file (.trc or .c3d); default: the trial's [files] markers.
     #[arg(long)]
     pub markers: Option<PathBuf>,
     /// A trial description (trial.toml) for its markers and its [ik] weights and held
@@ -80,12 +80,12 @@ pub fn run(a: Args) -> Result<(), CliError> {
         (None, Some(s)) => s.markers_path(),
         (None, None) => {
             return Err(CliError::Failed(
-                "stride ik needs --markers FILE.trc or --trial trial.toml".into(),
+                "stride ik needs --markers FILE.trc (or .c3d) or --trial trial.toml".into(),
             ))
         }
     };
     let model = Model::from_file(&a.model).map_err(|e| CliError::Failed(e.to_string()))?;
-    let markers = stride_lab::formats::trc::Markers::read(&markers_path)
+    let markers = stride_lab::formats::markers::read_markers(&markers_path)
         .map_err(|e| CliError::InvalidData(e.to_string()))?;
     // The trial's [ik] tables, then the options over them.
     let mut weights = std::collections::BTreeMap::new();

@@ -5,12 +5,14 @@
 //! - [`bvh`]: Xsens MVN exports as BioVision Hierarchy;
 //! - [`broad`]: the BROAD orientation benchmark's `.mat` trials (feature `broad`);
 //! - [`c3d`]: C3D motion-capture files (markers; with the `c3dio` crate);
+//! - [`markers`]: a marker file of either format, by its extension;
 //! - [`number`]: numbers as these files write them.
 
 #[cfg(feature = "broad")]
 pub mod broad;
 pub mod bvh;
 pub mod c3d;
+pub mod markers;
 pub mod number;
 pub mod storage;
 pub mod trc;
