@@ -30,22 +30,14 @@ pub enum What {
 #[derive(clap::Args, Debug)]
 #[command(verbatim_doc_comment)]
 pub struct KineticsArgs {
-    /// The trial description (trial.toml), with [files] ik and external_loads.
-    #[arg(long)]
-    pub trial: PathBuf,
+    /// The trial, its outputs and the sensors' seed (kinetics needs the trial's [files] ik and
+    /// external_loads; the JSON has the shape of `stride eval grf`'s).
+    #[command(flatten)]
+    pub run: TrialRun,
     /// The musculoskeletal model: an .osim file, or `builtin` for stride's lower-limb model scaled
     /// to the subject; default: the trial's [files] model, else the built-in one.
     #[arg(long)]
     pub model: Option<PathBuf>,
-    /// Write the summary as JSON to this file (the shape of `stride eval grf`'s).
-    #[arg(long)]
-    pub json: Option<PathBuf>,
-    /// Write the measured and predicted curves as CSV into this folder.
-    #[arg(long)]
-    pub write_curves: Option<PathBuf>,
-    /// Seed of the virtual sensors' noise and bias.
-    #[arg(long, default_value_t = 1)]
-    pub seed: u64,
     /// Low-pass cut-off for the fitted coordinates before differentiation, Hz.
     #[arg(long, default_value_t = 6.0)]
     pub lowpass_hz: f64,
@@ -195,6 +187,14 @@ pub enum KneeAxisTurn {
 #[derive(clap::Args, Debug)]
 #[command(verbatim_doc_comment)]
 pub struct GrfArgs {
+    /// The trial, its outputs and the sensors' seed.
+    #[command(flatten)]
+    pub run: TrialRun,
+}
+
+/// What `eval grf` and `eval kinetics` share: the trial, where their outputs go, the seed.
+#[derive(clap::Args, Debug)]
+pub struct TrialRun {
     /// The trial description (trial.toml).
     #[arg(long)]
     pub trial: PathBuf,
@@ -207,6 +207,35 @@ pub struct GrfArgs {
     /// Seed of the virtual sensors' noise and bias.
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
+}
+
+impl TrialRun {
+    /// Writes the summary to `--json` and the curves to `--write-curves`, where given.
+    fn write(
+        &self,
+        json: &serde_json::Value,
+        report: &stride_eval::grf::GrfReport,
+    ) -> Result<(), CliError> {
+        if let Some(path) = &self.json {
+            write_json(path, json)?;
+        }
+        if let Some(dir) = &self.write_curves {
+            let files =
+                stride_eval::grf::write_curves(report, dir).map_err(|e| curves_error(e, dir))?;
+            println!("wrote {} curve files to {}", files.len(), dir.display());
+        }
+        Ok(())
+    }
+}
+
+/// Writes `value` as pretty JSON to `path` and says so.
+fn write_json(path: &std::path::Path, value: &serde_json::Value) -> Result<(), CliError> {
+    let text = serde_json::to_string_pretty(value)
+        .map_err(|e| CliError::Failed(format!("encoding JSON: {e}")))?;
+    std::fs::write(path, text + "\n")
+        .map_err(|e| CliError::Failed(format!("cannot write {}: {e}", path.display())))?;
+    println!("wrote {}", path.display());
+    Ok(())
 }
 
 /// Orientation filters on BROAD: stride 9D/6D against VQF (vqf-rs, default parameters).
@@ -261,35 +290,20 @@ fn orientation(a: OrientationArgs) -> Result<(), CliError> {
     let report = evaluate(&a.broad, a.write_estimates.as_deref()).map_err(cli_error)?;
     print!("{}", table(&report));
     if let Some(path) = &a.json {
-        let text = serde_json::to_string_pretty(&report.to_json())
-            .map_err(|e| CliError::Failed(format!("encoding JSON: {e}")))?;
-        std::fs::write(path, text + "\n")
-            .map_err(|e| CliError::Failed(format!("cannot write {}: {e}", path.display())))?;
-        println!("wrote {}", path.display());
+        write_json(path, &report.to_json())?;
     }
     Ok(())
 }
 
 fn grf(a: GrfArgs) -> Result<(), CliError> {
     use stride_eval::grf;
-    let report = grf::evaluate(&a.trial, a.seed).map_err(cli_error)?;
+    let report = grf::evaluate(&a.run.trial, a.run.seed).map_err(cli_error)?;
     print!("{}", grf::table(&report));
-    if let Some(path) = &a.json {
-        let text = serde_json::to_string_pretty(&grf::to_json(&report))
-            .map_err(|e| CliError::Failed(format!("encoding JSON: {e}")))?;
-        std::fs::write(path, text + "\n")
-            .map_err(|e| CliError::Failed(format!("cannot write {}: {e}", path.display())))?;
-        println!("wrote {}", path.display());
-    }
-    if let Some(dir) = &a.write_curves {
-        let files = grf::write_curves(&report, dir).map_err(|e| curves_error(e, dir))?;
-        println!("wrote {} curve files to {}", files.len(), dir.display());
-    }
-    Ok(())
+    a.run.write(&grf::to_json(&report), &report)
 }
 
 fn kinetics(a: KineticsArgs) -> Result<(), CliError> {
-    use stride_eval::{grf, kinetics};
+    use stride_eval::kinetics;
     let mut opts = stride_host::kinetics::KineticsOptions {
         lowpass_hz: Some(a.lowpass_hz),
         ..Default::default()
@@ -415,23 +429,12 @@ fn kinetics(a: KineticsArgs) -> Result<(), CliError> {
             ReferenceIkArg::Placed => kinetics::ReferenceIk::Placed,
         },
     };
-    let report = kinetics::evaluate_with(&a.trial, a.model.as_deref(), a.seed, &opts, &choices)
+    let run = &a.run;
+    let report = kinetics::evaluate_with(&run.trial, a.model.as_deref(), run.seed, &opts, &choices)
         .map_err(cli_error)?;
     for w in &report.warnings {
         eprintln!("warning: {w}");
     }
     print!("{}", kinetics::table(&report));
-    if let Some(path) = &a.json {
-        let json = kinetics::to_json(&report);
-        let text = serde_json::to_string_pretty(&json)
-            .map_err(|e| CliError::Failed(format!("encoding JSON: {e}")))?;
-        std::fs::write(path, text + "\n")
-            .map_err(|e| CliError::Failed(format!("cannot write {}: {e}", path.display())))?;
-        println!("wrote {}", path.display());
-    }
-    if let Some(dir) = &a.write_curves {
-        let files = grf::write_curves(&report.report, dir).map_err(|e| curves_error(e, dir))?;
-        println!("wrote {} curve files to {}", files.len(), dir.display());
-    }
-    Ok(())
+    run.write(&kinetics::to_json(&report), &report.report)
 }

@@ -14,9 +14,12 @@ use std::path::{Path, PathBuf};
 #[derive(Debug, thiserror::Error)]
 #[non_exhaustive]
 pub enum C3dError {
-    /// The file could not be parsed (c3dio's reason).
-    #[error("{}: not a readable C3D file ({reason})", path.display())]
-    Parse { path: PathBuf, reason: String },
+    /// The file could not be parsed (c3dio's error).
+    #[error("{}: not a readable C3D file ({source})", path.display())]
+    Parse {
+        path: PathBuf,
+        source: Box<c3dio::C3dParseError>,
+    },
     /// POINT:UNITS names a unit of length stride does not know.
     #[error("{}: POINT:UNITS {units:?} is not mm, cm or m", path.display())]
     Units { path: PathBuf, units: String },
@@ -32,7 +35,7 @@ pub enum C3dError {
 pub fn read_markers(path: &Path) -> Result<Markers, C3dError> {
     let c3d = c3dio::C3d::load_path(path.to_path_buf()).map_err(|e| C3dError::Parse {
         path: path.to_path_buf(),
-        reason: e.to_string(),
+        source: Box::new(e),
     })?;
     let points = &c3d.points;
     let units: String = points.units.iter().collect::<String>().trim().to_string();
