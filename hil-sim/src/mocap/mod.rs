@@ -184,7 +184,7 @@ impl MarkerMotion {
                 "walk-in: the first gait cycle ({:.2} s, closing within {:.1}°) walked {} times before the recording",
                 w.cycle_frames as f64 / rate,
                 w.mismatch_deg,
-                walk_in::WALK_IN_CYCLES
+                w.cycles
             ),
             None => format!(
                 "no walk-in: the recording holds no gait cycle of {}–{} s that closes within {}°; the hub meets the recording straight from standing",
@@ -256,9 +256,14 @@ impl MarkerMotion {
             let w = (m.first[i].rotation.inverse() * later[i].rotation).scaled_axis() / d;
             m.first_velocity[i] = (v, w);
         }
-        // N-pose at the first frame's place: segment frames aligned with the world, joints where
-        // the recording's first frame has them relative to each parent.
+        // N-pose behind the first frame by half the pelvis' horizontal travel at its speed over
+        // the blend (the cubic Hermite from there is then a steady speed-up, never a step
+        // back): segment frames aligned with the world, joints where the recording's first
+        // frame has them relative to each parent.
         let mut stand = m.first;
+        let mut lag = m.first_velocity[Segment::Pelvis.index()].0 * (0.5 * BLEND_S);
+        lag.y = 0.0;
+        stand[Segment::Pelvis.index()].origin -= lag;
         for s in Segment::ALL {
             let i = s.index();
             stand[i].rotation = Q::identity();
