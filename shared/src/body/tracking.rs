@@ -2,6 +2,8 @@
 //! move, so the pelvis moves opposite to that point's motion relative to it (a zero-velocity
 //! update at every frame of contact); with no point on the floor the pelvis' own acceleration is
 //! integrated (strapdown). A slow correction keeps the contact points on the floor (Y = 0).
+//! With no point on the floor for longer than a flight phase lasts, the floor is lost (the
+//! integration drifted); the lowest slow foot point is then taken for it again, and counted.
 
 use crate::math::Vec3;
 
@@ -16,6 +18,10 @@ pub struct TrackerParams {
     pub floor_gain: f32,
     /// Softness of the weighting between contact points by height, m (the lowest carries most).
     pub softness: f32,
+    /// With no foot point on the floor for longer than this, the floor is lost: the lowest slow
+    /// foot point is taken for it again, s. Longer than any flight phase (running's is about
+    /// 0.1–0.15 s), shorter than a step.
+    pub max_airborne_s: f32,
 }
 
 impl Default for TrackerParams {
@@ -25,6 +31,7 @@ impl Default for TrackerParams {
             contact_speed: 1.2,
             floor_gain: 4.0,
             softness: 0.01,
+            max_airborne_s: 0.3,
         }
     }
 }
@@ -53,6 +60,10 @@ pub struct PelvisTracker {
     params: TrackerParams,
     track: Track,
     prev_rel: Option<[[Vec3; 2]; 2]>,
+    /// Time since a foot point was last on the floor, s.
+    airborne_s: f32,
+    /// Times the floor was lost and taken again.
+    reanchored: u32,
 }
 
 impl PelvisTracker {
@@ -65,7 +76,15 @@ impl PelvisTracker {
                 points: [[false; 2]; 2],
             },
             prev_rel: None,
+            airborne_s: 0.0,
+            reanchored: 0,
         }
+    }
+
+    /// Times the floor was lost (no foot point on it for [`TrackerParams::max_airborne_s`]) and
+    /// taken again at the lowest slow foot point.
+    pub fn reanchored(&self) -> u32 {
+        self.reanchored
     }
 
     pub fn track(&self) -> Track {
@@ -85,6 +104,7 @@ impl PelvisTracker {
             points: [[true; 2]; 2],
         };
         self.prev_rel = Some(*rel);
+        self.airborne_s = 0.0;
     }
 
     /// One frame: `rel` are the foot points relative to the pelvis origin (world axes),
@@ -100,7 +120,27 @@ impl PelvisTracker {
         }
         let p = self.params;
         let v_pred = self.track.velocity + pelvis_acc.scale(dt);
-        let p_pred = self.track.position + v_pred.scale(dt);
+        let mut p_pred = self.track.position + v_pred.scale(dt);
+        let mut shift = 0.0;
+        if self.airborne_s > p.max_airborne_s {
+            // Walking never leaves the floor this long: the floor is lost (the pelvis drifted
+            // up or down). Take it again where the lowest slow foot point is.
+            let mut low = f32::INFINITY;
+            for f in 0..2 {
+                for j in 0..2 {
+                    let d = (rel[f][j] - prev[f][j]).scale(1.0 / dt);
+                    if (v_pred + d).norm() < p.contact_speed {
+                        low = crate::math::min(low, (p_pred + rel[f][j]).y);
+                    }
+                }
+            }
+            if low.is_finite() {
+                shift = -low;
+                p_pred.y += shift;
+                self.airborne_s = 0.0;
+                self.reanchored = self.reanchored.wrapping_add(1);
+            }
+        }
         let mut points = [[false; 2]; 2];
         let mut lowest = f32::INFINITY;
         for f in 0..2 {
@@ -133,12 +173,69 @@ impl PelvisTracker {
         } else {
             v_pred
         };
+        self.airborne_s = if lowest.is_finite() {
+            0.0
+        } else {
+            self.airborne_s + dt
+        };
         self.track = Track {
-            position: self.track.position + velocity.scale(dt),
+            position: self.track.position + velocity.scale(dt) + Vec3::new(0.0, shift, 0.0),
             velocity,
             points,
         };
         self.prev_rel = Some(*rel);
         self.track
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Feet standing still 0.9 m below the pelvis (heel and toe of both feet).
+    const STANDING: [[Vec3; 2]; 2] = [
+        [Vec3::new(-0.05, -0.9, 0.1), Vec3::new(0.15, -0.9, 0.1)],
+        [Vec3::new(-0.05, -0.9, -0.1), Vec3::new(0.15, -0.9, -0.1)],
+    ];
+
+    #[test]
+    fn a_tracker_that_has_lost_the_floor_takes_it_again_and_counts_it() {
+        let mut t = PelvisTracker::new(TrackerParams::default());
+        t.reset(&STANDING);
+        let dt = 1.0 / 240.0;
+        // An integration gone wrong: the pelvis is thrown 1 m up at rest, so no point is near
+        // the floor while the feet stand still.
+        t.track.position.y += 1.0;
+        let mut first_contact = None;
+        for k in 0..240 {
+            let track = t.update(&STANDING, Vec3::ZERO, dt);
+            if first_contact.is_none() && track.foot_contact(0) {
+                first_contact = Some(k as f32 * dt);
+            }
+        }
+        let since = first_contact.expect("the floor is taken again");
+        let limit = TrackerParams::default().max_airborne_s;
+        assert!(
+            since > limit - 2.0 * dt && since < limit + 3.0 * dt,
+            "{since} s"
+        );
+        assert_eq!(t.reanchored(), 1);
+        assert!((t.track().position.y - 0.9).abs() < 0.01, "{:?}", t.track());
+    }
+
+    #[test]
+    fn a_short_flight_is_integrated_not_reanchored() {
+        let mut t = PelvisTracker::new(TrackerParams::default());
+        t.reset(&STANDING);
+        let dt = 1.0 / 240.0;
+        // 0.12 s of flight: the feet 5 cm up relative to the pelvis, then back.
+        let lifted = STANDING.map(|f| f.map(|p| Vec3::new(p.x, p.y + 0.05, p.z)));
+        for _ in 0..29 {
+            t.update(&lifted, Vec3::ZERO, dt);
+        }
+        for _ in 0..60 {
+            t.update(&STANDING, Vec3::ZERO, dt);
+        }
+        assert_eq!(t.reanchored(), 0);
     }
 }
