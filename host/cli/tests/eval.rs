@@ -41,15 +41,29 @@ fn stride_beats_vqf_on_broad() {
     let v: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(&json).expect("json")).expect("valid JSON");
     let mean = |f: &str, k: &str| v["filters"][f]["mean"][k].as_f64().unwrap_or(f64::NAN);
-    // The peer, measured with the Python vqf package by the project: 2.45° / 0.67°. Our run of
-    // vqf-rs must agree (this validates the metric).
+    let without = |f: &str, k: &str| {
+        v["filters_without_delay"][f]["mean"][k]
+            .as_f64()
+            .unwrap_or(f64::NAN)
+    };
+    // The peer as published (no latency correction), measured with the Python vqf package by
+    // the project: 2.45° / 0.67°. Our run of vqf-rs must agree (this validates the metric).
     assert!(
-        (mean("vqf-9d", "total") - 2.45).abs() < 0.05,
+        (without("vqf-9d", "total") - 2.45).abs() < 0.05,
         "vqf-9d {}",
-        mean("vqf-9d", "total")
+        without("vqf-9d", "total")
     );
-    assert!((mean("vqf-9d", "inclination") - 0.67).abs() < 0.02);
-    // The goals.
+    assert!((without("vqf-9d", "inclination") - 0.67).abs() < 0.02);
+    // The latency correction is given to VQF as to stride: it helps both.
+    for f in ["stride-9d", "vqf-9d", "vqf-6d"] {
+        assert!(
+            mean(f, "total") < without(f, "total"),
+            "{f}: {} with the correction, {} without",
+            mean(f, "total"),
+            without(f, "total")
+        );
+    }
+    // The goals, like for like (every filter with the same correction).
     assert!(
         mean("stride-9d", "total") <= 2.2,
         "stride-9d total {}",
@@ -64,17 +78,19 @@ fn stride_beats_vqf_on_broad() {
             mean(f, "inclination")
         );
     }
-    // The latency the data show is the one stride assumes for BROAD's sensor.
+    // By default each trial's correction is the latency its data show (3.8–4.1 ms on BROAD).
     let lat = v["sensor_latency_ms"]["estimated_per_trial"]
         .as_object()
         .expect("latency per trial");
     assert_eq!(lat.len(), 22);
-    let used = v["sensor_latency_ms"]["used_by_stride"]
-        .as_f64()
-        .unwrap_or(f64::NAN);
+    assert_eq!(v["sensor_latency_ms"]["asked"], "measured");
     for (name, d) in lat {
         let d = d.as_f64().unwrap_or(f64::NAN);
-        assert!((d - used).abs() < 0.5, "{name}: {d} ms vs {used} ms");
+        let used = v["sensor_latency_ms"]["used_per_trial"][name]
+            .as_f64()
+            .unwrap_or(f64::NAN);
+        assert_eq!(d, used, "{name}");
+        assert!((3.5..4.5).contains(&d), "{name}: {d} ms");
     }
     let trials = v["filters"]["stride-9d"]["trials"]
         .as_object()
@@ -108,6 +124,58 @@ fn stride_beats_vqf_on_broad() {
         assert!(est
             .join(format!("24_disturbed_tapping_A.{f}.csv"))
             .is_file());
+    }
+    let _ = std::fs::remove_dir_all(&out_dir);
+}
+
+#[test]
+fn a_fixed_sensor_delay_is_given_to_every_filter_and_zero_is_none() {
+    let Some(dir) = broad() else { return };
+    let out_dir = tmp("broad-delay");
+    let run = |ms: &str| -> serde_json::Value {
+        let json = out_dir.join(format!("broad-{ms}.json"));
+        let out = stride()
+            .args(["eval", "orientation", "--broad"])
+            .arg(&dir)
+            .args(["--sensor-delay-ms", ms, "--json"])
+            .arg(&json)
+            .output()
+            .expect("runs");
+        succeeded(&out);
+        serde_json::from_str(&std::fs::read_to_string(&json).expect("json")).expect("valid JSON")
+    };
+    let none = run("0");
+    for f in ["stride-9d", "stride-6d", "vqf-9d", "vqf-6d"] {
+        assert_eq!(
+            none["filters"][f]["mean"], none["filters_without_delay"][f]["mean"],
+            "{f}"
+        );
+    }
+    let fixed = run("4");
+    for d in fixed["sensor_latency_ms"]["used_per_trial"]
+        .as_object()
+        .expect("per trial")
+        .values()
+    {
+        assert_eq!(d.as_f64(), Some(4.0));
+    }
+    // VQF with the correction differs from VQF without it.
+    assert_ne!(
+        fixed["filters"]["vqf-9d"]["mean"],
+        fixed["filters_without_delay"]["vqf-9d"]["mean"]
+    );
+    for bad in ["-1", "nan", "1e9"] {
+        let out = stride()
+            .args(["eval", "orientation", "--broad"])
+            .arg(&dir)
+            .arg(format!("--sensor-delay-ms={bad}"))
+            .output()
+            .expect("runs");
+        let err = exited(&out, 2);
+        assert!(
+            err.contains("--sensor-delay-ms") && err.contains("milliseconds"),
+            "{err}"
+        );
     }
     let _ = std::fs::remove_dir_all(&out_dir);
 }

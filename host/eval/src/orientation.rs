@@ -36,10 +36,26 @@ pub const BROAD_SENSOR_DELAY_S: f32 = 0.004;
 
 /// The filter parameters for BROAD: the default tuning and BROAD's sensor latency.
 pub fn broad_params() -> FilterParams {
+    params_with_delay(f64::from(BROAD_SENSOR_DELAY_S))
+}
+
+/// The default tuning with a sensor latency of `delay_s`.
+fn params_with_delay(delay_s: f64) -> FilterParams {
     FilterParams {
-        sensor_delay: BROAD_SENSOR_DELAY_S,
+        sensor_delay: delay_s as f32,
         ..FilterParams::default()
     }
+}
+
+/// The latency correction every filter is given (`--sensor-delay-ms`).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub enum SensorDelay {
+    /// Each trial's own, as its data show ([`sensor_latency`]); none where it cannot be
+    /// measured.
+    #[default]
+    Measured,
+    /// The same for every trial, s (`0`: none).
+    Fixed(f64),
 }
 
 /// How late a trial's gyro samples are against its reference, s, read as point samples at their
@@ -155,17 +171,25 @@ impl Estimator for Stride {
     }
 }
 
-/// VQF via `vqf-rs` with its default parameters.
+/// VQF via `vqf-rs` with its default parameters; with a sensor latency, its estimate is carried
+/// that far ahead along the last gyro sample less VQF's bias estimate (body frame) — the
+/// correction stride's filter makes itself ([`FilterParams::sensor_delay`]).
 pub struct Vqf {
     f: vqf_rs::VQF,
     use_mag: bool,
+    delay_s: f64,
 }
 
 impl Vqf {
     pub fn new(nominal_dt: f64, use_mag: bool) -> Self {
+        Vqf::with_delay(nominal_dt, use_mag, 0.0)
+    }
+    /// VQF whose estimate is carried `delay_s` ahead.
+    pub fn with_delay(nominal_dt: f64, use_mag: bool, delay_s: f64) -> Self {
         Vqf {
             f: vqf_rs::VQF::new(nominal_dt, None, None, None),
             use_mag,
+            delay_s,
         }
     }
 }
@@ -182,11 +206,28 @@ impl Estimator for Vqf {
         } else {
             self.f.quat_6d()
         };
-        [q.0, q.1, q.2, q.3]
+        let q = [q.0, q.1, q.2, q.3];
+        if self.delay_s == 0.0 {
+            return q;
+        }
+        let (bias, _) = self.f.bias_estimate();
+        let turn = [0, 1, 2].map(|k| (gyr[k] - bias[k]) * self.delay_s);
+        mul(q, from_rotation_vector(turn))
     }
 }
 
-/// A new estimator by name.
+/// The unit quaternion of a rotation vector, rad.
+fn from_rotation_vector(v: [f64; 3]) -> Q {
+    let angle = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
+    if angle < 1e-12 {
+        return [1.0, 0.5 * v[0], 0.5 * v[1], 0.5 * v[2]];
+    }
+    let (s, c) = (0.5 * angle).sin_cos();
+    [c, v[0] / angle * s, v[1] / angle * s, v[2] / angle * s]
+}
+
+/// A new estimator by name, with BROAD's sensor latency for stride and none for VQF (each as
+/// published).
 pub fn estimator(filter: &str, nominal_dt: f64) -> Option<Box<dyn Estimator>> {
     Some(match filter {
         "stride-9d" => Box::new(Stride::new(true)),
@@ -197,10 +238,28 @@ pub fn estimator(filter: &str, nominal_dt: f64) -> Option<Box<dyn Estimator>> {
     })
 }
 
-/// Runs one filter over a trial; one estimate per sample.
-pub fn run_filter(filter: &str, trial: &Trial) -> Vec<Q> {
+/// A new estimator by name, every one given the sensor latency `delay_s`.
+pub fn estimator_with_delay(
+    filter: &str,
+    nominal_dt: f64,
+    delay_s: f64,
+) -> Option<Box<dyn Estimator>> {
+    let stride = |mag| -> Box<dyn Estimator> {
+        Box::new(Stride::with_params(params_with_delay(delay_s), mag))
+    };
+    Some(match filter {
+        "stride-9d" => stride(true),
+        "stride-6d" => stride(false),
+        "vqf-9d" => Box::new(Vqf::with_delay(nominal_dt, true, delay_s)),
+        "vqf-6d" => Box::new(Vqf::with_delay(nominal_dt, false, delay_s)),
+        _ => return None,
+    })
+}
+
+/// Runs one filter over a trial, given the sensor latency `delay_s`; one estimate per sample.
+pub fn run_filter(filter: &str, trial: &Trial, delay_s: f64) -> Vec<Q> {
     let dt = 1.0 / trial.sampling_rate;
-    match estimator(filter, dt) {
+    match estimator_with_delay(filter, dt, delay_s) {
         Some(mut f) => run(f.as_mut(), trial),
         None => vec![[f64::NAN; 4]; trial.len()],
     }
@@ -240,80 +299,120 @@ fn mean<'a>(errs: impl Iterator<Item = &'a TrialError>) -> Mean {
     }
 }
 
+/// Filter → trial → error.
+pub type Errors = BTreeMap<String, BTreeMap<String, TrialError>>;
+
 /// The evaluation's result.
 #[derive(Clone, Debug, Default)]
 pub struct Report {
-    /// Filter → trial → error.
-    pub trials: BTreeMap<String, BTreeMap<String, TrialError>>,
+    /// Filter → trial → error, every filter given the latency correction.
+    pub trials: Errors,
+    /// The same without it.
+    pub trials_without_delay: Errors,
     /// Group order and membership, from trials.json.
     pub groups: TrialGroups,
     /// Trial → the sensor latency its data show ([`sensor_latency`]), s.
     pub latency: BTreeMap<String, f64>,
+    /// Trial → the latency correction every filter was given, s.
+    pub delay: BTreeMap<String, f64>,
+    /// What was asked for.
+    pub delay_choice: SensorDelay,
+}
+
+fn filter_mean(errors: &Errors, filter: &str) -> Mean {
+    mean(errors.get(filter).into_iter().flat_map(|t| t.values()))
+}
+
+fn filter_group_mean(errors: &Errors, groups: &TrialGroups, filter: &str, group: &str) -> Mean {
+    let gs = &groups.trials;
+    mean(
+        errors
+            .get(filter)
+            .into_iter()
+            .flat_map(|t| t.iter())
+            .filter(|(name, _)| gs.get(*name).is_some_and(|g| g.iter().any(|x| x == group)))
+            .map(|(_, e)| e),
+    )
 }
 
 impl Report {
+    /// Mean over the trials, with the latency correction.
     pub fn mean(&self, filter: &str) -> Mean {
-        mean(self.trials.get(filter).into_iter().flat_map(|t| t.values()))
+        filter_mean(&self.trials, filter)
     }
-    /// Mean over the trials of `group` that were evaluated.
+    /// Mean over the trials of `group` that were evaluated, with the latency correction.
     pub fn group_mean(&self, filter: &str, group: &str) -> Mean {
-        let gs = &self.groups.trials;
-        mean(
-            self.trials
-                .get(filter)
-                .into_iter()
-                .flat_map(|t| t.iter())
-                .filter(|(name, _)| gs.get(*name).is_some_and(|g| g.iter().any(|x| x == group)))
-                .map(|(_, e)| e),
-        )
+        filter_group_mean(&self.trials, &self.groups, filter, group)
+    }
+    /// Mean over the trials, without the latency correction.
+    pub fn mean_without_delay(&self, filter: &str) -> Mean {
+        filter_mean(&self.trials_without_delay, filter)
+    }
+    /// Mean over the trials of `group`, without the latency correction.
+    pub fn group_mean_without_delay(&self, filter: &str, group: &str) -> Mean {
+        filter_group_mean(&self.trials_without_delay, &self.groups, filter, group)
     }
 
-    /// The JSON summary.
+    /// The JSON summary: `filters` with the latency correction (today's names), the same
+    /// without it in `filters_without_delay`, and the correction used.
     pub fn to_json(&self) -> serde_json::Value {
         use serde_json::{json, Map, Value};
         let e3 = |t: f64, h: f64, i: f64| json!({"total": t, "heading": h, "inclination": i});
-        let mut filters = Map::new();
-        for f in FILTERS {
-            let m = self.mean(f);
-            let mut groups = Map::new();
-            for g in &self.groups.groups {
-                let gm = self.group_mean(f, g);
-                if gm.trials > 0 {
-                    groups.insert(g.clone(), e3(gm.total, gm.heading, gm.inclination));
+        let filters = |errors: &Errors| {
+            let mut filters = Map::new();
+            for f in FILTERS {
+                let m = filter_mean(errors, f);
+                let mut groups = Map::new();
+                for g in &self.groups.groups {
+                    let gm = filter_group_mean(errors, &self.groups, f, g);
+                    if gm.trials > 0 {
+                        groups.insert(g.clone(), e3(gm.total, gm.heading, gm.inclination));
+                    }
                 }
+                let mut trials = Map::new();
+                for (name, e) in errors.get(f).into_iter().flatten() {
+                    trials.insert(name.clone(), e3(e.total, e.heading, e.inclination));
+                }
+                filters.insert(
+                    f.to_string(),
+                    json!({
+                        "mean": e3(m.total, m.heading, m.inclination),
+                        "groups": Value::Object(groups),
+                        "trials": Value::Object(trials),
+                    }),
+                );
             }
-            let mut trials = Map::new();
-            for (name, e) in self.trials.get(f).into_iter().flatten() {
-                trials.insert(name.clone(), e3(e.total, e.heading, e.inclination));
-            }
-            filters.insert(
-                f.to_string(),
-                json!({
-                    "mean": e3(m.total, m.heading, m.inclination),
-                    "groups": Value::Object(groups),
-                    "trials": Value::Object(trials),
-                }),
-            );
-        }
-        let latency: Map<String, Value> = self
-            .latency
-            .iter()
-            .map(|(t, d)| (t.clone(), json!(d * 1e3)))
-            .collect();
+            Value::Object(filters)
+        };
+        let ms = |m: &BTreeMap<String, f64>| -> Map<String, Value> {
+            m.iter().map(|(t, d)| (t.clone(), json!(d * 1e3))).collect()
+        };
+        let asked = match self.delay_choice {
+            SensorDelay::Measured => json!("measured"),
+            SensorDelay::Fixed(d) => json!(d * 1e3),
+        };
         json!({
             "sensor_latency_ms": {
-                "used_by_stride": (f64::from(BROAD_SENSOR_DELAY_S) * 1e6).round() / 1e3,
-                "estimated_per_trial": Value::Object(latency),
+                "asked": asked,
+                "used_per_trial": Value::Object(ms(&self.delay)),
+                "estimated_per_trial": Value::Object(ms(&self.latency)),
             },
             "metric": "BROAD: RMSE in degrees over samples with movement and a valid reference; q_err = q_est ⊗ q_ref⁻¹ in the earth frame; unweighted means over trials",
             "note_6d": "6D filters (stride-6d, vqf-6d): total and heading are after removing one constant heading offset per trial (circular mean of the heading error over the scored samples)",
-            "filters": Value::Object(filters),
+            "note_delay": "filters: every filter given the same latency correction (its estimate carried ahead by the latency along its bias-corrected rate); filters_without_delay: none",
+            "filters": filters(&self.trials),
+            "filters_without_delay": filters(&self.trials_without_delay),
         })
     }
 }
 
-/// Evaluates every trial in `dir` (with `dir/trials.json`); optionally writes the estimates.
-pub fn evaluate(dir: &Path, write_estimates: Option<&Path>) -> Result<Report, EvalError> {
+/// Evaluates every trial in `dir` (with `dir/trials.json`), every filter with the latency
+/// correction `delay` and without; optionally writes the estimates (with it).
+pub fn evaluate(
+    dir: &Path,
+    write_estimates: Option<&Path>,
+    delay: SensorDelay,
+) -> Result<Report, EvalError> {
     let groups = read_groups(&dir.join("trials.json"))?;
     let files = trial_files(dir)?;
     if let Some(out) = write_estimates {
@@ -335,7 +434,7 @@ pub fn evaluate(dir: &Path, write_estimates: Option<&Path>) -> Result<Report, Ev
                     loop {
                         let k = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
                         let Some(path) = files.get(k) else { break };
-                        out.push(evaluate_trial(path, write_estimates));
+                        out.push(evaluate_trial(path, write_estimates, delay));
                     }
                     out
                 })
@@ -348,33 +447,63 @@ pub fn evaluate(dir: &Path, write_estimates: Option<&Path>) -> Result<Report, Ev
     });
     let mut report = Report {
         groups,
+        delay_choice: delay,
         ..Default::default()
     };
     for r in results {
-        let (trial, errs, latency) = r?;
-        if let Some(d) = latency {
-            report.latency.insert(trial.clone(), d);
+        let r = r?;
+        if let Some(d) = r.latency {
+            report.latency.insert(r.trial.clone(), d);
         }
-        for (f, e) in errs {
-            report.trials.entry(f).or_default().insert(trial.clone(), e);
+        report.delay.insert(r.trial.clone(), r.delay_s);
+        for (f, with, without) in r.errors {
+            report
+                .trials
+                .entry(f.clone())
+                .or_default()
+                .insert(r.trial.clone(), with);
+            report
+                .trials_without_delay
+                .entry(f)
+                .or_default()
+                .insert(r.trial.clone(), without);
         }
     }
     Ok(report)
 }
 
-/// A trial's name, each filter's error and the sensor latency its data show.
-type TrialResult = (String, Vec<(String, TrialError)>, Option<f64>);
+/// One trial's result.
+struct TrialResult {
+    trial: String,
+    /// Each filter's error with the latency correction and without.
+    errors: Vec<(String, TrialError, TrialError)>,
+    /// The sensor latency its data show, s.
+    latency: Option<f64>,
+    /// The correction given, s.
+    delay_s: f64,
+}
 
-fn evaluate_trial(path: &Path, write_estimates: Option<&Path>) -> Result<TrialResult, EvalError> {
+fn evaluate_trial(
+    path: &Path,
+    write_estimates: Option<&Path>,
+    delay: SensorDelay,
+) -> Result<TrialResult, EvalError> {
     let trial = read_trial(path)?;
     let latency = sensor_latency(&trial);
-    let mut errs = Vec::new();
+    let delay_s = match delay {
+        SensorDelay::Measured => latency.unwrap_or(0.0),
+        SensorDelay::Fixed(d) => d,
+    };
+    let score = |est: &[Q], f: &str| trial_error(est, &trial.opt_quat, &trial.movement, is_6d(f));
+    let mut errors = Vec::new();
     for f in FILTERS {
-        let est = run_filter(f, &trial);
-        errs.push((
-            f.to_string(),
-            trial_error(&est, &trial.opt_quat, &trial.movement, is_6d(f)),
-        ));
+        let est = run_filter(f, &trial, delay_s);
+        let without = if delay_s == 0.0 {
+            score(&est, f)
+        } else {
+            score(&run_filter(f, &trial, 0.0), f)
+        };
+        errors.push((f.to_string(), score(&est, f), without));
         if let Some(dir) = write_estimates {
             let out: PathBuf = dir.join(format!("{}.{f}.csv", trial.name));
             write_csv(&out, &est).map_err(|source| EvalError::Io {
@@ -383,7 +512,12 @@ fn evaluate_trial(path: &Path, write_estimates: Option<&Path>) -> Result<TrialRe
             })?;
         }
     }
-    Ok((trial.name, errs, latency))
+    Ok(TrialResult {
+        trial: trial.name,
+        errors,
+        latency,
+        delay_s,
+    })
 }
 
 fn write_csv(path: &Path, est: &[Q]) -> std::io::Result<()> {
@@ -448,22 +582,76 @@ pub fn table(r: &Report) -> String {
         let _ = write!(s, " {:>20}", cell(m.total, m.heading, m.inclination));
     }
     let _ = writeln!(s);
+    let delays: Vec<f64> = r.delay.values().map(|d| d * 1e3).collect();
+    let given = match r.delay_choice {
+        SensorDelay::Measured => {
+            let (lo, hi) = range(&delays);
+            format!("each trial's own latency as its data show it, {lo:.2}–{hi:.2} ms (none where it cannot be measured)")
+        }
+        SensorDelay::Fixed(d) => format!("{:.2} ms", d * 1e3),
+    };
+    let _ = writeln!(
+        s,
+        "Every filter above is given the same latency correction, its estimate carried ahead along its bias-corrected rate by {given}."
+    );
+    let _ = writeln!(s, "Without it (0 ms), and the difference it makes:");
+    let _ = write!(s, "{:<46}", "");
+    for f in FILTERS {
+        let _ = write!(s, " {f:>20}");
+    }
+    let _ = writeln!(s);
+    let rows: Vec<(String, Option<&String>)> = r
+        .groups
+        .groups
+        .iter()
+        .filter(|g| r.group_mean(FILTERS[0], g).trials > 0)
+        .map(|g| (format!("[{g}]"), Some(g)))
+        .chain([("mean".to_string(), None)])
+        .collect();
+    for (label, g) in rows {
+        let _ = write!(s, "{label:<46}");
+        for f in FILTERS {
+            let m = match g {
+                Some(g) => r.group_mean_without_delay(f, g),
+                None => r.mean_without_delay(f),
+            };
+            let _ = write!(s, " {:>20}", cell(m.total, m.heading, m.inclination));
+        }
+        let _ = writeln!(s);
+    }
+    let _ = write!(s, "{:<46}", "mean, with − without");
+    for f in FILTERS {
+        let (a, b) = (r.mean(f), r.mean_without_delay(f));
+        let _ = write!(
+            s,
+            " {:>20}",
+            cell(
+                a.total - b.total,
+                a.heading - b.heading,
+                a.inclination - b.inclination
+            )
+        );
+    }
+    let _ = writeln!(s);
     let lat: Vec<f64> = r.latency.values().map(|d| d * 1e3).collect();
     if !lat.is_empty() {
-        let (lo, hi) = lat
-            .iter()
-            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &d| {
-                (a.min(d), b.max(d))
-            });
+        let (lo, hi) = range(&lat);
         let _ = writeln!(
             s,
-            "Sensor latency the data show (gyro vs reference rate): mean {:.2} ms, {lo:.2}–{hi:.2} ms over {} trials; stride uses {:.2} ms, VQF none.",
+            "Sensor latency the data show (gyro vs reference rate): mean {:.2} ms, {lo:.2}–{hi:.2} ms over {} trials.",
             lat.iter().sum::<f64>() / lat.len() as f64,
             lat.len(),
-            BROAD_SENSOR_DELAY_S * 1e3
         );
     }
     s
+}
+
+/// The smallest and largest of `v`.
+fn range(v: &[f64]) -> (f64, f64) {
+    v.iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &d| {
+            (a.min(d), b.max(d))
+        })
 }
 
 #[cfg(test)]

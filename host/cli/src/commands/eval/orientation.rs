@@ -3,12 +3,14 @@
 use super::{cli_error, write_json};
 use crate::commands::CliError;
 use std::path::PathBuf;
-use stride_eval::orientation::{evaluate, table};
+use stride_eval::orientation::{evaluate, table, SensorDelay};
 
-/// Orientation filters on BROAD: stride 9D/6D against VQF (vqf-rs, default parameters).
+/// Orientation filters on BROAD: stride 9D/6D against VQF (vqf-rs, default parameters), every
+/// filter with the same latency correction and without it.
 ///
 /// Example:
 ///   stride eval orientation --broad ../shared/data/broad --json broad.json
+///   stride eval orientation --broad ../shared/data/broad --sensor-delay-ms 0
 #[derive(clap::Args, Debug)]
 #[command(verbatim_doc_comment)]
 pub struct OrientationArgs {
@@ -21,11 +23,37 @@ pub struct OrientationArgs {
     /// Write each filter's estimate per trial as <trial>.<filter>.csv (w,x,y,z) into this folder.
     #[arg(long)]
     pub write_estimates: Option<PathBuf>,
+    /// The latency correction given to every filter alike, ms (each filter's estimate carried
+    /// that far ahead along its bias-corrected rate; 0: none). Default: each trial's own, as
+    /// its data show it. The table also gives every filter without it.
+    #[arg(long, value_name = "MS", value_parser = delay_ms)]
+    pub sensor_delay_ms: Option<f64>,
+}
+
+/// The largest latency correction taken, ms (a sensor's filter delay is a few ms).
+const MAX_DELAY_MS: f64 = 100.0;
+
+/// `--sensor-delay-ms`: finite, 0 to [`MAX_DELAY_MS`].
+fn delay_ms(s: &str) -> Result<f64, String> {
+    let v: f64 = s
+        .trim()
+        .parse()
+        .map_err(|_| format!("{s:?} is not a latency: give milliseconds, 0 to {MAX_DELAY_MS}"))?;
+    if !(v.is_finite() && (0.0..=MAX_DELAY_MS).contains(&v)) {
+        return Err(format!(
+            "{s:?} is not a latency: give milliseconds, 0 to {MAX_DELAY_MS}"
+        ));
+    }
+    Ok(v)
 }
 
 /// Runs `eval orientation`: the table, and the JSON where asked.
 pub(super) fn run(a: OrientationArgs) -> Result<(), CliError> {
-    let report = evaluate(&a.broad, a.write_estimates.as_deref()).map_err(cli_error)?;
+    let delay = match a.sensor_delay_ms {
+        Some(ms) => SensorDelay::Fixed(ms * 1e-3),
+        None => SensorDelay::Measured,
+    };
+    let report = evaluate(&a.broad, a.write_estimates.as_deref(), delay).map_err(cli_error)?;
     print!("{}", table(&report));
     if let Some(path) = &a.json {
         write_json(path, &report.to_json())?;
