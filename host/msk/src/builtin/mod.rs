@@ -33,6 +33,10 @@ use segments::{masses, polyfit, Dims, MassProps};
 pub use stride_core::body::anthropometry::MeasuredDimensions;
 use stride_core::body::{plausible_height, plausible_mass, HEIGHT_RANGE_M, MASS_RANGE_KG};
 
+/// The measured dimensions a subject may give, m, inclusive (0: not measured, scaled from
+/// height); the longest, a hip height, stays well under 1.5 m on a 2.5 m person.
+pub const DIMENSION_RANGE_M: (f64, f64) = (0.0, 1.5);
+
 /// Who the model is scaled to.
 #[derive(Clone, Copy, Debug)]
 pub struct Subject {
@@ -60,7 +64,11 @@ pub enum SubjectError {
     Height(f64),
     #[error("mass {0} kg is outside {lo}–{hi} kg", lo = MASS_RANGE_KG.0, hi = MASS_RANGE_KG.1)]
     Mass(f64),
-    #[error("measured {0} = {1} m is not a plausible length (0–1.5 m)")]
+    #[error(
+        "measured {0} = {1} m is not a plausible length ({lo}–{hi} m)",
+        lo = DIMENSION_RANGE_M.0,
+        hi = DIMENSION_RANGE_M.1
+    )]
     Dimension(&'static str, f64),
 }
 
@@ -81,7 +89,8 @@ impl Subject {
             ("hip_width", d.hip_width),
             ("shoulder_width", d.shoulder_width),
         ] {
-            if !(v.is_finite() && (0.0..=1.5).contains(&v)) {
+            let (lo, hi) = DIMENSION_RANGE_M;
+            if !(v.is_finite() && (lo as f32..=hi as f32).contains(&v)) {
                 return Err(SubjectError::Dimension(n, v as f64));
             }
         }
