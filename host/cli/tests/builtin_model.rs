@@ -572,9 +572,9 @@ fn cli_writes_a_model_that_reads_back_and_rejects_bad_subjects() {
         .arg(&out)
         .output()
         .expect("runs");
-    assert_eq!(bad.status.code(), Some(1));
+    assert_eq!(bad.status.code(), Some(2));
     assert!(
-        String::from_utf8_lossy(&bad.stderr).contains("height 17.2"),
+        String::from_utf8_lossy(&bad.stderr).contains("\"17.2\" is not a body height"),
         "{}",
         String::from_utf8_lossy(&bad.stderr)
     );

@@ -423,27 +423,26 @@ fn the_ceiling_with_every_coordinate_from_the_optical_ik_is_the_reference() {
 
 #[test]
 fn contact_criterion_options_out_of_range_are_refused_naming_the_option() {
-    for (args, want) in [
-        (&["--contact-exponent", "4"][..], "--contact-exponent 4"),
-        (&["--contact-strength", "0"][..], "--contact-strength 0"),
-        (&["--residual-weight=-1"][..], "--residual-weight -1"),
-        (
-            &["--friction-edge-weight", "inf"][..],
-            "--friction-edge-weight inf",
-        ),
-        (&["--contact-speed", "0"][..], "--contact-speed 0"),
-        (&["--limb-axial-weight=-1"][..], "--limb-axial-weight -1"),
-        (&["--contact-continuity", "0"][..], "--contact-continuity 0"),
+    for (option, value) in [
+        ("--contact-exponent", "4"),
+        ("--contact-strength", "0"),
+        ("--residual-weight", "-1"),
+        ("--friction-edge-weight", "inf"),
+        ("--contact-speed", "0"),
+        ("--limb-axial-weight", "-1"),
+        ("--contact-continuity", "0"),
     ] {
         let out = std::process::Command::new(env!("CARGO_BIN_EXE_stride"))
             .args(["eval", "kinetics", "--trial", "no_such_trial.toml"])
-            .args(args)
+            .arg(format!("{option}={value}"))
             .output()
             .expect("runs stride");
         let err = String::from_utf8_lossy(&out.stderr);
+        // Bad usage, refused before the trial is looked for.
+        assert_eq!(out.status.code(), Some(2), "{option}={value}: {err}");
         assert!(
-            !out.status.success() && err.contains(want),
-            "{args:?}: {err}"
+            err.contains(option) && err.contains(&format!("\"{value}\" is not")),
+            "{option}={value}: {err}"
         );
     }
 }

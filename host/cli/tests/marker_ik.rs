@@ -203,7 +203,7 @@ fn stride_ik_writes_a_coordinates_file_and_names_what_it_cannot_solve() {
         .output()
         .expect("runs");
     let err = common::exited(&out, 2);
-    assert!(err.contains("\"heavy\" is not a number"), "{err}");
+    assert!(err.contains("A: \"heavy\" is not a weight"), "{err}");
 
     let Some(d) = stride_lab::testdata::shared_data("opensim/gait2392") else {
         return;

@@ -1,7 +1,7 @@
 //! `stride analyze`: musculoskeletal analysis of a trial with an OpenSim model — inverse dynamics
 //! and muscle recruitment, writing OpenSim-compatible results.
 
-use super::CliError;
+use super::{values, CliError};
 use std::io::Write;
 use std::path::{Path, PathBuf};
 use stride_lab::formats::storage::Table;
@@ -55,19 +55,19 @@ pub struct Args {
     #[arg(long)]
     pub external_loads: Option<PathBuf>,
     /// Low-pass cut-off for the coordinates, Hz (OpenSim's lowpass_cutoff_frequency_for_coordinates).
-    #[arg(long)]
+    #[arg(long, value_parser = values::cutoff_hz)]
     pub lowpass_hz: Option<f64>,
     /// First time to analyse (s).
-    #[arg(long)]
+    #[arg(long, value_parser = values::time_s)]
     pub start: Option<f64>,
     /// Last time to analyse (s).
-    #[arg(long)]
+    #[arg(long, value_parser = values::time_s)]
     pub end: Option<f64>,
     /// Exponent p of the criterion Σ (f/F0)^p: 2 or 3.
-    #[arg(long, default_value_t = 3, value_parser = clap::value_parser!(u32).range(2..=3))]
+    #[arg(long, default_value_t = 3, value_parser = values::exponent)]
     pub exponent: u32,
     /// Minimum muscle activation (default: each muscle's min_control).
-    #[arg(long)]
+    #[arg(long, value_parser = values::activation)]
     pub min_activation: Option<f64>,
     /// Muscle force = activation × max isometric force (OpenSim's use_muscle_physiology=false).
     #[arg(long)]
@@ -80,7 +80,7 @@ pub struct Args {
     #[arg(long, default_value = "power", value_parser = ["power", "soc"])]
     pub cone: String,
     /// Worker threads (frames are split between them).
-    #[arg(long, default_value_t = 1)]
+    #[arg(long, default_value_t = 1, value_parser = values::threads)]
     pub threads: usize,
     /// Output folder.
     #[arg(long)]
@@ -130,13 +130,6 @@ pub fn run_analysis(a: &Args, threads: usize) -> Result<Analysis, CliError> {
     if let (Some(s), Some(e)) = (a.start, a.end) {
         if s > e {
             return Err(CliError::Failed(format!("--start {s} is after --end {e}")));
-        }
-    }
-    if let Some(m) = a.min_activation {
-        if !(0.0..1.0).contains(&m) {
-            return Err(CliError::Failed(format!(
-                "--min-activation {m} must be in [0, 1)"
-            )));
         }
     }
     let model = Model::from_file(model_path).map_err(invalid)?;

@@ -3,7 +3,7 @@
 //! tests).
 
 use super::analyze::{run_analysis, Args as AnalyzeArgs};
-use super::CliError;
+use super::{values, CliError};
 use std::path::PathBuf;
 
 /// Benchmarks.
@@ -37,10 +37,10 @@ pub struct BenchQemu {
     )]
     pub firmware: PathBuf,
     /// Seconds of simulated walking (1 s standing first).
-    #[arg(long, default_value_t = 10.0)]
+    #[arg(long, default_value_t = 10.0, value_parser = values::bench_walk_s)]
     pub seconds: f64,
     /// Repetitions (the best is reported).
-    #[arg(long, default_value_t = 3)]
+    #[arg(long, default_value_t = 3, value_parser = values::repeat)]
     pub repeat: usize,
     /// Print the figures as JSON.
     #[arg(long)]
@@ -50,12 +50,6 @@ pub struct BenchQemu {
 /// `stride bench qemu`.
 #[cfg(feature = "sim")]
 fn bench_qemu(b: &BenchQemu) -> Result<(), CliError> {
-    if !(b.seconds >= 2.0 && b.seconds <= 600.0) {
-        return Err(CliError::Failed(format!(
-            "--seconds {} out of range (2 to 600)",
-            b.seconds
-        )));
-    }
     let scenario = stride_sim::Scenario::walk_after(1.0, b.seconds, 5);
     // Generous: a broken tunnel fails on its own idle timeout long before.
     let timeout = std::time::Duration::from_secs_f64(120.0 + 60.0 * b.seconds);
@@ -127,7 +121,7 @@ pub struct BenchAnalyze {
     #[command(flatten)]
     pub analyze: AnalyzeArgs,
     /// Repetitions (the best is reported).
-    #[arg(long, default_value_t = 5)]
+    #[arg(long, default_value_t = 5, value_parser = values::repeat)]
     pub repeat: usize,
     /// OpenSim's timings.json (keys id_ik and so_ik_p3_nophys, field wall_run_s) to compare with.
     #[arg(long)]

@@ -1,6 +1,6 @@
 //! `stride demo`: simulated walking through the hub's code, over the wire protocol, into the host.
 
-use super::CliError;
+use super::{values, CliError};
 use std::path::PathBuf;
 use stride_host::demo;
 use stride_host::stream::describe_losses;
@@ -15,10 +15,10 @@ use stride_sim::Scenario;
 #[command(verbatim_doc_comment)]
 pub struct Args {
     /// Seconds of simulated time (2 s standing in N-pose, then walking).
-    #[arg(long, default_value_t = 20.0)]
+    #[arg(long, default_value_t = 20.0, value_parser = values::simulated_s)]
     pub seconds: f64,
     /// Seed of the sensors' noise and bias.
-    #[arg(long, default_value_t = 1)]
+    #[arg(long, default_value_t = 1, value_parser = values::seed)]
     pub seed: u64,
     /// Run the hub firmware image under QEMU instead of in process.
     #[arg(long)]
@@ -29,12 +29,6 @@ pub struct Args {
 }
 
 pub fn run(a: Args) -> Result<(), CliError> {
-    if !(a.seconds > 2.5 && a.seconds <= 3600.0) {
-        return Err(CliError::Failed(format!(
-            "--seconds {} out of range (2.5 to 3600)",
-            a.seconds
-        )));
-    }
     let scenario = Scenario::walk(a.seconds, a.seed);
     let r =
         demo::run(&scenario, a.firmware.as_deref()).map_err(|e| CliError::Failed(e.to_string()))?;

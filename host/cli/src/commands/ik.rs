@@ -1,6 +1,6 @@
 //! `stride ik`: marker inverse kinematics of a `.trc` or `.c3d` on an OpenSim model.
 
-use super::CliError;
+use super::{values, CliError};
 use std::path::PathBuf;
 use stride_msk::ik::{solve, MarkerIkSettings};
 use stride_msk::Model;
@@ -35,11 +35,11 @@ pub struct Args {
     #[arg(long)]
     pub trial: Option<PathBuf>,
     /// A marker's weight, NAME=W (repeatable; after the trial's).
-    #[arg(long, value_parser = parse_pair)]
+    #[arg(long, value_parser = values::marker_weight)]
     pub weight: Vec<(String, f64)>,
     /// A coordinate held at a value, COORD=VALUE in degrees or m (repeatable; after the
     /// trial's).
-    #[arg(long, value_parser = parse_pair)]
+    #[arg(long, value_parser = values::held_coordinate)]
     pub fixed: Vec<(String, f64)>,
     /// Output file (default: the marker file's name with _ik.mot).
     #[arg(short, long)]
@@ -51,20 +51,6 @@ pub struct Args {
     /// Print a JSON summary.
     #[arg(long)]
     pub json: bool,
-}
-
-fn parse_pair(s: &str) -> Result<(String, f64), String> {
-    let (name, value) = s
-        .split_once('=')
-        .ok_or_else(|| format!("{s:?}: expected NAME=VALUE"))?;
-    let v: f64 = value
-        .trim()
-        .parse()
-        .map_err(|_| format!("{s:?}: {value:?} is not a number"))?;
-    if !v.is_finite() {
-        return Err(format!("{s:?}: {value:?} is not a finite number"));
-    }
-    Ok((name.trim().to_string(), v))
 }
 
 pub fn run(a: Args) -> Result<(), CliError> {
@@ -94,14 +80,7 @@ pub fn run(a: Args) -> Result<(), CliError> {
         weights.extend(s.ik.weights.clone());
         fixed.extend(s.ik.fixed.clone());
     }
-    for (n, w) in &a.weight {
-        if *w < 0.0 {
-            return Err(CliError::Failed(format!(
-                "--weight {n}={w}: a weight is ≥ 0"
-            )));
-        }
-        weights.insert(n.clone(), *w);
-    }
+    weights.extend(a.weight.iter().cloned());
     fixed.extend(a.fixed.iter().cloned());
     let (settings, unknown) = MarkerIkSettings::from_user(&model, &weights, &fixed);
     if let Some(n) = unknown.first() {

@@ -1,8 +1,8 @@
 //! `stride import`: other systems' recordings as stride recordings.
 
-use super::CliError;
+use super::{values, CliError};
 use std::path::PathBuf;
-use stride_core::body::BodyDimensions;
+use stride_core::body::{BodyDimensions, HEIGHT_RANGE_M, MASS_RANGE_KG};
 use stride_core::protocol::{encode, DeviceInfo, HubMessage, MAX_WIRE, PROTOCOL_VERSION};
 use stride_lab::formats::bvh::{self, Bvh};
 
@@ -44,10 +44,10 @@ pub struct BvhArgs {
     #[arg(long, default_value = "cm", value_parser = ["cm", "m", "mm", "in"])]
     pub units: String,
     /// Body mass, kg (BVH does not hold it; needed for kinetics).
-    #[arg(long)]
+    #[arg(long, value_parser = values::mass_kg_f32)]
     pub mass: Option<f32>,
     /// Body height, m (default: from the skeleton's rest pose).
-    #[arg(long)]
+    #[arg(long, value_parser = values::height_m_f32)]
     pub height: Option<f32>,
     /// Print a JSON summary.
     #[arg(long)]
@@ -84,8 +84,9 @@ fn run_bvh(a: BvhArgs) -> Result<(), CliError> {
     if let Some(m) = a.mass {
         if !body.is_plausible() {
             return Err(CliError::Failed(format!(
-                "height {height:.2} m / mass {m} kg is not a human body (0.5–2.5 m, 10–300 kg); \
-                 check --units or give --height"
+                "height {height:.2} m / mass {m} kg is not a human body ({}–{} m, {}–{} kg); \
+                 check --units or give --height",
+                HEIGHT_RANGE_M.0, HEIGHT_RANGE_M.1, MASS_RANGE_KG.0, MASS_RANGE_KG.1
             )));
         }
     }

@@ -1,6 +1,6 @@
 //! `stride live`: watch a hub stream, with a status line; `stride record` shares the session.
 
-use super::CliError;
+use super::{values, CliError};
 use std::io::{IsTerminal, Write};
 use std::path::PathBuf;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -21,7 +21,7 @@ pub struct SourceArgs {
     #[arg(long)]
     pub tcp: Option<String>,
     /// Serial baud rate (240 Hz frames need ≥ 921600; ignored by USB CDC ports).
-    #[arg(long, default_value_t = 921_600)]
+    #[arg(long, default_value_t = 921_600, value_parser = values::baud)]
     pub baud: u32,
 }
 
@@ -42,13 +42,13 @@ impl SourceArgs {
 #[derive(clap::Args, Debug, Clone)]
 pub struct CommandArgs {
     /// Body height (m) to send before starting (with --mass).
-    #[arg(long, requires = "mass")]
+    #[arg(long, requires = "mass", value_parser = values::height_m_f32)]
     pub height: Option<f32>,
     /// Body mass (kg) to send before starting (with --height).
-    #[arg(long, requires = "height")]
+    #[arg(long, requires = "height", value_parser = values::mass_kg_f32)]
     pub mass: Option<f32>,
     /// Calibrate on an N-pose held from now for this many seconds.
-    #[arg(long, value_name = "SECONDS")]
+    #[arg(long, value_name = "SECONDS", value_parser = values::calibration_s)]
     pub calibrate: Option<f64>,
     /// Do not send Start (the hub is already streaming).
     #[arg(long)]
@@ -57,7 +57,7 @@ pub struct CommandArgs {
     #[arg(long)]
     pub keep_streaming: bool,
     /// End after this many seconds (default: until Ctrl-C or the stream ends).
-    #[arg(long)]
+    #[arg(long, value_parser = values::seconds)]
     pub seconds: Option<f64>,
 }
 
@@ -176,21 +176,18 @@ pub fn session<W: Write>(
         seq = seq.wrapping_add(1);
         writer.sent(&bytes, us()).map_err(rec_io)
     };
+    // The window is within values::calibration_s's range (the option's, or the key's 1 s).
     let calibrate = |window_s: f64| HostMessage::Calibrate {
         // A start in the past means "now" to the hub.
         start_us: 0,
-        window_us: (window_s.clamp(0.05, 60.0) * 1e6) as u32,
+        window_us: (window_s * 1e6) as u32,
     };
+    // Each within its range (values::height_m_f32, values::mass_kg_f32).
     if let (Some(h), Some(m)) = (cmds.height, cmds.mass) {
         let body = BodyDimensions {
             height_m: h,
             mass_kg: m,
         };
-        if !body.is_plausible() {
-            return Err(CliError::Failed(format!(
-                "--height {h} m / --mass {m} kg is not a human body (0.5–2.5 m, 10–300 kg)"
-            )));
-        }
         send(&mut link, writer, HostMessage::SetBodyDimensions(body))?;
     }
     if let Some(w) = cmds.calibrate {

@@ -1,4 +1,5 @@
-//! The `stride` command line: one module per subcommand.
+//! The `stride` command line: one module per subcommand, and [`values`], the quantities of
+//! their numeric options as value parsers.
 //!
 //! Exit codes: 0 success; 1 an error (file, network, firmware); 2 bad usage; 3 the input was read
 //! but is not valid stride data (another protocol version, nothing decodable).
@@ -19,6 +20,7 @@ pub mod record;
 pub mod report;
 #[cfg(feature = "sim")]
 pub mod simulate;
+pub mod values;
 
 use clap::{Parser, Subcommand};
 

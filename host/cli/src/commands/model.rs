@@ -1,6 +1,6 @@
 //! `stride model`: the built-in lower-limb model — write it as `.osim`, compare its moment arms.
 
-use super::CliError;
+use super::{values, CliError};
 use std::path::PathBuf;
 use stride_msk::builtin::{compare, lower_limb, writer, MeasuredDimensions, Subject};
 
@@ -21,25 +21,25 @@ pub enum What {
 #[derive(clap::Args, Debug, Clone)]
 pub struct SubjectArgs {
     /// Body height, m.
-    #[arg(long)]
+    #[arg(long, value_parser = values::height_m)]
     pub height: f64,
     /// Body mass, kg.
-    #[arg(long)]
+    #[arg(long, value_parser = values::mass_kg)]
     pub mass: f64,
     /// Foot length, m (else scaled from height).
-    #[arg(long)]
+    #[arg(long, value_parser = values::body_length_m)]
     pub foot_length: Option<f64>,
     /// Floor to the hip joint centre, m.
-    #[arg(long)]
+    #[arg(long, value_parser = values::body_length_m)]
     pub hip_height: Option<f64>,
     /// Floor to the knee joint centre, m.
-    #[arg(long)]
+    #[arg(long, value_parser = values::body_length_m)]
     pub knee_height: Option<f64>,
     /// Floor to the ankle joint centre, m.
-    #[arg(long)]
+    #[arg(long, value_parser = values::body_length_m)]
     pub ankle_height: Option<f64>,
     /// Between the hip joint centres, m.
-    #[arg(long)]
+    #[arg(long, value_parser = values::body_length_m)]
     pub hip_width: Option<f64>,
 }
 

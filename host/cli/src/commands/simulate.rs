@@ -1,6 +1,6 @@
 //! `stride simulate`: a simulated hub to connect `stride live` or `stride record` to.
 
-use super::CliError;
+use super::{values, CliError};
 use std::io::Write;
 use std::net::TcpListener;
 use std::path::PathBuf;
@@ -29,10 +29,10 @@ pub struct Args {
     #[arg(long)]
     pub serve: String,
     /// Seconds of simulated time.
-    #[arg(long, default_value_t = 60.0)]
+    #[arg(long, default_value_t = 60.0, value_parser = values::simulated_s)]
     pub seconds: f64,
     /// Seed of the sensors' noise and bias.
-    #[arg(long, default_value_t = 1)]
+    #[arg(long, default_value_t = 1, value_parser = values::seed)]
     pub seed: u64,
     /// Not in real time: samples as fast as the client reads (in process), ticks as fast as the
     /// firmware runs under QEMU (--firmware).
@@ -47,12 +47,6 @@ pub struct Args {
 }
 
 pub fn run(a: Args) -> Result<(), CliError> {
-    if !(a.seconds > 2.5 && a.seconds <= 3600.0) {
-        return Err(CliError::Failed(format!(
-            "--seconds {} out of range (2.5 to 3600)",
-            a.seconds
-        )));
-    }
     let l = TcpListener::bind(&a.serve)
         .map_err(|e| CliError::Failed(format!("cannot listen on {}: {e}", a.serve)))?;
     let addr = l

@@ -2,7 +2,7 @@
 //! forces; its pipeline options are shared with `eval corpus`.
 
 use super::{cli_error, print_notes, report_checks, TrialRun};
-use crate::commands::CliError;
+use crate::commands::{values, CliError};
 use std::path::PathBuf;
 use stride_eval::kinetics::EvalChoices;
 use stride_host::kinetics::KineticsOptions;
@@ -35,17 +35,17 @@ pub struct KineticsPipeline {
     #[arg(long)]
     pub model: Option<PathBuf>,
     /// Low-pass cut-off for the fitted coordinates before differentiation, Hz.
-    #[arg(long, default_value_t = 6.0)]
+    #[arg(long, default_value_t = 6.0, value_parser = values::cutoff_hz)]
     pub lowpass_hz: f64,
     /// Contact activation with linear ramps starting at this fraction of the thresholds, e.g.
     /// 0.5 (default: on/off, as in the seed).
-    #[arg(long)]
+    #[arg(long, value_parser = values::ramp_fraction)]
     pub contact_ramp: Option<f64>,
     /// Continuity of the contact forces across frames: a time constant in seconds, e.g. 0.05,
     /// each contact actuator held towards its previous frame's force; `off`: the seed's
     /// per-frame criterion. Default: the low-pass filter's time constant, 1 / (2π · lowpass).
-    #[arg(long)]
-    pub contact_continuity: Option<String>,
+    #[arg(long, value_parser = values::time_constant_or_off)]
+    pub contact_continuity: Option<values::TimeConstant>,
     /// Differentiate the fitted coordinates twice for the accelerations instead of fitting them
     /// to the sensors' measured accelerations.
     #[arg(long)]
@@ -56,7 +56,7 @@ pub struct KineticsPipeline {
     /// Weight of the thighs' and shanks' orientation errors about their long axes in the
     /// orientation fit, relative to the other axes' 1 (OpenSense: 1). Below 1 the fit trusts a
     /// limb sensor's axial turn less, where soft tissue and registration err most.
-    #[arg(long, default_value_t = 1.0)]
+    #[arg(long, default_value_t = 1.0, value_parser = values::weight)]
     pub limb_axial_weight: f64,
     /// Fit the feet's subtalar joints to the foot and shank sensors instead of holding them at
     /// the model's default (the default holds them, as the trial's own IK does on gait2392)
@@ -102,13 +102,13 @@ pub struct KineticsPipeline {
     #[arg(long, value_enum, default_value_t = ContactFloor::Trial)]
     pub contact_floor: ContactFloor,
     /// Contact activation height above the floor, m (the seed: 0.03).
-    #[arg(long, default_value_t = 0.03)]
+    #[arg(long, default_value_t = 0.03, value_parser = values::contact_height_m)]
     pub contact_height: f64,
     /// Contact activation speed, m/s (the seed: 1.2).
-    #[arg(long, default_value_t = 1.2)]
+    #[arg(long, default_value_t = 1.2, value_parser = values::contact_speed_m_s)]
     pub contact_speed: f64,
     /// Strength of each contact actuator as a fraction of body weight.
-    #[arg(long, default_value_t = 0.3)]
+    #[arg(long, default_value_t = 0.3, value_parser = values::body_weights)]
     pub contact_strength: f64,
     /// How a foot's contact strength is shared: each `point` its own, times its activation (the
     /// seed), or each `foot` the strength of all its points, shared among the active ones.
@@ -116,14 +116,14 @@ pub struct KineticsPipeline {
     pub contact_share: ContactShare,
     /// The contact actuators' exponent in the recruitment criterion (2 or 3; default: the
     /// muscles' 3).
-    #[arg(long)]
+    #[arg(long, value_parser = values::exponent)]
     pub contact_exponent: Option<u32>,
     /// Weight of the pelvis residual actuators in the recruitment criterion (muscles and
     /// contacts: 1).
-    #[arg(long, default_value_t = 1.0)]
+    #[arg(long, default_value_t = 1.0, value_parser = values::positive_weight)]
     pub residual_weight: f64,
     /// Weight of the friction-pyramid edge actuators in the criterion (the normal one's: 1).
-    #[arg(long, default_value_t = 1.0)]
+    #[arg(long, default_value_t = 1.0, value_parser = values::positive_weight)]
     pub friction_edge_weight: f64,
 }
 
@@ -176,34 +176,22 @@ pub enum KneeAxisTurn {
 }
 
 impl KineticsPipeline {
-    /// The pipeline's options and the evaluation's choices these arguments ask for; an option
-    /// out of range is invalid data naming it.
+    /// The pipeline's options and the evaluation's choices these arguments ask for (each value
+    /// in its range already, by its value parser); options that contradict each other are
+    /// invalid data naming them.
     pub(super) fn options(&self) -> Result<(KineticsOptions, EvalChoices), CliError> {
         use stride_eval::kinetics;
         let mut opts = stride_host::kinetics::KineticsOptions {
             lowpass_hz: Some(self.lowpass_hz),
             ..Default::default()
         };
-        opts.contact.continuity_s = match self.contact_continuity.as_deref() {
-            Some("off") => None,
-            Some(text) => match text.parse::<f64>() {
-                Ok(tau) if tau.is_finite() && tau > 0.0 => Some(tau),
-                _ => {
-                    return Err(CliError::InvalidData(format!(
-                        "--contact-continuity {text}: a time constant > 0 s, or off"
-                    )))
-                }
-            },
+        // Each value is within its range already (the value parsers of crate::commands::values).
+        opts.contact.continuity_s = match self.contact_continuity {
+            Some(values::TimeConstant::Off) => None,
+            Some(values::TimeConstant::Seconds(tau)) => Some(tau),
             None => Some(1.0 / (2.0 * std::f64::consts::PI * self.lowpass_hz)),
         };
-        if let Some(r) = self.contact_ramp {
-            if !(0.0..1.0).contains(&r) {
-                return Err(CliError::InvalidData(format!(
-                    "--contact-ramp {r}: the ramp starts at a fraction of the thresholds in [0, 1)"
-                )));
-            }
-            opts.contact.ramp_start = Some(r);
-        }
+        opts.contact.ramp_start = self.contact_ramp;
         opts.contact.floor = {
             use stride_host::kinetics::contact::FloorLevel;
             match self.contact_floor {
@@ -213,59 +201,18 @@ impl KineticsPipeline {
                 ContactFloor::Point => FloorLevel::Point,
             }
         };
-        if !(self.contact_strength.is_finite() && self.contact_strength > 0.0) {
-            return Err(CliError::InvalidData(format!(
-                "--contact-strength {}: a fraction of body weight > 0",
-                self.contact_strength
-            )));
-        }
         opts.contact.strength_bw = self.contact_strength;
-        for (name, v) in [
-            ("--contact-height", self.contact_height),
-            ("--contact-speed", self.contact_speed),
-        ] {
-            if !(v.is_finite() && v > 0.0) {
-                return Err(CliError::InvalidData(format!(
-                    "{name} {v}: a threshold > 0"
-                )));
-            }
-        }
         opts.contact.height = self.contact_height;
         opts.contact.speed = self.contact_speed;
         opts.contact.share = match self.contact_share {
             ContactShare::Point => stride_host::kinetics::contact::StrengthShare::Point,
             ContactShare::Foot => stride_host::kinetics::contact::StrengthShare::Foot,
         };
-        if let Some(e) = self.contact_exponent {
-            if !matches!(e, 2 | 3) {
-                return Err(CliError::InvalidData(format!(
-                    "--contact-exponent {e}: the recruitment supports 2 and 3"
-                )));
-            }
-        }
         opts.contact.exponent = self.contact_exponent;
-        if !(self.residual_weight.is_finite() && self.residual_weight > 0.0) {
-            return Err(CliError::InvalidData(format!(
-                "--residual-weight {}: a weight > 0",
-                self.residual_weight
-            )));
-        }
         opts.residual_weight = self.residual_weight;
-        if !(self.friction_edge_weight.is_finite() && self.friction_edge_weight > 0.0) {
-            return Err(CliError::InvalidData(format!(
-                "--friction-edge-weight {}: a weight > 0",
-                self.friction_edge_weight
-            )));
-        }
         opts.contact.edge_weight = self.friction_edge_weight;
         opts.hub_total_force = self.hub_total_force;
         opts.landmark_registration = !self.n_pose_registration;
-        if !(self.limb_axial_weight.is_finite() && self.limb_axial_weight >= 0.0) {
-            return Err(CliError::InvalidData(format!(
-                "--limb-axial-weight {}: a weight ≥ 0",
-                self.limb_axial_weight
-            )));
-        }
         opts.ik.limb_axial_weight = self.limb_axial_weight;
         opts.ik.hold_subtalar = !self.fit_subtalar;
         {

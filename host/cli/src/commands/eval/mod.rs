@@ -13,7 +13,7 @@ pub mod grf;
 pub mod kinetics;
 pub mod orientation;
 
-use super::CliError;
+use super::{values, CliError};
 use std::path::{Path, PathBuf};
 use stride_eval::checks::Checks;
 use stride_eval::EvalError;
@@ -56,7 +56,7 @@ pub struct Outputs {
     #[arg(long)]
     pub write_curves: Option<PathBuf>,
     /// Seed of the virtual sensors' noise and bias.
-    #[arg(long, default_value_t = 1)]
+    #[arg(long, default_value_t = 1, value_parser = values::seed)]
     pub seed: u64,
     /// Fail (exit code 3) when a check warns: a prediction of nothing, a foot that never
     /// loads, a contact floor far from the stance feet, a body weight the plates contradict.
