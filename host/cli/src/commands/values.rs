@@ -9,7 +9,7 @@
 use stride_core::body::{HEIGHT_RANGE_M, MASS_RANGE_KG};
 use stride_msk::builtin::DIMENSION_RANGE_M;
 
-/// The longest session or time in one stride takes, s: 7 days.
+/// The longest session stride takes, and the latest time within one, s: 7 days.
 const WEEK_S: f64 = 7.0 * 24.0 * 3600.0;
 /// The largest weight of a term in a criterion or fit, relative to the others' 1.
 const MAX_WEIGHT: f64 = 1e6;
