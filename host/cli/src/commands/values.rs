@@ -307,6 +307,17 @@ pub fn cutoff_hz(text: &str) -> Result<f64, BadValue> {
     .parse(text)
 }
 
+/// `eval orientation --sensor-delay-ms`: a sensor's latency, 0 (none) to 100 ms (a sensor's
+/// filter delay is a few milliseconds).
+pub fn latency_ms(text: &str) -> Result<f64, BadValue> {
+    Real {
+        quantity: "a latency",
+        unit: "milliseconds (ms)",
+        range: (End::Incl(0.0), End::Incl(100.0)),
+    }
+    .parse(text)
+}
+
 /// `--min-activation`: a muscle activation, [`BELOW_ONE`].
 pub fn activation(text: &str) -> Result<f64, BadValue> {
     Real {

@@ -1,7 +1,7 @@
 //! `stride eval orientation`: the hub's orientation filter against VQF on BROAD.
 
 use super::{cli_error, write_json};
-use crate::commands::CliError;
+use crate::commands::{values, CliError};
 use std::path::PathBuf;
 use stride_eval::orientation::{evaluate, table, SensorDelay};
 
@@ -26,25 +26,8 @@ pub struct OrientationArgs {
     /// The latency correction given to every filter alike, ms (each filter's estimate carried
     /// that far ahead along its bias-corrected rate; 0: none). Default: each trial's own, as
     /// its data show it. The table also gives every filter without it.
-    #[arg(long, value_name = "MS", value_parser = delay_ms)]
+    #[arg(long, value_name = "MS", value_parser = values::latency_ms)]
     pub sensor_delay_ms: Option<f64>,
-}
-
-/// The largest latency correction taken, ms (a sensor's filter delay is a few ms).
-const MAX_DELAY_MS: f64 = 100.0;
-
-/// `--sensor-delay-ms`: finite, 0 to [`MAX_DELAY_MS`].
-fn delay_ms(s: &str) -> Result<f64, String> {
-    let v: f64 = s
-        .trim()
-        .parse()
-        .map_err(|_| format!("{s:?} is not a latency: give milliseconds, 0 to {MAX_DELAY_MS}"))?;
-    if !(v.is_finite() && (0.0..=MAX_DELAY_MS).contains(&v)) {
-        return Err(format!(
-            "{s:?} is not a latency: give milliseconds, 0 to {MAX_DELAY_MS}"
-        ));
-    }
-    Ok(v)
 }
 
 /// Runs `eval orientation`: the table, and the JSON where asked.
