@@ -190,27 +190,26 @@ mod tests {
         let w = walk_in(&q, &o, rate).expect("a 1 s cycle that closes");
         assert_eq!(w.cycle_frames, 100);
         assert_eq!(w.cycles, (WALK_IN_MIN_S / 1.0).ceil() as usize);
-        // The walk-in followed by the recording, as the motion's splines take them.
-        let seq: Vec<V3> = w
-            .frames
-            .iter()
-            .map(|f| f.1[Segment::Pelvis.index()])
-            .chain(o.iter().map(|f| f[Segment::Pelvis.index()]))
-            .collect();
-        let acc = |k: usize| (seq[k + 1] - seq[k] * 2.0 + seq[k - 1]).norm() * rate * rate;
-        let worst = (1..seq.len() - 1).map(acc).fold(0.0, f64::max);
+        // A segment's origin over the walk-in followed by the recording, as the motion's splines
+        // take them, and its largest acceleration there by second differences.
+        let origins = |seg: Segment| -> Vec<V3> {
+            let i = seg.index();
+            w.frames
+                .iter()
+                .map(|f| f.1[i])
+                .chain(o.iter().map(|f| f[i]))
+                .collect()
+        };
+        let peak = |p: &[V3]| {
+            (1..p.len() - 1)
+                .map(|k| (p[k + 1] - p[k] * 2.0 + p[k - 1]).norm() * rate * rate)
+                .fold(0.0, f64::max)
+        };
         // The recording's own: 0.5 m/s² forward, 3.2 m/s² of bob. A step of the 0.5 m/s that the
         // cycle gains would read 50 m/s² at each join.
+        let worst = peak(&origins(Segment::Pelvis));
         assert!(worst < 6.0, "largest pelvis acceleration {worst:.1} m/s²");
-        let foot: Vec<V3> = w
-            .frames
-            .iter()
-            .map(|f| f.1[Segment::RightFoot.index()])
-            .chain(o.iter().map(|f| f[Segment::RightFoot.index()]))
-            .collect();
-        let worst_foot = (1..foot.len() - 1)
-            .map(|k| (foot[k + 1] - foot[k] * 2.0 + foot[k - 1]).norm() * rate * rate)
-            .fold(0.0, f64::max);
+        let worst_foot = peak(&origins(Segment::RightFoot));
         assert!(
             worst_foot < 16.0,
             "largest foot acceleration {worst_foot:.1} m/s²"
