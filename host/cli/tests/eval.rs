@@ -30,6 +30,7 @@ fn stride_beats_vqf_on_broad() {
         .arg(&json)
         .arg("--write-estimates")
         .arg(&est)
+        .arg("--cross-validate")
         .output()
         .expect("runs");
     succeeded(&out);
@@ -63,9 +64,9 @@ fn stride_beats_vqf_on_broad() {
             without(f, "total")
         );
     }
-    // The goals, like for like (every filter with the same correction).
+    // The goals, like for like (every filter with the same correction): issue 21's.
     assert!(
-        mean("stride-9d", "total") <= 2.2,
+        mean("stride-9d", "total") <= 2.0,
         "stride-9d total {}",
         mean("stride-9d", "total")
     );
@@ -73,7 +74,7 @@ fn stride_beats_vqf_on_broad() {
     assert!(mean("stride-6d", "inclination") < mean("vqf-6d", "inclination"));
     for f in ["stride-9d", "stride-6d"] {
         assert!(
-            mean(f, "inclination") <= 0.6,
+            mean(f, "inclination") <= 0.5,
             "{f} inclination {}",
             mean(f, "inclination")
         );
@@ -102,11 +103,34 @@ fn stride_beats_vqf_on_broad() {
             .as_f64()
             .unwrap_or(f64::NAN);
         assert!(
-            ours <= peer + 0.5,
+            ours <= peer + 0.3,
             "{name}: stride {ours:.2}° vs VQF {peer:.2}°"
         );
     }
     assert!(v["filters"]["stride-9d"]["groups"]["attached_magnet"]["total"].is_number());
+    // Held out (leave one group out): every trial scored once, by a tuning chosen without its
+    // group, and the goals hold there too.
+    let cv = &v["cross_validation"];
+    let folds = cv["folds"].as_array().expect("folds");
+    assert_eq!(folds.len(), 12);
+    let scored: usize = folds
+        .iter()
+        .map(|f| f["trials"].as_array().map_or(0, Vec::len))
+        .sum();
+    assert_eq!(scored, 22);
+    let held = |k: &str| cv["held_out"][k].as_f64().unwrap_or(f64::NAN);
+    assert!(held("total_9d") <= 2.0, "held out {}", held("total_9d"));
+    assert!(
+        held("inclination_9d") <= 0.5,
+        "held out {}",
+        held("inclination_9d")
+    );
+    assert!(
+        held("inclination_6d") <= 0.5,
+        "held out {}",
+        held("inclination_6d")
+    );
+    assert!(cv["candidates"].as_array().is_some_and(|c| c.len() == 22));
     // Estimates: one row per sample, header w,x,y,z.
     let csv =
         std::fs::read_to_string(est.join("24_disturbed_tapping_A.stride-9d.csv")).expect("csv");

@@ -10,6 +10,7 @@ pub mod kinetics;
 pub mod metric;
 pub mod orientation;
 pub mod trial;
+pub mod tuning;
 
 pub use error::EvalError;
 pub use trial::LoadedTrial;

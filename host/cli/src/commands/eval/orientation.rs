@@ -28,6 +28,11 @@ pub struct OrientationArgs {
     /// its data show it. The table also gives every filter without it.
     #[arg(long, value_name = "MS", value_parser = values::latency_ms)]
     pub sensor_delay_ms: Option<f64>,
+    /// Also cross-validate the filter's tuning: leave one group of trials out (by motion and
+    /// disturbance type), choose among the defaults and each tuned parameter halved and doubled
+    /// on the other groups, score on the group held out (about 30 s).
+    #[arg(long)]
+    pub cross_validate: bool,
 }
 
 /// Runs `eval orientation`: the table, and the JSON where asked.
@@ -38,8 +43,14 @@ pub(super) fn run(a: OrientationArgs) -> Result<(), CliError> {
     };
     let report = evaluate(&a.broad, a.write_estimates.as_deref(), delay).map_err(cli_error)?;
     print!("{}", table(&report));
+    let mut json = report.to_json();
+    if a.cross_validate {
+        let cv = stride_eval::tuning::cross_validate(&a.broad).map_err(cli_error)?;
+        print!("{}", cv.table());
+        json["cross_validation"] = cv.to_json();
+    }
     if let Some(path) = &a.json {
-        write_json(path, &report.to_json())?;
+        write_json(path, &json)?;
     }
     Ok(())
 }
