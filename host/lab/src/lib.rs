@@ -2,6 +2,7 @@
 // Numerical loops here index several parallel arrays at once; an index reads clearer.
 #![allow(clippy::needless_range_loop)]
 
+pub mod atomic;
 pub mod error;
 pub mod formats;
 pub mod gait;

@@ -120,9 +120,14 @@ impl Table {
         })
     }
 
-    /// Writes an OpenSim storage file (`inDegrees=no`), 8 decimals as OpenSim does.
+    /// Writes an OpenSim storage file (`inDegrees=no`), 8 decimals as OpenSim does; atomically
+    /// ([`crate::atomic`]).
     pub fn write(&self, path: impl AsRef<Path>) -> std::io::Result<()> {
-        let mut w = std::io::BufWriter::new(std::fs::File::create(path)?);
+        crate::atomic::write(path, |w| self.write_to(w))
+    }
+
+    /// The storage file's text into `w`.
+    fn write_to(&self, w: &mut impl Write) -> std::io::Result<()> {
         writeln!(w, "{}", self.name)?;
         writeln!(w, "version=1")?;
         writeln!(w, "nRows={}", self.rows.len())?;
