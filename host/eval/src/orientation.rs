@@ -520,13 +520,15 @@ fn evaluate_trial(
     })
 }
 
+/// Writes a filter's estimate as `w,x,y,z` rows, atomically.
 fn write_csv(path: &Path, est: &[Q]) -> std::io::Result<()> {
-    let mut w = std::io::BufWriter::new(std::fs::File::create(path)?);
-    writeln!(w, "w,x,y,z")?;
-    for q in est {
-        writeln!(w, "{},{},{},{}", q[0], q[1], q[2], q[3])?;
-    }
-    w.flush()
+    stride_lab::atomic::write(path, |w| {
+        writeln!(w, "w,x,y,z")?;
+        for q in est {
+            writeln!(w, "{},{},{},{}", q[0], q[1], q[2], q[3])?;
+        }
+        Ok(())
+    })
 }
 
 /// The table printed by `stride eval orientation`.

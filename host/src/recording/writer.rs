@@ -215,7 +215,8 @@ impl Writer<std::fs::File> {
 }
 
 /// Writes a whole stream of hub → host bytes as a recording (for imports and the demo): the
-/// frames are split and indexed as a live recorder would, every byte kept.
+/// frames are split and indexed as a live recorder would, every byte kept. `path` must not
+/// exist; the recording appears whole or not at all ([`stride_lab::atomic::create_new`]).
 pub fn write_stream(
     path: &Path,
     stream: &[u8],
@@ -226,13 +227,24 @@ pub fn write_stream(
         path: path.to_path_buf(),
         source,
     };
-    let f = std::fs::OpenOptions::new()
-        .write(true)
-        .create_new(true)
-        .open(path)
-        .map_err(io)?;
-    let mut w = Writer::new(std::io::BufWriter::new(f)).map_err(io)?;
-    w.note(note, 0).map_err(io)?;
+    let mut frames = 0;
+    stride_lab::atomic::create_new(path, |out| {
+        frames = record_stream(out, stream, frame_period_us, note)?;
+        Ok(())
+    })
+    .map_err(io)?;
+    Ok(frames)
+}
+
+/// [`write_stream`]'s records into `out`; the segment frames recorded.
+fn record_stream(
+    out: &mut impl Write,
+    stream: &[u8],
+    frame_period_us: u64,
+    note: &str,
+) -> std::io::Result<u64> {
+    let mut w = Writer::new(out)?;
+    w.note(note, 0)?;
     // Host times as if received live: each frame's bytes when it was due.
     let mut host_us = 0u64;
     let mut start = 0;
@@ -246,16 +258,14 @@ pub fn write_stream(
                 {
                     host_us += frame_period_us;
                 }
-            })
-            .map_err(io)?;
+            })?;
             start = i + 1;
         }
     }
     if start < stream.len() {
-        w.received(&stream[start..], host_us, |_| {}).map_err(io)?;
+        w.received(&stream[start..], host_us, |_| {})?;
     }
     let frames = w.frames();
-    let mut f = w.finish(host_us).map_err(io)?;
-    f.flush().map_err(io)?;
+    w.finish(host_us)?.flush()?;
     Ok(frames)
 }

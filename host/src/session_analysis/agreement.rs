@@ -19,7 +19,10 @@ pub(super) fn reference_agreement(
 ) -> Result<Vec<Agreement>, AnalysisError> {
     let t = &grf.time;
     let table = Table::read(r)?;
-    folder.write("reference_grf.mot", |p| std::fs::copy(r, p).map(|_| ()))?;
+    folder.write("reference_grf.mot", |p| {
+        let mut from = std::fs::File::open(r)?;
+        stride_lab::atomic::write(p, |w| std::io::copy(&mut from, w).map(|_| ()))
+    })?;
     let mut rows = Vec::new();
     let norm = |v: f64| if bw.is_finite() { v / bw * 100.0 } else { v };
     for (foot, name) in [(0, "right"), (1, "left")] {

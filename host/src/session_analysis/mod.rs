@@ -22,6 +22,7 @@ use crate::recording::Recording;
 use crate::summary::{self, Body, Feet, Metrics};
 use std::path::{Path, PathBuf};
 use stride_core::body::BodyDimensions;
+use stride_lab::atomic;
 use stride_lab::gait as lab_gait;
 use stride_lab::FormatError;
 
@@ -58,7 +59,8 @@ pub struct Outputs {
     pub metrics: Metrics,
 }
 
-/// The files of one analysis folder, in the order they are written.
+/// The files of one analysis folder, in the order they are written (each atomically, by
+/// [`stride_lab::atomic`]).
 struct Folder<'a> {
     out: &'a Path,
     written: Vec<PathBuf>,
@@ -123,7 +125,7 @@ pub fn analyze(
     // Gait events from the hub's contact detection, and the gait parameters over them.
     let st = [hub_stances(&cal, 0), hub_stances(&cal, 1)];
     folder.write("gait_events.csv", |p| {
-        std::fs::write(p, gait::gait_events_csv(&st))
+        atomic::write_bytes(p, gait::gait_events_csv(&st))
     })?;
     let feet = Feet {
         right: gait::foot_metrics(&st[0], 0, &grf, &angles, bw)?,
@@ -176,10 +178,10 @@ pub fn analyze(
         notes: notes.clone(),
     };
     folder.write("metrics.json", |p| {
-        std::fs::write(p, summary::metrics_json(&metrics))
+        atomic::write_bytes(p, summary::metrics_json(&metrics))
     })?;
     folder.write("session.json", |p| {
-        std::fs::write(p, summary::session_json(&session_summary(rec)))
+        atomic::write_bytes(p, summary::session_json(&session_summary(rec)))
     })?;
     Ok(Outputs {
         written: folder.written,

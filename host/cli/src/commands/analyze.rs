@@ -4,6 +4,7 @@
 use super::{values, CliError};
 use std::io::Write;
 use std::path::{Path, PathBuf};
+use stride_lab::atomic;
 use stride_lab::formats::storage::Table;
 use stride_msk::analyze::{
     analyze, coordinates_motion, read_coordinate_actuators, AnalyzeOptions, Results,
@@ -347,36 +348,38 @@ pub fn write_outputs(an: &Analysis, out: &Path) -> std::io::Result<()> {
         }
         .write(out.join("muscle_forces.sto"))?;
     }
-    let mut w = std::io::BufWriter::new(std::fs::File::create(out.join("moment_arms.csv"))?);
-    writeln!(w, "time,muscle,coordinate,moment_arm_m")?;
-    for (t, g) in r.times.iter().zip(&r.geometry) {
-        for (i, mu) in m.muscles.iter().enumerate() {
-            for (k, &c) in mu.spanned.iter().enumerate() {
-                writeln!(
-                    w,
-                    "{t:.6},{},{},{:.9e}",
-                    mu.name, m.coordinates[c].name, g.moment_arms[i][k]
-                )?;
+    atomic::write(out.join("moment_arms.csv"), |w| {
+        writeln!(w, "time,muscle,coordinate,moment_arm_m")?;
+        for (t, g) in r.times.iter().zip(&r.geometry) {
+            for (i, mu) in m.muscles.iter().enumerate() {
+                for (k, &c) in mu.spanned.iter().enumerate() {
+                    writeln!(
+                        w,
+                        "{t:.6},{},{},{:.9e}",
+                        mu.name, m.coordinates[c].name, g.moment_arms[i][k]
+                    )?;
+                }
             }
         }
-    }
-    w.flush()?;
-    let mut w = std::io::BufWriter::new(std::fs::File::create(out.join("mt_length.csv"))?);
-    write!(w, "time")?;
-    for mu in &m.muscles {
-        write!(w, ",{}", mu.name)?;
-    }
-    writeln!(w)?;
-    for (t, g) in r.times.iter().zip(&r.geometry) {
-        write!(w, "{t:.6}")?;
-        for l in &g.lengths {
-            write!(w, ",{l:.9}")?;
+        Ok(())
+    })?;
+    atomic::write(out.join("mt_length.csv"), |w| {
+        write!(w, "time")?;
+        for mu in &m.muscles {
+            write!(w, ",{}", mu.name)?;
         }
         writeln!(w)?;
-    }
-    w.flush()?;
+        for (t, g) in r.times.iter().zip(&r.geometry) {
+            write!(w, "{t:.6}")?;
+            for l in &g.lengths {
+                write!(w, ",{l:.9}")?;
+            }
+            writeln!(w)?;
+        }
+        Ok(())
+    })?;
     let n = r.times.len().max(1) as f64;
-    std::fs::write(
+    atomic::write_bytes(
         out.join("timing.json"),
         format!(
             "{{\"frames\": {}, \"per_frame_ms\": {{\"kinematics\": {:.6}, \"inverse_dynamics\": {:.6}, \"recruitment\": {:.6}}}, \"total_s\": {:.6}}}\n",

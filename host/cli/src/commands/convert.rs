@@ -1,10 +1,10 @@
 //! `stride convert`: a recording to the formats other tools read.
 
 use super::CliError;
-use std::io::Write;
 use std::path::PathBuf;
 use stride_host::export::{self, ImuNames};
 use stride_host::recording::Recording;
+use stride_lab::atomic;
 
 /// Convert a recording (or an import) for other tools.
 ///
@@ -86,14 +86,15 @@ pub fn run(a: Args) -> Result<(), CliError> {
     let werr = |e: std::io::Error| CliError::Failed(format!("writing {}: {e}", output.display()));
     let rows = match a.to.as_str() {
         "opensense-sto" => {
-            let f = std::fs::File::create(&output).map_err(werr)?;
             let names = if a.imu_names == "stride" {
                 ImuNames::Stride
             } else {
                 ImuNames::OpenSim
             };
-            export::write_opensense_sto(&mut std::io::BufWriter::new(f), &cal, rate, names)
-                .map_err(werr)?;
+            atomic::write(&output, |w| {
+                export::write_opensense_sto(w, &cal, rate, names)
+            })
+            .map_err(werr)?;
             cal.len()
         }
         "mot" => {
@@ -105,10 +106,8 @@ pub fn run(a: Args) -> Result<(), CliError> {
             cal.len()
         }
         _ => {
-            let f = std::fs::File::create(&output).map_err(werr)?;
-            let mut w = std::io::BufWriter::new(f);
-            stride_host::segments_csv::write(&mut w, frames).map_err(werr)?;
-            w.flush().map_err(werr)?;
+            atomic::write(&output, |w| stride_host::segments_csv::write(w, frames))
+                .map_err(werr)?;
             frames.len()
         }
     };

@@ -62,11 +62,10 @@ pub fn run(a: Args) -> Result<(), CliError> {
     }
     let (decoded, stats, pending) = d.finish();
     if let Some(path) = &a.csv {
-        let f = std::fs::File::create(path)
-            .map_err(|e| CliError::Failed(format!("cannot create {}: {e}", path.display())))?;
-        let mut w = std::io::BufWriter::new(f);
-        stride_host::segments_csv::write(&mut w, &decoded.frames)
-            .map_err(|e| CliError::Failed(format!("writing {}: {e}", path.display())))?;
+        stride_lab::atomic::write(path, |w| {
+            stride_host::segments_csv::write(w, &decoded.frames)
+        })
+        .map_err(|e| CliError::Failed(format!("writing {}: {e}", path.display())))?;
     }
     let mean_bytes = if decoded.frame_bytes.is_empty() {
         0.0

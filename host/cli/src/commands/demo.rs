@@ -4,6 +4,7 @@ use super::{values, CliError};
 use std::path::PathBuf;
 use stride_host::demo;
 use stride_host::stream::describe_losses;
+use stride_lab::atomic;
 use stride_sim::Scenario;
 
 /// Run simulated walking through the chain and compare with the simulation's truth.
@@ -34,13 +35,12 @@ pub fn run(a: Args) -> Result<(), CliError> {
         demo::run(&scenario, a.firmware.as_deref()).map_err(|e| CliError::Failed(e.to_string()))?;
     std::fs::create_dir_all(&a.out)
         .map_err(|e| CliError::Failed(format!("cannot create {}: {e}", a.out.display())))?;
-    let csv = a.out.join("segments.csv");
-    let f = std::fs::File::create(&csv)
-        .map_err(|e| CliError::Failed(format!("cannot create {}: {e}", csv.display())))?;
-    stride_host::segments_csv::write(&mut std::io::BufWriter::new(f), &r.decoded.frames)
-        .map_err(|e| CliError::Failed(format!("writing {}: {e}", csv.display())))?;
-    let stream_path = a.out.join("stream.bin");
-    std::fs::write(&stream_path, &r.stream)
+    let (csv, stream_path) = outputs(&a.out);
+    atomic::write(&csv, |w| {
+        stride_host::segments_csv::write(w, &r.decoded.frames)
+    })
+    .map_err(|e| CliError::Failed(format!("writing {}: {e}", csv.display())))?;
+    atomic::write_bytes(&stream_path, &r.stream)
         .map_err(|e| CliError::Failed(format!("writing {}: {e}", stream_path.display())))?;
     let frames = r.decoded.frames.len();
     let fb = &r.decoded.frame_bytes;
@@ -103,4 +103,9 @@ pub fn run(a: Args) -> Result<(), CliError> {
         stream_path.display()
     );
     Ok(())
+}
+
+/// The files the demo writes into `out`: the segment frames and the hub's byte stream.
+fn outputs(out: &std::path::Path) -> (PathBuf, PathBuf) {
+    (out.join("segments.csv"), out.join("stream.bin"))
 }

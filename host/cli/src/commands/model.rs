@@ -109,7 +109,7 @@ pub fn run(a: Args) -> Result<(), CliError> {
             );
             let text = writer::to_osim(&m, &credits)
                 .map_err(|e| CliError::Failed(format!("{}: {e}", b.output.display())))?;
-            std::fs::write(&b.output, text)
+            stride_lab::atomic::write_bytes(&b.output, text)
                 .map_err(|e| CliError::Failed(format!("{}: {e}", b.output.display())))?;
             println!(
                 "wrote {}: {} bodies, {} coordinates, {} muscles, {} actuators",
@@ -165,7 +165,7 @@ pub fn run(a: Args) -> Result<(), CliError> {
             if let Some(j) = &c.json {
                 let text = serde_json::to_string_pretty(&r.to_json())
                     .map_err(|e| CliError::Failed(e.to_string()))?;
-                std::fs::write(j, text)
+                stride_lab::atomic::write_bytes(j, text)
                     .map_err(|e| CliError::Failed(format!("{}: {e}", j.display())))?;
             }
             Ok(())

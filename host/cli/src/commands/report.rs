@@ -52,7 +52,7 @@ pub fn run(a: Args) -> Result<(), CliError> {
         .output
         .clone()
         .unwrap_or_else(|| a.dir.join("report.html"));
-    std::fs::write(&out, &r.html)
+    stride_lab::atomic::write_bytes(&out, &r.html)
         .map_err(|e| CliError::Failed(format!("writing {}: {e}", out.display())))?;
     if a.json {
         println!(

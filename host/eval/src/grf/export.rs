@@ -21,7 +21,8 @@ pub fn to_json(r: &GrfReport) -> serde_json::Value {
     json
 }
 
-/// Writes each component's curves as `<name>.csv` (one column pair per curve) into `dir`;
+/// Writes each component's curves as `<name>.csv` (one column pair per curve, each file
+/// atomically) into `dir`;
 /// returns the files written. [`EvalError::Io`] names the folder or file that failed.
 pub fn write_curves(r: &GrfReport, dir: &Path) -> Result<Vec<PathBuf>, EvalError> {
     let io = |path: &Path| {
@@ -49,7 +50,7 @@ pub fn write_curves(r: &GrfReport, dir: &Path) -> Result<Vec<PathBuf>, EvalError
             }
             text.push('\n');
         }
-        std::fs::write(&path, text).map_err(io(&path))?;
+        stride_lab::atomic::write_bytes(&path, text).map_err(io(&path))?;
         written.push(path);
     }
     Ok(written)

@@ -129,7 +129,7 @@ fn write_curves(report: &stride_eval::grf::GrfReport, dir: &Path) -> Result<(), 
 fn write_json(path: &Path, value: &serde_json::Value) -> Result<(), CliError> {
     let text = serde_json::to_string_pretty(value)
         .map_err(|e| CliError::Failed(format!("encoding JSON: {e}")))?;
-    std::fs::write(path, text + "\n")
+    stride_lab::atomic::write_bytes(path, text + "\n")
         .map_err(|e| CliError::Failed(format!("cannot write {}: {e}", path.display())))?;
     println!("wrote {}", path.display());
     Ok(())
