@@ -1,5 +1,6 @@
 //! `stride convert`: a recording to the formats other tools read.
 
+use super::paths::Files;
 use super::CliError;
 use std::path::PathBuf;
 use stride_host::export::{self, ImuNames};
@@ -48,6 +49,18 @@ pub struct Args {
 }
 
 pub fn run(a: Args) -> Result<(), CliError> {
+    let output = a.output.clone().unwrap_or_else(|| default_output(&a));
+    Files::new()
+        .input("the recording", &a.recording)
+        .output(
+            if a.output.is_some() {
+                "-o"
+            } else {
+                "the default output"
+            },
+            &output,
+        )
+        .check()?;
     let rec = Recording::open(&a.recording).map_err(|e| match e {
         stride_host::recording::RecordingError::Io { .. } => CliError::Failed(e.to_string()),
         _ => CliError::InvalidData(e.to_string()),
@@ -63,16 +76,6 @@ pub fn run(a: Args) -> Result<(), CliError> {
             rec.describe_integrity()
         )));
     }
-    let output = a.output.clone().unwrap_or_else(|| {
-        let stem = a.recording.with_extension("");
-        let s = stem.display().to_string();
-        PathBuf::from(match a.to.as_str() {
-            "opensense-sto" => format!("{s}_orientations.sto"),
-            "mot" => format!("{s}_angles.mot"),
-            "grf-mot" => format!("{s}_grf.mot"),
-            _ => format!("{s}.csv"),
-        })
-    });
     let cal = export::calibrated(frames);
     if a.to != "csv" && cal.is_empty() {
         return Err(CliError::InvalidData(format!(
@@ -138,6 +141,17 @@ pub fn run(a: Args) -> Result<(), CliError> {
         );
     }
     Ok(())
+}
+
+/// The output when `-o` is not given: the recording's name with the format's ending.
+fn default_output(a: &Args) -> PathBuf {
+    let s = a.recording.with_extension("").display().to_string();
+    PathBuf::from(match a.to.as_str() {
+        "opensense-sto" => format!("{s}_orientations.sto"),
+        "mot" => format!("{s}_angles.mot"),
+        "grf-mot" => format!("{s}_grf.mot"),
+        _ => format!("{s}.csv"),
+    })
 }
 
 /// What a reader should know about a recording's completeness.

@@ -1,5 +1,6 @@
 //! `stride decode`: decode a hub stream from a file or a TCP connection.
 
+use super::paths::Files;
 use super::CliError;
 use std::io::Read;
 use std::path::PathBuf;
@@ -28,6 +29,10 @@ pub struct Args {
 }
 
 pub fn run(a: Args) -> Result<(), CliError> {
+    Files::new()
+        .input_opt("the stream", a.file.as_ref())
+        .output_opt("--csv", a.csv.as_ref())
+        .check()?;
     let mut d = StreamDecoder::new();
     let source;
     if let Some(path) = &a.file {

@@ -1,5 +1,6 @@
 //! `stride demo`: simulated walking through the hub's code, over the wire protocol, into the host.
 
+use super::paths::Files;
 use super::{values, CliError};
 use std::path::PathBuf;
 use stride_host::demo;
@@ -30,12 +31,17 @@ pub struct Args {
 }
 
 pub fn run(a: Args) -> Result<(), CliError> {
+    let (csv, stream_path) = outputs(&a.out);
+    Files::new()
+        .input_opt("--firmware", a.firmware.as_ref())
+        .output("--out", &csv)
+        .output("--out", &stream_path)
+        .check()?;
     let scenario = Scenario::walk(a.seconds, a.seed);
     let r =
         demo::run(&scenario, a.firmware.as_deref()).map_err(|e| CliError::Failed(e.to_string()))?;
     std::fs::create_dir_all(&a.out)
         .map_err(|e| CliError::Failed(format!("cannot create {}: {e}", a.out.display())))?;
-    let (csv, stream_path) = outputs(&a.out);
     atomic::write(&csv, |w| {
         stride_host::segments_csv::write(w, &r.decoded.frames)
     })

@@ -1,7 +1,8 @@
 //! `stride ik`: marker inverse kinematics of a `.trc` or `.c3d` on an OpenSim model.
 
+use super::paths::Files;
 use super::{values, CliError};
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use stride_msk::ik::{solve, MarkerIkSettings};
 use stride_msk::Model;
 
@@ -70,6 +71,24 @@ pub fn run(a: Args) -> Result<(), CliError> {
             ))
         }
     };
+    let out = a
+        .output
+        .clone()
+        .unwrap_or_else(|| default_output(&markers_path));
+    Files::new()
+        .input("--model", &a.model)
+        .input("--markers", &markers_path)
+        .input_opt("--trial", a.trial.as_ref())
+        .output(
+            if a.output.is_some() {
+                "-o"
+            } else {
+                "the default output"
+            },
+            &out,
+        )
+        .output_opt("--marker-errors", a.marker_errors.as_ref())
+        .check()?;
     let model = Model::from_file(&a.model).map_err(|e| CliError::Failed(e.to_string()))?;
     let markers = stride_lab::formats::markers::read_markers(&markers_path)
         .map_err(|e| CliError::InvalidData(e.to_string()))?;
@@ -97,13 +116,6 @@ pub fn run(a: Args) -> Result<(), CliError> {
         &settings,
     )
     .map_err(|e| CliError::InvalidData(format!("{}: {e}", markers_path.display())))?;
-    let out = a.output.clone().unwrap_or_else(|| {
-        let stem = markers_path
-            .file_stem()
-            .map(|s| s.to_string_lossy().to_string())
-            .unwrap_or_else(|| "markers".into());
-        markers_path.with_file_name(format!("{stem}_ik.mot"))
-    });
     sol.table
         .write(&out)
         .map_err(|e| CliError::Failed(format!("cannot write {}: {e}", out.display())))?;
@@ -150,4 +162,13 @@ pub fn run(a: Args) -> Result<(), CliError> {
         );
     }
     Ok(())
+}
+
+/// The output when `-o` is not given: the marker file's name with `_ik.mot`.
+fn default_output(markers: &Path) -> PathBuf {
+    let stem = markers
+        .file_stem()
+        .map(|s| s.to_string_lossy().to_string())
+        .unwrap_or_else(|| "markers".into());
+    markers.with_file_name(format!("{stem}_ik.mot"))
 }

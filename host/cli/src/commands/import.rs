@@ -1,5 +1,6 @@
 //! `stride import`: other systems' recordings as stride recordings.
 
+use super::paths::Files;
 use super::{values, CliError};
 use std::path::PathBuf;
 use stride_core::body::{BodyDimensions, HEIGHT_RANGE_M, MASS_RANGE_KG};
@@ -67,6 +68,10 @@ fn run_bvh(a: BvhArgs) -> Result<(), CliError> {
         "in" => 0.0254,
         _ => 1e-2,
     };
+    Files::new()
+        .input("the BVH file", &a.file)
+        .output("-o", &a.output)
+        .check()?;
     if !a.file.is_file() {
         return Err(CliError::Failed(format!(
             "{}: no such file",

@@ -1,5 +1,6 @@
-//! The `stride` command line: one module per subcommand, and [`values`], the quantities of
-//! their numeric options as value parsers.
+//! The `stride` command line: one module per subcommand, [`values`], the quantities of
+//! their numeric options as value parsers, and [`paths`], the check that no output replaces an
+//! input.
 //!
 //! Exit codes: 0 success; 1 an error (file, network, firmware); 2 bad usage; 3 the input was read
 //! but is not valid stride data (another protocol version, nothing decodable).
@@ -16,6 +17,7 @@ pub mod ik;
 pub mod import;
 pub mod live;
 pub mod model;
+pub mod paths;
 pub mod record;
 pub mod report;
 #[cfg(feature = "sim")]
@@ -75,6 +77,9 @@ pub enum CliError {
     Failed(String),
     #[error("{0}")]
     InvalidData(String),
+    /// Bad usage found past clap: an output that is an input, an output folder of another run.
+    #[error("{0}")]
+    Usage(String),
 }
 
 impl CliError {
@@ -82,6 +87,7 @@ impl CliError {
         match self {
             CliError::Failed(_) => 1,
             CliError::InvalidData(_) => 3,
+            CliError::Usage(_) => 2,
         }
     }
 }

@@ -1,5 +1,6 @@
 //! `stride model`: the built-in lower-limb model — write it as `.osim`, compare its moment arms.
 
+use super::paths::Files;
 use super::{values, CliError};
 use std::path::PathBuf;
 use stride_msk::builtin::{compare, lower_limb, writer, MeasuredDimensions, Subject};
@@ -122,6 +123,10 @@ pub fn run(a: Args) -> Result<(), CliError> {
             Ok(())
         }
         What::CompareMomentArms(c) => {
+            Files::new()
+                .inputs_in("the --reference folder's", &c.reference)
+                .output_opt("--json", c.json.as_ref())
+                .check()?;
             let s = c.subject.subject()?;
             let m = lower_limb(&s);
             let r = compare::compare(&m, &c.reference).map_err(|e| match e {

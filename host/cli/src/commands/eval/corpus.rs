@@ -3,7 +3,8 @@
 //! command's exit code says so once every trial has run.
 
 use super::kinetics::KineticsPipeline;
-use super::{cli_error, is_failure, strict_error, write_curves, write_json, Outputs};
+use super::{cli_error, is_failure, strict_error, trial_inputs, write_curves, write_json, Outputs};
+use crate::commands::paths::Files;
 use crate::commands::CliError;
 use std::path::{Path, PathBuf};
 use stride_eval::corpus::{self, Corpus, CorpusOptions, Eval, TrialOutcome};
@@ -51,6 +52,7 @@ pub enum EvalArg {
 /// warnings.
 pub(super) fn run(a: CorpusArgs) -> Result<(), CliError> {
     let (kinetics, choices) = a.pipeline.options()?;
+    check_files(&a)?;
     let mut evals = Vec::new();
     for e in &a.evals {
         let e = match e {
@@ -95,6 +97,17 @@ pub(super) fn run(a: CorpusArgs) -> Result<(), CliError> {
         }
     }
     exit(&corpus, a.out.strict)
+}
+
+/// Refuses outputs that are the corpus's trial files, the files they name, or `--model` (see
+/// [`crate::commands::paths`]); a folder that cannot be listed is left to the run to report.
+fn check_files(a: &CorpusArgs) -> Result<(), CliError> {
+    let trials = corpus::trial_files(&a.folder, a.recursive).unwrap_or_default();
+    let files = trials
+        .iter()
+        .fold(Files::new(), |f, t| trial_inputs(f, t))
+        .input_opt("--model", a.pipeline.model_file());
+    a.out.add_to_files(files, true).check()
 }
 
 /// A trial's outcome in a few words: each evaluation passed, failed, or warned.

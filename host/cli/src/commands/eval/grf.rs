@@ -20,6 +20,7 @@ pub struct GrfArgs {
 /// asked; with `--strict` a warning fails the command.
 pub(super) fn run(a: GrfArgs) -> Result<(), CliError> {
     use stride_eval::grf;
+    a.run.check_files(None)?;
     let report = grf::evaluate(&a.run.trial, a.run.out.seed).map_err(cli_error)?;
     print_notes(&report.notes);
     report_checks(&report.checks);

@@ -176,6 +176,11 @@ pub enum KneeAxisTurn {
 }
 
 impl KineticsPipeline {
+    /// `--model` when it names a file (not `builtin`).
+    pub(super) fn model_file(&self) -> Option<&std::path::Path> {
+        self.model.as_deref().filter(|m| m.as_os_str() != "builtin")
+    }
+
     /// The pipeline's options and the evaluation's choices these arguments ask for (each value
     /// in its range already, by its value parser); options that contradict each other are
     /// invalid data naming them.
@@ -261,6 +266,7 @@ impl KineticsPipeline {
 pub(super) fn run(a: KineticsArgs) -> Result<(), CliError> {
     let (opts, choices) = a.pipeline.options()?;
     let run = &a.run;
+    run.check_files(a.pipeline.model_file())?;
     let report = stride_eval::kinetics::evaluate_with(
         &run.trial,
         a.pipeline.model.as_deref(),

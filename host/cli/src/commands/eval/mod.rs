@@ -13,6 +13,7 @@ pub mod grf;
 pub mod kinetics;
 pub mod orientation;
 
+use super::paths::Files;
 use super::{values, CliError};
 use std::path::{Path, PathBuf};
 use stride_eval::checks::Checks;
@@ -65,7 +66,57 @@ pub struct Outputs {
     pub strict: bool,
 }
 
+impl TrialRun {
+    /// Refuses outputs that are the trial's files or `model` (see [`crate::commands::paths`]).
+    fn check_files(&self, model: Option<&Path>) -> Result<(), CliError> {
+        let files = trial_inputs(Files::new(), &self.trial).input_opt("--model", model);
+        self.out.add_to(files).check()
+    }
+}
+
+/// `files` with the trial file `trial` and the files it names (markers or C3D, forces, IK,
+/// model, external loads); a trial that cannot be read adds only itself (the evaluation says
+/// what is wrong with it when it reads it).
+fn trial_inputs(files: Files, trial: &Path) -> Files {
+    let files = files.input("the trial", trial);
+    let Ok(spec) = stride_lab::TrialSpec::load(trial) else {
+        return files;
+    };
+    let named = [
+        Some(spec.markers_path()),
+        spec.forces_path(),
+        spec.ik_path(),
+        spec.model_path(),
+        spec.external_loads_path(),
+    ];
+    named
+        .into_iter()
+        .flatten()
+        .filter(|p| p.is_file())
+        .fold(files, |f, p| {
+            f.input(format!("{}'s file", trial.display()), p)
+        })
+}
+
 impl Outputs {
+    /// `files` with these outputs: `--json`, and the curves' `*.csv` in `--write-curves`
+    /// (`recursive`: in subfolders of it, as `eval corpus` writes them).
+    fn add_to_files(&self, files: Files, recursive: bool) -> Files {
+        files
+            .output_opt("--json", self.json.as_ref())
+            .outputs_named_later(
+                "--write-curves",
+                self.write_curves.as_deref(),
+                "csv",
+                recursive,
+            )
+    }
+
+    /// [`Outputs::add_to_files`] for one trial's curves.
+    fn add_to(&self, files: Files) -> Files {
+        self.add_to_files(files, false)
+    }
+
     /// Writes the summary to `--json` and the curves to `--write-curves`, where given.
     fn write(
         &self,

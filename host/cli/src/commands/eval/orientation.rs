@@ -1,6 +1,7 @@
 //! `stride eval orientation`: the hub's orientation filter against VQF on BROAD.
 
 use super::{cli_error, write_json};
+use crate::commands::paths::Files;
 use crate::commands::{values, CliError};
 use std::path::PathBuf;
 use stride_eval::orientation::{evaluate, table, SensorDelay};
@@ -32,6 +33,16 @@ pub struct OrientationArgs {
 
 /// Runs `eval orientation`: the table, and the JSON where asked.
 pub(super) fn run(a: OrientationArgs) -> Result<(), CliError> {
+    Files::new()
+        .inputs_in("the BROAD folder's", &a.broad)
+        .output_opt("--json", a.json.as_ref())
+        .outputs_named_later(
+            "--write-estimates",
+            a.write_estimates.as_deref(),
+            "csv",
+            false,
+        )
+        .check()?;
     let delay = match a.sensor_delay_ms {
         Some(ms) => SensorDelay::Fixed(ms * 1e-3),
         None => SensorDelay::Measured,
