@@ -1,10 +1,11 @@
 //! `stride convert`: a recording to the formats other tools read.
 
+use super::paths::Files;
 use super::CliError;
-use std::io::Write;
 use std::path::PathBuf;
 use stride_host::export::{self, ImuNames};
 use stride_host::recording::Recording;
+use stride_lab::atomic;
 
 /// Convert a recording (or an import) for other tools.
 ///
@@ -48,6 +49,18 @@ pub struct Args {
 }
 
 pub fn run(a: Args) -> Result<(), CliError> {
+    let output = a.output.clone().unwrap_or_else(|| default_output(&a));
+    Files::new()
+        .input("the recording", &a.recording)
+        .output(
+            if a.output.is_some() {
+                "-o"
+            } else {
+                "the default output"
+            },
+            &output,
+        )
+        .check()?;
     let rec = Recording::open(&a.recording).map_err(|e| match e {
         stride_host::recording::RecordingError::Io { .. } => CliError::Failed(e.to_string()),
         _ => CliError::InvalidData(e.to_string()),
@@ -63,16 +76,6 @@ pub fn run(a: Args) -> Result<(), CliError> {
             rec.describe_integrity()
         )));
     }
-    let output = a.output.clone().unwrap_or_else(|| {
-        let stem = a.recording.with_extension("");
-        let s = stem.display().to_string();
-        PathBuf::from(match a.to.as_str() {
-            "opensense-sto" => format!("{s}_orientations.sto"),
-            "mot" => format!("{s}_angles.mot"),
-            "grf-mot" => format!("{s}_grf.mot"),
-            _ => format!("{s}.csv"),
-        })
-    });
     let cal = export::calibrated(frames);
     if a.to != "csv" && cal.is_empty() {
         return Err(CliError::InvalidData(format!(
@@ -86,14 +89,15 @@ pub fn run(a: Args) -> Result<(), CliError> {
     let werr = |e: std::io::Error| CliError::Failed(format!("writing {}: {e}", output.display()));
     let rows = match a.to.as_str() {
         "opensense-sto" => {
-            let f = std::fs::File::create(&output).map_err(werr)?;
             let names = if a.imu_names == "stride" {
                 ImuNames::Stride
             } else {
                 ImuNames::OpenSim
             };
-            export::write_opensense_sto(&mut std::io::BufWriter::new(f), &cal, rate, names)
-                .map_err(werr)?;
+            atomic::write(&output, |w| {
+                export::write_opensense_sto(w, &cal, rate, names)
+            })
+            .map_err(werr)?;
             cal.len()
         }
         "mot" => {
@@ -105,10 +109,8 @@ pub fn run(a: Args) -> Result<(), CliError> {
             cal.len()
         }
         _ => {
-            let f = std::fs::File::create(&output).map_err(werr)?;
-            let mut w = std::io::BufWriter::new(f);
-            stride_host::segments_csv::write(&mut w, frames).map_err(werr)?;
-            w.flush().map_err(werr)?;
+            atomic::write(&output, |w| stride_host::segments_csv::write(w, frames))
+                .map_err(werr)?;
             frames.len()
         }
     };
@@ -139,6 +141,17 @@ pub fn run(a: Args) -> Result<(), CliError> {
         );
     }
     Ok(())
+}
+
+/// The output when `-o` is not given: the recording's name with the format's ending.
+fn default_output(a: &Args) -> PathBuf {
+    let s = a.recording.with_extension("").display().to_string();
+    PathBuf::from(match a.to.as_str() {
+        "opensense-sto" => format!("{s}_orientations.sto"),
+        "mot" => format!("{s}_angles.mot"),
+        "grf-mot" => format!("{s}_grf.mot"),
+        _ => format!("{s}.csv"),
+    })
 }
 
 /// What a reader should know about a recording's completeness.

@@ -1,5 +1,6 @@
 //! `stride decode`: decode a hub stream from a file or a TCP connection.
 
+use super::paths::Files;
 use super::CliError;
 use std::io::Read;
 use std::path::PathBuf;
@@ -28,6 +29,10 @@ pub struct Args {
 }
 
 pub fn run(a: Args) -> Result<(), CliError> {
+    Files::new()
+        .input_opt("the stream", a.file.as_ref())
+        .output_opt("--csv", a.csv.as_ref())
+        .check()?;
     let mut d = StreamDecoder::new();
     let source;
     if let Some(path) = &a.file {
@@ -62,11 +67,10 @@ pub fn run(a: Args) -> Result<(), CliError> {
     }
     let (decoded, stats, pending) = d.finish();
     if let Some(path) = &a.csv {
-        let f = std::fs::File::create(path)
-            .map_err(|e| CliError::Failed(format!("cannot create {}: {e}", path.display())))?;
-        let mut w = std::io::BufWriter::new(f);
-        stride_host::segments_csv::write(&mut w, &decoded.frames)
-            .map_err(|e| CliError::Failed(format!("writing {}: {e}", path.display())))?;
+        stride_lab::atomic::write(path, |w| {
+            stride_host::segments_csv::write(w, &decoded.frames)
+        })
+        .map_err(|e| CliError::Failed(format!("writing {}: {e}", path.display())))?;
     }
     let mean_bytes = if decoded.frame_bytes.is_empty() {
         0.0

@@ -1,5 +1,6 @@
 //! `stride model`: the built-in lower-limb model — write it as `.osim`, compare its moment arms.
 
+use super::paths::Files;
 use super::{values, CliError};
 use std::path::PathBuf;
 use stride_msk::builtin::{compare, lower_limb, writer, MeasuredDimensions, Subject};
@@ -109,7 +110,7 @@ pub fn run(a: Args) -> Result<(), CliError> {
             );
             let text = writer::to_osim(&m, &credits)
                 .map_err(|e| CliError::Failed(format!("{}: {e}", b.output.display())))?;
-            std::fs::write(&b.output, text)
+            stride_lab::atomic::write_bytes(&b.output, text)
                 .map_err(|e| CliError::Failed(format!("{}: {e}", b.output.display())))?;
             println!(
                 "wrote {}: {} bodies, {} coordinates, {} muscles, {} actuators",
@@ -122,6 +123,10 @@ pub fn run(a: Args) -> Result<(), CliError> {
             Ok(())
         }
         What::CompareMomentArms(c) => {
+            Files::new()
+                .inputs_in("the --reference folder's", &c.reference)
+                .output_opt("--json", c.json.as_ref())
+                .check()?;
             let s = c.subject.subject()?;
             let m = lower_limb(&s);
             let r = compare::compare(&m, &c.reference).map_err(|e| match e {
@@ -165,7 +170,7 @@ pub fn run(a: Args) -> Result<(), CliError> {
             if let Some(j) = &c.json {
                 let text = serde_json::to_string_pretty(&r.to_json())
                     .map_err(|e| CliError::Failed(e.to_string()))?;
-                std::fs::write(j, text)
+                stride_lab::atomic::write_bytes(j, text)
                     .map_err(|e| CliError::Failed(format!("{}: {e}", j.display())))?;
             }
             Ok(())

@@ -1,5 +1,6 @@
 //! `stride report`: the HTML report of an analysis folder.
 
+use super::paths::Files;
 use super::CliError;
 use std::path::PathBuf;
 
@@ -37,6 +38,19 @@ pub fn run(a: Args) -> Result<(), CliError> {
             a.dir.display()
         )));
     }
+    let out = a
+        .output
+        .clone()
+        .unwrap_or_else(|| a.dir.join("report.html"));
+    // Every file of the folder but the reports is something the report may read.
+    let mut files = Files::new();
+    for e in std::fs::read_dir(&a.dir).into_iter().flatten().flatten() {
+        let p = e.path();
+        if p.is_file() && p.extension().is_none_or(|x| x != "html") {
+            files = files.input("the analysis folder's", p);
+        }
+    }
+    files.output("-o", &out).check()?;
     let r = stride_host::report::build(&a.dir);
     if r.missing.len() == stride_host::report::KNOWN.len() + 2 {
         return Err(CliError::InvalidData(format!(
@@ -48,11 +62,7 @@ pub fn run(a: Args) -> Result<(), CliError> {
     for u in &r.unreadable {
         eprintln!("stride: warning: could not read {u}");
     }
-    let out = a
-        .output
-        .clone()
-        .unwrap_or_else(|| a.dir.join("report.html"));
-    std::fs::write(&out, &r.html)
+    stride_lab::atomic::write_bytes(&out, &r.html)
         .map_err(|e| CliError::Failed(format!("writing {}: {e}", out.display())))?;
     if a.json {
         println!(
