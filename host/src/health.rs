@@ -2,7 +2,7 @@
 //! Fed with every decoded message and the host time it arrived; the live status line, the
 //! recording summary and the report all read it.
 
-use std::collections::VecDeque;
+use std::collections::{BTreeMap, VecDeque};
 use stride_core::body::{Segment, SEGMENT_COUNT};
 use stride_core::protocol::{
     DecodeError, DeviceInfo, FrameError, HubMessage, Received, SensorStatus, Status,
@@ -31,7 +31,10 @@ pub struct Bin {
 /// Health of a session so far.
 #[derive(Clone, Debug, Default)]
 pub struct Health {
-    pub bins: Vec<Bin>,
+    /// The seconds of the recorder's clock in which something arrived, by second: as many as
+    /// there were such seconds, however far apart their times (a clock that jumps by months
+    /// adds one bin, not millions).
+    pub bins: BTreeMap<u64, Bin>,
     pub frames: u64,
     pub lost: u64,
     pub corrupt: u64,
@@ -54,11 +57,7 @@ impl Health {
     }
 
     fn bin(&mut self, host_us: u64) -> &mut Bin {
-        let i = (host_us / 1_000_000) as usize;
-        if self.bins.len() <= i {
-            self.bins.resize(i + 1, Bin::default());
-        }
-        &mut self.bins[i]
+        self.bins.entry(host_us / 1_000_000).or_default()
     }
 
     /// Accounts for one message (or rejected frame) that arrived at `host_us`.
@@ -284,10 +283,10 @@ mod tests {
         assert_eq!((h.frames, h.lost, h.corrupt), (8, 2, 0));
         assert_eq!(h.bins.len(), 3);
         assert_eq!(
-            h.bins[1].lost, 1,
+            h.bins[&1].lost, 1,
             "seq 3 was due in second 1 (found missing at seq 4)"
         );
-        assert_eq!(h.bins[2].lost, 1);
+        assert_eq!(h.bins[&2].lost, 1);
         assert_eq!(
             h.totals[4][0], 4,
             "frames 5, 6, 8, 9 flag sensor 4 as failed"
@@ -301,5 +300,30 @@ mod tests {
             line.contains("lost 2") && line.contains("sensors 16/17 ok"),
             "{line}"
         );
+    }
+
+    #[test]
+    fn a_clock_that_jumps_by_months_adds_one_second_not_millions() {
+        let mut wire = [0u8; stride_core::protocol::MAX_WIRE];
+        let mut h = Health::new();
+        let mut d = Decoder::<HubMessage>::new();
+        let f = SegmentFrame::default();
+        for (seq, us) in [
+            (0u32, 0u64),
+            (1, 1 << 44),
+            (2, (1 << 44) + 10),
+            (3, u64::MAX),
+        ] {
+            let n = stride_core::protocol::encode(&HubMessage::Frame(f.clone()), seq, &mut wire)
+                .expect("fits");
+            d.feed_slice(&wire[..n], |r| h.on_message(us, &r));
+        }
+        assert_eq!(h.frames, 4);
+        let seconds: Vec<u64> = h.bins.keys().copied().collect();
+        assert_eq!(
+            seconds,
+            vec![0, (1 << 44) / 1_000_000, u64::MAX / 1_000_000]
+        );
+        assert_eq!(h.bins[&((1 << 44) / 1_000_000)].frames, 2);
     }
 }

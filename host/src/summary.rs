@@ -154,11 +154,39 @@ pub struct Device {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct PerSecond {
     pub columns: Vec<String>,
-    pub rows: Vec<[u64; 4]>,
+    /// One row per second in which something arrived, in the order of `columns`.
+    pub rows: Vec<Vec<u64>>,
 }
 
-/// The names of [`PerSecond`]'s columns.
-pub const PER_SECOND_COLUMNS: [&str; 4] = ["frames", "lost", "corrupt", "sensor_flags"];
+/// The names of [`PerSecond`]'s columns: the second of the recorder's clock, then its counts.
+/// (Before `second` was a column, a row's index was its second; [`PerSecond::second`] reads
+/// both.)
+pub const PER_SECOND_COLUMNS: [&str; 5] = ["second", "frames", "lost", "corrupt", "sensor_flags"];
+
+impl PerSecond {
+    /// Row `i`'s second of the recorder's clock.
+    pub fn second(&self, i: usize) -> u64 {
+        match self.column("second") {
+            Some(k) => self.rows[i].get(k).copied().unwrap_or(i as u64),
+            None => i as u64,
+        }
+    }
+
+    /// Each row's value in the column `name` (0 where a row is short); None without the column.
+    pub fn values(&self, name: &str) -> Option<Vec<u64>> {
+        let k = self.column(name)?;
+        Some(
+            self.rows
+                .iter()
+                .map(|r| r.get(k).copied().unwrap_or(0))
+                .collect(),
+        )
+    }
+
+    fn column(&self, name: &str) -> Option<usize> {
+        self.columns.iter().position(|c| c == name)
+    }
+}
 
 /// Frames in which the hub flagged one sensor, by condition.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -416,7 +444,7 @@ mod tests {
             notes: vec![],
             per_second: PerSecond {
                 columns: PER_SECOND_COLUMNS.map(String::from).to_vec(),
-                rows: vec![[1, 2, 3, 4]],
+                rows: vec![vec![0, 1, 2, 3, 4]],
             },
             recording: "walk.rec".into(),
             schema_mismatch: 0,

@@ -56,4 +56,13 @@ pub enum RecordingError {
         format: u16,
         protocol: u8,
     },
+    #[error(
+        "{path}: cannot append: from byte {offset} on, {bytes} bytes could not be searched for \
+         records (too densely damaged); appending would cut them off"
+    )]
+    CannotAppendUnsearched {
+        path: PathBuf,
+        offset: u64,
+        bytes: u64,
+    },
 }

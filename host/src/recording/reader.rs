@@ -34,6 +34,34 @@ pub struct Scan<'a> {
     pub truncated_tail: Option<Damage>,
     /// Bytes up to the end of the last good record.
     pub good_len: u64,
+    /// The rest of the file from here was not searched: damage so dense with record-like
+    /// bytes that searching it would take more than [`SEARCH_WORK_PER_BYTE`] checksummed bytes
+    /// per byte of file (a crafted file; real damage is searched through in one pass).
+    pub unsearched: Option<Damage>,
+}
+
+/// How many bytes the search for intact records after damage may checksum, per byte of file
+/// (plus [`SEARCH_WORK_MIN`]): every offset in damage is a candidate, and a candidate whose tag
+/// and length look right costs its whole body's CRC, so a crafted file could otherwise make the
+/// search quadratic in its size.
+pub const SEARCH_WORK_PER_BYTE: usize = 16;
+/// The search's allowance whatever the file's size.
+pub const SEARCH_WORK_MIN: usize = 16 << 20;
+
+/// What a candidate record at `at` would cost to check: its length and CRC (0 where its tag or
+/// length already rule it out).
+fn candidate_cost(b: &[u8], at: usize) -> usize {
+    match b.get(at).copied().and_then(Tag::from_u8) {
+        Some(tag) if at + 5 <= b.len() => {
+            let len = le32(&b[at + 1..at + 5]) as usize;
+            if len > tag.max_body() || at + 9 + len > b.len() {
+                0
+            } else {
+                9 + len
+            }
+        }
+        _ => 0,
+    }
 }
 
 /// The record at `at`, if one is complete and intact there. `Err(true)`: it runs past the end.
@@ -67,6 +95,9 @@ pub fn scan(b: &[u8]) -> Scan<'_> {
         ..Default::default()
     };
     let mut at = HEADER_LEN;
+    let mut work = SEARCH_WORK_PER_BYTE
+        .saturating_mul(b.len())
+        .saturating_add(SEARCH_WORK_MIN);
     while at < b.len() {
         match record_at(b, at) {
             Ok(r) => {
@@ -75,8 +106,26 @@ pub fn scan(b: &[u8]) -> Scan<'_> {
                 s.records.push(r);
             }
             Err(_) => {
-                // Look for the next intact record; none means the rest is one cut tail.
-                match (at + 1..b.len()).find(|&p| record_at(b, p).is_ok()) {
+                // Look for the next intact record; none means the rest is one cut tail; the
+                // work allowance spent, the rest is left unsearched, and said so.
+                let mut spent = false;
+                let next = (at + 1..b.len()).find(|&p| {
+                    let cost = candidate_cost(b, p);
+                    if cost > work {
+                        spent = true;
+                        return true;
+                    }
+                    work -= cost;
+                    cost > 0 && record_at(b, p).is_ok()
+                });
+                if spent {
+                    s.unsearched = Some(Damage {
+                        offset: at as u64,
+                        bytes: (b.len() - at) as u64,
+                    });
+                    break;
+                }
+                match next {
                     Some(p) => {
                         s.damaged.push(Damage {
                             offset: at as u64,
@@ -121,6 +170,8 @@ pub struct Recording {
     pub stream_bytes: u64,
     pub damaged: Vec<Damage>,
     pub truncated_tail: Option<Damage>,
+    /// The file's rest, from a damaged stretch on, that was not searched ([`Scan::unsearched`]).
+    pub unsearched: Option<Damage>,
     /// The recorder closed the file (an `END` record is the last one).
     pub ended_cleanly: bool,
     /// File length up to the end of the last good record.
@@ -161,6 +212,7 @@ impl Recording {
             stream_bytes: 0,
             damaged: s.damaged.clone(),
             truncated_tail: s.truncated_tail,
+            unsearched: s.unsearched,
             ended_cleanly: s.records.last().is_some_and(|r| r.tag == Tag::End),
             good_len: s.good_len,
         };
@@ -230,7 +282,12 @@ impl Recording {
         for d in &self.damaged {
             s += &format!("; {} damaged bytes skipped at byte {}", d.bytes, d.offset);
         }
-        if let Some(t) = &self.truncated_tail {
+        if let Some(u) = &self.unsearched {
+            s += &format!(
+                "; from byte {} on, {} bytes not searched: damaged too densely with record-like bytes (a crafted or badly corrupted file)",
+                u.offset, u.bytes
+            );
+        } else if let Some(t) = &self.truncated_tail {
             s += &format!(
                 "; cut at byte {}: the last {} bytes (an incomplete record) dropped",
                 t.offset, t.bytes

@@ -171,3 +171,50 @@ fn appending_after_a_cut_drops_the_partial_record_and_goes_on() {
     assert!(same(&rec.decoded.frames, &d.frames));
     assert!(rec.ended_cleanly);
 }
+
+#[test]
+fn damage_crafted_to_look_like_records_is_searched_within_a_bound_and_said() {
+    let s = stream(0.6);
+    let good = record(&s, 4096);
+    let full = Recording::from_bytes(&good, Path::new("t.rec")).expect("reads");
+    // A note tag with a 65,520-byte length every 5 bytes: every fifth offset is a candidate
+    // whose check is a 64 KiB CRC (quadratic: 31 s per MB before the bound).
+    let mut crafted = good.clone();
+    for _ in 0..(2 << 20) / 5 {
+        crafted.extend_from_slice(&[4, 0xf0, 0xff, 0, 0]);
+    }
+    let rec = Recording::from_bytes(&crafted, Path::new("c.rec")).expect("reads");
+    assert!(same(&rec.decoded.frames, &full.decoded.frames));
+    let u = rec.unsearched.expect("left unsearched");
+    assert_eq!(u.offset as usize, good.len());
+    assert_eq!(u.bytes as usize, crafted.len() - good.len());
+    assert!(rec.truncated_tail.is_none());
+    assert!(
+        rec.describe_integrity().contains("not searched"),
+        "{}",
+        rec.describe_integrity()
+    );
+    // Appending would cut what was not searched: refused.
+    let path = std::env::temp_dir().join(format!("stride-unsearched-{}.rec", std::process::id()));
+    std::fs::write(&path, &crafted).expect("write");
+    let e = Writer::append(&path).err().expect("refused");
+    assert!(e.to_string().contains("not be searched"), "{e}");
+    assert_eq!(std::fs::read(&path).expect("read").len(), crafted.len());
+    let _ = std::fs::remove_file(&path);
+
+    // Real damage (random bytes) of the same size is searched to its end: one cut tail.
+    let mut random = good.clone();
+    let mut x: u64 = 0x9e37_79b9_7f4a_7c15;
+    for _ in 0..(2 << 20) {
+        x ^= x << 13;
+        x ^= x >> 7;
+        x ^= x << 17;
+        random.push((x >> 24) as u8);
+    }
+    let rec = Recording::from_bytes(&random, Path::new("r.rec")).expect("reads");
+    assert!(rec.unsearched.is_none());
+    assert_eq!(
+        rec.truncated_tail.map(|t| t.bytes as usize),
+        Some(random.len() - good.len())
+    );
+}

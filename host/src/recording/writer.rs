@@ -191,6 +191,13 @@ impl Writer<std::fs::File> {
                 protocol: rec.header.protocol,
             });
         }
+        if let Some(u) = rec.unsearched {
+            return Err(RecordingError::CannotAppendUnsearched {
+                path: path.to_path_buf(),
+                offset: u.offset,
+                bytes: u.bytes,
+            });
+        }
         let io = |source| RecordingError::Io {
             path: path.to_path_buf(),
             source,

@@ -3,14 +3,21 @@
 
 use super::svg::{esc, Plot, Series, COLORS};
 use super::Section;
-use crate::summary::Session;
+use crate::summary::{Session, PER_SECOND_COLUMNS};
 use std::fmt::Write;
 
 /// Sensor health and data loss over the session.
 pub(super) fn session_health(s: &Session) -> Section {
-    let rows = &s.per_second.rows;
-    let t: Vec<f64> = (0..rows.len()).map(|i| i as f64 + 0.5).collect();
-    let get = |k: usize| -> Vec<f64> { rows.iter().map(|r| r[k] as f64).collect() };
+    let ps = &s.per_second;
+    let t: Vec<f64> = (0..ps.rows.len())
+        .map(|i| ps.second(i) as f64 + 0.5)
+        .collect();
+    // A column the file lacks is drawn as nothing, not as zeros.
+    let get = |k: usize| -> Vec<f64> {
+        ps.values(PER_SECOND_COLUMNS[k + 1])
+            .map(|v| v.into_iter().map(|x| x as f64).collect())
+            .unwrap_or_else(|| vec![f64::NAN; ps.rows.len()])
+    };
     let rate = Plot {
         id: "frame-rate".into(),
         title: "Frames received per second".into(),

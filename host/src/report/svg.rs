@@ -46,9 +46,14 @@ pub fn esc(s: &str) -> String {
         .replace('"', "&quot;")
 }
 
-/// Tick positions covering [lo, hi] at a 1-2-5 step.
+/// Tick positions covering [lo, hi] at a 1-2-5 step: at most [`MAX_TICKS`], each computed from
+/// its index (not by adding steps, which stop moving where the step is below the values'
+/// resolution); none where the range is not finite or has no width at the values' resolution.
 fn ticks(lo: f64, hi: f64) -> Vec<f64> {
-    let span = (hi - lo).max(1e-12);
+    let span = hi - lo;
+    if !(lo.is_finite() && hi.is_finite() && span.is_finite()) || span <= resolution(lo, hi) {
+        return Vec::new();
+    }
     let raw = span / 5.0;
     let mag = 10f64.powf(raw.log10().floor());
     let step = [1.0, 2.0, 5.0, 10.0]
@@ -56,13 +61,44 @@ fn ticks(lo: f64, hi: f64) -> Vec<f64> {
         .map(|m| m * mag)
         .find(|s| span / s <= 6.0)
         .unwrap_or(10.0 * mag);
-    let mut t = (lo / step).ceil() * step;
-    let mut out = Vec::new();
-    while t <= hi + step * 1e-9 {
-        out.push(if t.abs() < step * 1e-9 { 0.0 } else { t });
-        t += step;
+    let first = (lo / step).ceil();
+    let last = (hi / step + 1e-9).floor();
+    if !(first.is_finite() && last.is_finite()) || last - first > MAX_TICKS as f64 {
+        return Vec::new();
     }
-    out
+    (0..=(last - first) as usize)
+        .map(|k| {
+            let t = (first + k as f64) * step;
+            if t.abs() < step * 1e-9 {
+                0.0
+            } else {
+                t
+            }
+        })
+        .collect()
+}
+
+/// The most ticks an axis gets.
+const MAX_TICKS: usize = 12;
+
+/// The smallest width a range [lo, hi] can have that its values can tell apart (with room to
+/// spare), and at least 1e-12.
+fn resolution(lo: f64, hi: f64) -> f64 {
+    (lo.abs().max(hi.abs()) * 1e-9).max(1e-12)
+}
+
+/// [lo, hi] widened where it has no width at the values' resolution (a constant series), so the
+/// plot has an axis: by `rel` of the range (or of the values' magnitude), at least `abs`.
+fn widen(lo: f64, hi: f64, rel: f64, abs: f64) -> (f64, f64) {
+    let pad = ((hi - lo) * rel).max(lo.abs().max(hi.abs()) * rel).max(abs);
+    if hi - lo <= resolution(lo, hi) {
+        (lo - pad, hi + pad)
+    } else {
+        (
+            (lo - (hi - lo) * rel).min(lo),
+            (hi + (hi - lo) * rel).max(hi),
+        )
+    }
 }
 
 fn label(v: f64) -> String {
@@ -102,11 +138,10 @@ impl Plot {
         if !xs.0.is_finite() {
             return None;
         }
-        if xs.1 - xs.0 < 1e-12 {
-            xs = (xs.0 - 0.5, xs.1 + 0.5);
+        if xs.1 - xs.0 <= resolution(xs.0, xs.1) {
+            xs = widen(xs.0, xs.1, 0.05, 0.5);
         }
-        let pad = ((ys.1 - ys.0) * 0.05).max(1e-6);
-        ys = (ys.0 - pad, ys.1 + pad);
+        ys = widen(ys.0, ys.1, 0.05, 1e-6);
         let px = |x: f64| ml + (x - xs.0) / (xs.1 - xs.0) * pw;
         let py = |y: f64| mt + ph - (y - ys.0) / (ys.1 - ys.0) * ph;
         let mut o = String::new();
@@ -265,6 +300,25 @@ mod tests {
             t.first().is_some_and(|&v| v >= -0.37) && t.len() >= 3,
             "{t:?}"
         );
+    }
+
+    #[test]
+    fn a_constant_series_of_any_magnitude_gets_an_axis_and_ends() {
+        for v in [0.0, 1.0, -3e10, 3e10, 1e17, 1e300, -1e308, f64::MAX] {
+            let (lo, hi) = widen(v, v, 0.05, 1e-6);
+            assert!(lo < hi, "{v}: {lo}..{hi}");
+            let t = ticks(lo, hi);
+            assert!(t.len() <= MAX_TICKS + 1, "{v}: {} ticks", t.len());
+            assert!(t.iter().all(|x| (lo..=hi).contains(x)), "{v}: {t:?}");
+        }
+        // A range with no width, or not finite, has no ticks; and still ends.
+        assert!(ticks(3e10, 3e10).is_empty());
+        assert!(ticks(-f64::MAX, f64::MAX).is_empty());
+        assert!(ticks(0.0, f64::INFINITY).is_empty());
+        assert!(ticks(f64::NAN, 1.0).is_empty());
+        // A range that is narrow next to its values gets ticks still.
+        let t = ticks(3e10, 3e10 + 100.0);
+        assert!(t.len() >= 3, "{t:?}");
     }
 
     #[test]

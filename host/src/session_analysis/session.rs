@@ -10,9 +10,10 @@ pub fn session_summary(rec: &Recording) -> Session {
     let rows = h
         .bins
         .iter()
-        .map(|b| {
+        .map(|(&second, b)| {
             let flagged: u32 = b.sensors.iter().map(|s| s[0] + s[1] + s[2] + s[3]).sum();
-            [b.frames, b.lost, b.corrupt, flagged].map(u64::from)
+            let counts = [b.frames, b.lost, b.corrupt, flagged].map(u64::from);
+            [second].into_iter().chain(counts).collect()
         })
         .collect();
     let sensors = Segment::ALL

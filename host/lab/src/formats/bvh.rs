@@ -32,6 +32,15 @@ use stride_core::math::{Quat, Rotation, Vector};
 use stride_core::protocol::{FootLoad, FrameFlags, SegmentFrame, SegmentState, SensorStatus};
 use stride_core::time::Instant;
 
+/// The deepest joint hierarchy read (an MVN skeleton is 10 deep, with fingers 13): deeper is
+/// refused, so a crafted file cannot exhaust the reader's stack.
+pub const MAX_DEPTH: usize = 64;
+/// The most joints a hierarchy may have (MVN's with fingers: 53).
+pub const MAX_JOINTS: usize = 1024;
+/// The frame times read, in seconds (10 kHz to 1 Hz): outside, the file's time is not a motion
+/// capture's.
+pub const FRAME_TIME_S: core::ops::RangeInclusive<f64> = 1e-4..=1.0;
+
 /// A BVH error, naming the file and line: `file:line: message` (line 0: the file as a whole).
 #[derive(Debug, thiserror::Error)]
 #[non_exhaustive]
@@ -194,7 +203,7 @@ impl Bvh {
             return Err(t.err(l, format!("expected 'ROOT', found '{root}'")));
         }
         let mut channels = 0usize;
-        parse_joint(&mut t, &mut joints, None, &mut channels)?;
+        parse_joint(&mut t, &mut joints, None, &mut channels, 1)?;
         if t.at < t.toks.len() {
             let (l, w) = t.toks[t.at];
             return Err(t.err(
@@ -228,7 +237,19 @@ impl Bvh {
             .ok()
             .filter(|v: &f64| v.is_finite() && *v > 0.0)
             .ok_or_else(|| err(tl, format!("frame time '{ft}' is not a positive number")))?;
-        let mut frames = Vec::with_capacity(n);
+        if !FRAME_TIME_S.contains(&frame_time) {
+            return Err(err(
+                tl,
+                format!(
+                    "frame time {frame_time} s is outside {}–{} s (10 kHz to 1 Hz)",
+                    FRAME_TIME_S.start(),
+                    FRAME_TIME_S.end()
+                ),
+            ));
+        }
+        // No more frames than the rest of the file can hold (a value takes at least 2 bytes),
+        // whatever `Frames:` declares.
+        let mut frames = Vec::with_capacity(n.min(text.len() / (2 * channels.max(1)) + 1));
         let mut last = tl;
         for (ln, l) in lines {
             last = ln;
@@ -319,10 +340,26 @@ fn parse_joint(
     joints: &mut Vec<Joint>,
     parent: Option<usize>,
     channels: &mut usize,
+    depth: usize,
 ) -> Result<usize, BvhError> {
     let (l, name) = t.next("a joint name")?;
     if name == "{" {
         return Err(t.err(l, "a joint needs a name before '{'"));
+    }
+    if depth > MAX_DEPTH {
+        return Err(t.err(
+            l,
+            format!("joint '{name}' is nested {depth} deep; stride reads hierarchies up to {MAX_DEPTH} deep"),
+        ));
+    }
+    if joints.len() >= MAX_JOINTS {
+        return Err(t.err(
+            l,
+            format!(
+                "joint '{name}' is joint {}; stride reads hierarchies of up to {MAX_JOINTS} joints",
+                joints.len() + 1
+            ),
+        ));
     }
     if joints.iter().any(|j: &Joint| j.name == name) {
         return Err(t.err(l, format!("joint '{name}' appears twice")));
@@ -371,7 +408,7 @@ fn parse_joint(
                 *channels += n as usize;
             }
             "JOINT" => {
-                parse_joint(t, joints, Some(idx), channels)?;
+                parse_joint(t, joints, Some(idx), channels, depth + 1)?;
             }
             "End" => {
                 t.expect("Site")?;
@@ -585,7 +622,7 @@ ROOT Base
 }
 MOTION
 Frames: 2
-Frame Time: 0.5
+Frame Time: 0.05
 1 2 3 10 20 30 40 50 60
 0 0 0 0 0 0 0 0 0
 ";
@@ -643,5 +680,57 @@ Frame Time: 0.5
             to_frames(&b, Path::new("e.bvh"), 0.01),
             Err(BvhError::Skeleton { .. })
         ));
+    }
+
+    /// A hierarchy `depth` joints deep, each joint the only child of the one before.
+    fn nested(depth: usize) -> String {
+        let mut s = String::from("HIERARCHY\nROOT J0\n{\nOFFSET 0 0 0\nCHANNELS 0\n");
+        for k in 1..depth {
+            s += &format!("JOINT J{k}\n{{\nOFFSET 0 1 0\nCHANNELS 0\n");
+        }
+        s += &"}\n".repeat(depth);
+        s + "MOTION\nFrames: 0\nFrame Time: 0.01\n"
+    }
+
+    #[test]
+    fn sizes_and_depths_from_the_file_are_bounded() {
+        // A hierarchy at the limit reads; one deeper (20,000 deep once overflowed the stack) is
+        // refused at the joint that goes past it.
+        assert!(Bvh::parse(&nested(MAX_DEPTH), Path::new("ok.bvh")).is_ok());
+        let e = Bvh::parse(&nested(20_000), Path::new("deep.bvh"))
+            .unwrap_err()
+            .to_string();
+        let line = 6 + 4 * (MAX_DEPTH - 1); // the joint one too deep: J64
+        assert!(
+            e.starts_with(&format!("deep.bvh:{line}:")) && e.contains("64 deep"),
+            "{e}"
+        );
+        // Joints side by side: no more than MAX_JOINTS.
+        let mut wide = String::from("HIERARCHY\nROOT R\n{\nOFFSET 0 0 0\nCHANNELS 0\n");
+        for k in 0..2 * MAX_JOINTS {
+            wide += &format!("JOINT J{k}\n{{\nOFFSET 0 1 0\nCHANNELS 0\n}}\n");
+        }
+        wide += "}\nMOTION\nFrames: 0\nFrame Time: 0.01\n";
+        let e = Bvh::parse(&wide, Path::new("wide.bvh"))
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("up to 1024 joints"), "{e}");
+        // A frame count no file could hold is not allocated: the file is refused as truncated.
+        let huge = TWO_JOINTS.replace("Frames: 2", "Frames: 18446744073709551615");
+        let e = Bvh::parse(&huge, Path::new("huge.bvh"))
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("but 2 frames follow"), "{e}");
+        // A frame time outside 10 kHz..1 Hz is refused at its line.
+        for ft in ["1e6", "2", "1e-300", "0.00001"] {
+            let bad = TWO_JOINTS.replace("Frame Time: 0.05", &format!("Frame Time: {ft}"));
+            let e = Bvh::parse(&bad, Path::new("ft.bvh"))
+                .unwrap_err()
+                .to_string();
+            assert!(
+                e.starts_with("ft.bvh:18:") && e.contains("outside"),
+                "{ft}: {e}"
+            );
+        }
     }
 }

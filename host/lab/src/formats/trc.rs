@@ -19,9 +19,12 @@ pub enum TrcError {
     /// No `PathFileType` header (line 1), or fewer than the header's lines.
     #[error("{}, line 1: not a .trc file (no PathFileType header)", path.display())]
     NotTrc { path: PathBuf },
-    /// The header's `DataRate` (line 3) is missing or not a positive number.
-    #[error("{}, line 3: missing or invalid DataRate", path.display())]
-    DataRate { path: PathBuf },
+    /// The header's `DataRate` (line 3) is missing, not a number or outside [`RATE_HZ`].
+    #[error("{}, line 3: DataRate {}: a rate of 1 to 10000 Hz was expected", path.display(), value.as_deref().map_or("missing".to_string(), |v| format!("{v:?}")))]
+    DataRate {
+        path: PathBuf,
+        value: Option<String>,
+    },
     /// The header's `Units` (line 3) are not mm, cm or m.
     #[error("{}, line 3: unknown Units {units:?} (expected mm, cm or m)", path.display())]
     Units {
@@ -34,12 +37,20 @@ pub enum TrcError {
     /// A data row without a frame number and a time.
     #[error("{}, line {line}: a data row needs a frame number and a time", path.display())]
     ShortRow { path: PathBuf, line: usize },
-    /// A row's time that is not a number.
+    /// A row's time that is not a finite number.
     #[error("{}, line {line}: time {field:?} is not a number", path.display())]
     Time {
         path: PathBuf,
         line: usize,
         field: String,
+    },
+    /// A row's time that is not after the row before's.
+    #[error("{}, line {line}: time {time} s does not follow the previous row's {previous} s (times must increase)", path.display())]
+    TimeOrder {
+        path: PathBuf,
+        line: usize,
+        time: f64,
+        previous: f64,
     },
     /// A marker coordinate that is not a number.
     #[error("{}, line {line}: marker {marker}: {field:?} is not a number", path.display())]
@@ -64,11 +75,12 @@ impl TrcError {
         match self {
             Self::Read { path, .. }
             | Self::NotTrc { path }
-            | Self::DataRate { path }
+            | Self::DataRate { path, .. }
             | Self::Units { path, .. }
             | Self::NoMarkers { path }
             | Self::ShortRow { path, .. }
             | Self::Time { path, .. }
+            | Self::TimeOrder { path, .. }
             | Self::Coordinate { path, .. }
             | Self::TooFewFrames { path, .. } => path,
         }
@@ -83,11 +95,16 @@ impl TrcError {
             Self::NoMarkers { .. } => Some(4),
             Self::ShortRow { line, .. }
             | Self::Time { line, .. }
+            | Self::TimeOrder { line, .. }
             | Self::Coordinate { line, .. }
             | Self::TooFewFrames { line, .. } => Some(*line),
         }
     }
 }
+
+/// The marker rates read, in Hz: a motion capture's (1 Hz to 10 kHz). A rate outside is not one,
+/// and would make whoever samples the markers at it do absurd work.
+pub const RATE_HZ: core::ops::RangeInclusive<f64> = 1.0..=10_000.0;
 
 /// Marker trajectories in metres, in the file's axes.
 #[derive(Clone, Debug, PartialEq)]
@@ -140,10 +157,14 @@ impl Markers {
                 .position(|x| *x == k)
                 .and_then(|i| vals.get(i).copied())
         };
-        let rate_hz: f64 = field("DataRate")
+        let rate = field("DataRate");
+        let rate_hz: f64 = rate
             .and_then(|v| v.parse().ok())
-            .filter(|r: &f64| *r > 0.0 && r.is_finite())
-            .ok_or_else(|| TrcError::DataRate { path: file() })?;
+            .filter(|r: &f64| RATE_HZ.contains(r))
+            .ok_or_else(|| TrcError::DataRate {
+                path: file(),
+                value: rate.map(str::to_string),
+            })?;
         let scale = match field("Units").map(str::to_ascii_lowercase).as_deref() {
             Some("mm") => 1e-3,
             Some("cm") => 1e-2,
@@ -178,11 +199,26 @@ impl Markers {
                     line: i + 1,
                 });
             }
-            let t: f64 = cols[1].trim().parse().map_err(|_| TrcError::Time {
-                path: file(),
-                line: i + 1,
-                field: cols[1].to_string(),
-            })?;
+            let t: f64 = cols[1]
+                .trim()
+                .parse()
+                .ok()
+                .filter(|t: &f64| t.is_finite())
+                .ok_or_else(|| TrcError::Time {
+                    path: file(),
+                    line: i + 1,
+                    field: cols[1].to_string(),
+                })?;
+            if let Some(&previous) = time.last() {
+                if t <= previous {
+                    return Err(TrcError::TimeOrder {
+                        path: file(),
+                        line: i + 1,
+                        time: t,
+                        previous,
+                    });
+                }
+            }
             let mut row = Vec::with_capacity(names.len());
             for m in 0..names.len() {
                 let get = |c: usize| cols.get(2 + 3 * m + c).map(|s| s.trim()).unwrap_or("");
@@ -272,5 +308,28 @@ mod tests {
         assert_eq!(m.time[0], 1.5);
         assert_eq!(m.frames[0][0], Some(V3::new(0.01, 0.02, 0.03)));
         assert_eq!(m.frames[2][0], None);
+    }
+
+    #[test]
+    fn a_rate_or_a_time_no_recording_has_is_refused_at_its_line() {
+        let p = Path::new("w.trc");
+        for rate in ["1e-300", "0", "-100", "inf", "nan", "1e6", "fast"] {
+            let bad = SMALL.replacen("\n100\t100", &format!("\n{rate}\t100"), 1);
+            let e = Markers::parse(&bad, p).unwrap_err();
+            assert!(matches!(e, TrcError::DataRate { .. }), "{rate}: {e}");
+            assert_eq!(e.line(), Some(3));
+            assert!(e.to_string().contains(rate), "{e}");
+        }
+        for (row, t, line) in [("3\t0.02", "3\tinf", 9), ("3\t0.02", "3\tNaN", 9)] {
+            let e = Markers::parse(&SMALL.replacen(row, t, 1), p).unwrap_err();
+            assert!(matches!(e, TrcError::Time { .. }), "{t}: {e}");
+            assert_eq!(e.line(), Some(line));
+        }
+        // A time that repeats or goes back.
+        for t in ["3\t0.01", "3\t-1"] {
+            let e = Markers::parse(&SMALL.replacen("3\t0.02", t, 1), p).unwrap_err();
+            assert!(matches!(e, TrcError::TimeOrder { line: 9, .. }), "{t}: {e}");
+            assert!(e.to_string().contains("must increase"), "{e}");
+        }
     }
 }
