@@ -5,7 +5,7 @@
 use std::collections::{BTreeMap, VecDeque};
 use stride_core::body::{Segment, SEGMENT_COUNT};
 use stride_core::protocol::{
-    DecodeError, DeviceInfo, FrameError, HubMessage, Received, SensorStatus, Status,
+    Arrival, DecodeError, DeviceInfo, FrameError, HubMessage, Received, SensorStatus, Status,
 };
 
 /// Sensor conditions counted per frame.
@@ -20,7 +20,8 @@ pub const CONDITIONS: [(&str, u8); 4] = [
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Bin {
     pub frames: u32,
-    /// Sequence numbers skipped (frames or other messages that never arrived intact).
+    /// Messages that never arrived (sequence numbers skipped, less the damaged frames in the
+    /// gap, which count as corrupt).
     pub lost: u32,
     /// Damaged frames, frames of another schema and malformed ones.
     pub corrupt: u32,
@@ -39,6 +40,9 @@ pub struct Health {
     pub lost: u64,
     pub corrupt: u64,
     pub schema_mismatch: u64,
+    /// Messages whose sequence number was already seen (duplicates, or overtaken): dropped,
+    /// counted here and not as frames.
+    pub duplicates: u64,
     pub device: Option<DeviceInfo>,
     pub status: Option<Status>,
     pub statuses: u64,
@@ -46,7 +50,6 @@ pub struct Health {
     pub latest: Option<[SensorStatus; SEGMENT_COUNT]>,
     /// Per sensor, frames in each condition over the whole session.
     pub totals: [[u64; 4]; SEGMENT_COUNT],
-    next_seq: Option<u32>,
     recent: VecDeque<u64>,
     last_us: u64,
 }
@@ -72,16 +75,19 @@ impl Health {
                 self.bin(host_us).corrupt += 1;
             }
             Ok(rx) => {
-                // The same accounting as the protocol decoder: a gap is lost messages, a 0 after
-                // others is a restart, a step back is a duplicate.
-                if let Some(expected) = self.next_seq {
-                    let gap = rx.seq.wrapping_sub(expected);
-                    if rx.seq != 0 && gap < 1 << 31 && gap > 0 {
-                        self.lost += gap as u64;
-                        self.bin(host_us).lost += gap;
+                // The protocol decoder's accounting: a gap is lost messages (less the damaged
+                // frames in it, counted above), a number already seen a duplicate, dropped.
+                match rx.arrival {
+                    Arrival::AfterGap { lost } => {
+                        self.lost += u64::from(lost);
+                        self.bin(host_us).lost += lost;
                     }
+                    Arrival::Behind => {
+                        self.duplicates += 1;
+                        return;
+                    }
+                    Arrival::InOrder | Arrival::Restart => {}
                 }
-                self.next_seq = Some(rx.seq.wrapping_add(1));
                 match &rx.msg {
                     HubMessage::Frame(f) => {
                         self.frames += 1;
@@ -174,6 +180,9 @@ impl Health {
         if self.schema_mismatch > 0 {
             s += &format!(" ({} of another protocol version)", self.schema_mismatch);
         }
+        if self.duplicates > 0 {
+            s += &format!("  duplicates {} (dropped)", self.duplicates);
+        }
         if self.latest.is_some() {
             let p = self.sensor_problems();
             let bad = p.len();
@@ -231,6 +240,7 @@ impl Health {
             "t_s": now_us as f64 * 1e-6,
             "rate_hz": rate,
             "frames": self.frames,
+            "duplicates": self.duplicates,
             "lost": self.lost,
             "corrupt": self.corrupt,
             "schema_mismatch": self.schema_mismatch,

@@ -148,7 +148,8 @@ fn losses_in_a_real_stream_are_counted_exactly() {
     }
     let garbage_chunks = (0..total).filter(|k| k % 97 == 77).count() as u64;
     let (d, stats, _) = decode_all(&damaged);
-    assert_eq!(stats.lost, dropped + corrupted);
+    // Each missing message is counted once: never arrived (lost) or arrived damaged (corrupt).
+    assert_eq!(stats.lost, dropped);
     assert_eq!(stats.corrupt, corrupted + garbage_chunks);
     assert_eq!(stats.ok as usize, total - (dropped + corrupted) as usize);
     assert_eq!(d.errors.len() as u64, corrupted + garbage_chunks);

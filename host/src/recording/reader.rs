@@ -282,6 +282,16 @@ impl Recording {
         for d in &self.damaged {
             s += &format!("; {} damaged bytes skipped at byte {}", d.bytes, d.offset);
         }
+        if self.stats.out_of_order > 0 {
+            s += &format!(
+                "; {} duplicated or out-of-order messages dropped",
+                self.stats.out_of_order
+            );
+        }
+        if !self.decoded.time_breaks.is_empty() {
+            s += "; ";
+            s += &crate::stream::describe_time_breaks(&self.decoded.time_breaks);
+        }
         if let Some(u) = &self.unsearched {
             s += &format!(
                 "; from byte {} on, {} bytes not searched: damaged too densely with record-like bytes (a crafted or badly corrupted file)",

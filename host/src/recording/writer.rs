@@ -87,6 +87,7 @@ impl<W: Write> Writer<W> {
                 if let Some(Ok(Received {
                     seq,
                     msg: HubMessage::Frame(f),
+                    ..
                 })) = &r
                 {
                     self.frames += 1;

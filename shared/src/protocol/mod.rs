@@ -328,11 +328,27 @@ impl core::fmt::Display for DecodeError {
     }
 }
 
-/// A good message with its sequence number.
+/// A good message with its sequence number, and where that number put it.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Received<M> {
     pub seq: u32,
     pub msg: M,
+    pub arrival: Arrival,
+}
+
+/// Where a good message's sequence number put it in the channel's sequence.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Arrival {
+    /// The first message seen, or the one after the last.
+    InOrder,
+    /// After a jump forward: `lost` messages never arrived (the numbers skipped, less the
+    /// damaged frames rejected since the last good message, which arrived but were unreadable).
+    AfterGap { lost: u32 },
+    /// Sequence number 0 after others: the peer restarted.
+    Restart,
+    /// A number at or before one already seen: a duplicate, or a message overtaken. Receivers
+    /// drop it (counted as `out_of_order`).
+    Behind,
 }
 
 /// What a decoder has seen so far. Every byte and frame is accounted for.
@@ -342,7 +358,8 @@ pub struct DecoderStats {
     pub bytes: u64,
     /// Messages decoded.
     pub ok: u64,
-    /// Sequence numbers skipped: messages that never arrived intact (dropped or corrupt).
+    /// Messages that never arrived: sequence numbers skipped, less the damaged frames rejected
+    /// in the gap (those arrived, and are counted once, as `corrupt` or `malformed`).
     pub lost: u64,
     /// Delimited frames rejected as damaged (COBS, length or CRC).
     pub corrupt: u64,
@@ -363,6 +380,9 @@ pub struct Decoder<M, const N: usize = MAX_WIRE> {
     overflow: bool,
     next_seq: Option<u32>,
     stats: DecoderStats,
+    /// Damaged frames (corrupt or malformed) rejected since the last good message: they hold
+    /// the numbers a gap skips.
+    damaged_since_good: u64,
     _m: core::marker::PhantomData<M>,
 }
 
@@ -389,6 +409,7 @@ impl<M: Channel, const N: usize> Decoder<M, N> {
                 out_of_order: 0,
                 restarts: 0,
             },
+            damaged_since_good: 0,
             _m: core::marker::PhantomData,
         }
     }
@@ -427,13 +448,20 @@ impl<M: Channel, const N: usize> Decoder<M, N> {
             Err(DecodeError {
                 kind: FrameError::Malformed,
                 ..
-            }) => self.stats.malformed += 1,
-            Err(_) => self.stats.corrupt += 1,
-            Ok(r) => {
-                self.stats.ok += 1;
-                self.account_seq(r.seq);
+            }) => {
+                self.stats.malformed += 1;
+                self.damaged_since_good += 1;
             }
+            Err(_) => {
+                self.stats.corrupt += 1;
+                self.damaged_since_good += 1;
+            }
+            Ok(_) => self.stats.ok += 1,
         }
+        let result = result.map(|mut r| {
+            r.arrival = self.account_seq(r.seq);
+            r
+        });
         self.len = 0;
         self.overflow = false;
         Some(result)
@@ -474,24 +502,34 @@ impl<M: Channel, const N: usize> Decoder<M, N> {
         }
         let seq = u32::from_le_bytes([payload[2], payload[3], payload[4], payload[5]]);
         let msg = M::decode_body(&payload[HEADER..]).map_err(|_| FrameError::Malformed)?;
-        Ok(Received { seq, msg })
+        Ok(Received {
+            seq,
+            msg,
+            arrival: Arrival::InOrder,
+        })
     }
 
-    fn account_seq(&mut self, seq: u32) {
+    fn account_seq(&mut self, seq: u32) -> Arrival {
+        let damaged = core::mem::take(&mut self.damaged_since_good);
+        let mut arrival = Arrival::InOrder;
         if let Some(expected) = self.next_seq {
             let gap = seq.wrapping_sub(expected);
             if seq == 0 && expected != 0 {
                 self.stats.restarts += 1;
+                arrival = Arrival::Restart;
             } else if gap >= 1 << 31 {
                 self.stats.out_of_order += 1;
-                return; // keep expecting the newer number
-            } else {
-                self.stats.lost += gap as u64;
+                return Arrival::Behind; // keep expecting the newer number
+            } else if gap > 0 {
+                let lost = (gap as u64).saturating_sub(damaged);
+                self.stats.lost += lost;
+                arrival = Arrival::AfterGap { lost: lost as u32 };
             }
         } else if seq != 0 {
             // Joined a running stream: what came before was not ours to lose.
         }
         self.next_seq = Some(seq.wrapping_add(1));
+        arrival
     }
 }
 

@@ -171,9 +171,16 @@ fn losses_and_corruption_are_counted_exactly() {
     }
     let (ok, err, stats) = decode_all::<HubMessage>(&stream);
     assert_eq!(ok.iter().map(|r| r.seq).collect::<Vec<_>>(), expected_ok);
-    assert_eq!(stats.lost, 5, "3 dropped + 2 corrupt");
+    assert_eq!(
+        stats.lost, 3,
+        "the 3 dropped; the 2 damaged arrived and are counted once, as corrupt"
+    );
     assert_eq!(stats.corrupt, 4, "2 CRC failures + 2 garbage chunks");
     assert_eq!(err.len(), 4);
+    let arrival = |seq: u32| ok.iter().find(|r| r.seq == seq).map(|r| r.arrival);
+    assert_eq!(arrival(13), Some(Arrival::AfterGap { lost: 3 }));
+    assert_eq!(arrival(42), Some(Arrival::AfterGap { lost: 0 }));
+    assert_eq!(arrival(60), Some(Arrival::InOrder));
     assert_eq!(stats.bytes, stream.len() as u64);
 }
 
@@ -356,4 +363,22 @@ proptest! {
         let (ok, _, _) = decode_all::<HubMessage>(&stream);
         prop_assert_eq!(ok.last().map(|r| r.seq), Some(seq));
     }
+}
+
+#[test]
+fn a_duplicate_is_behind_and_a_zero_after_others_a_restart() {
+    let f = frame_from(&[0.1]);
+    let seqs = [0u32, 1, 2, 2, 1, 3, 0, 1];
+    let stream: Vec<u8> = seqs
+        .iter()
+        .flat_map(|&s| encode_vec(&HubMessage::Frame(f), s))
+        .collect();
+    let (ok, _, stats) = decode_all::<HubMessage>(&stream);
+    let arrivals: Vec<Arrival> = ok.iter().map(|r| r.arrival).collect();
+    use Arrival::*;
+    assert_eq!(
+        arrivals,
+        std::vec![InOrder, InOrder, InOrder, Behind, Behind, InOrder, Restart, InOrder]
+    );
+    assert_eq!((stats.out_of_order, stats.restarts, stats.lost), (2, 1, 0));
 }

@@ -158,7 +158,12 @@ fn default_output(a: &Args) -> PathBuf {
 pub fn integrity_warnings(rec: &Recording) -> Vec<String> {
     let mut w = Vec::new();
     let p = rec.path.display();
-    if rec.truncated_tail.is_some() || !rec.damaged.is_empty() {
+    if rec.truncated_tail.is_some()
+        || !rec.damaged.is_empty()
+        || rec.unsearched.is_some()
+        || rec.stats.out_of_order > 0
+        || !rec.decoded.time_breaks.is_empty()
+    {
         w.push(format!("{p}: {}", rec.describe_integrity()));
     }
     if rec.stats.lost > 0 || rec.stats.corrupt > 0 {

@@ -78,10 +78,20 @@ pub fn run(a: Args) -> Result<(), CliError> {
         decoded.frame_bytes.iter().sum::<usize>() as f64 / decoded.frame_bytes.len() as f64
     };
     if a.json {
-        println!(
-            "{{\"source\":{:?},\"frames\":{},\"lost\":{},\"corrupt\":{},\"schema_mismatch\":{},\"malformed\":{},\"truncated_tail_bytes\":{},\"mean_frame_bytes\":{:.1}}}",
-            source, decoded.frames.len(), stats.lost, stats.corrupt, stats.schema_mismatch, stats.malformed, pending, mean_bytes
-        );
+        let v = serde_json::json!({
+            "source": source.to_string(),
+            "frames": decoded.frames.len(),
+            "lost": stats.lost,
+            "corrupt": stats.corrupt,
+            "schema_mismatch": stats.schema_mismatch,
+            "malformed": stats.malformed,
+            "out_of_order_dropped": stats.out_of_order,
+            "hub_restarts": stats.restarts,
+            "time_breaks": decoded.time_breaks.len(),
+            "truncated_tail_bytes": pending,
+            "mean_frame_bytes": (mean_bytes * 10.0).round() / 10.0,
+        });
+        println!("{v}");
     } else {
         if let Some(dev) = &decoded.device {
             println!(
@@ -94,6 +104,12 @@ pub fn run(a: Args) -> Result<(), CliError> {
             decoded.frames.len()
         );
         println!("{}", describe_losses(&stats, pending));
+        if !decoded.time_breaks.is_empty() {
+            println!(
+                "{}",
+                stride_host::stream::describe_time_breaks(&decoded.time_breaks)
+            );
+        }
         for e in decoded.errors.iter().take(10) {
             println!("  {source}: {e}");
         }
