@@ -54,6 +54,43 @@ fn decode_rejects_a_file_that_is_not_a_stride_stream() {
 }
 
 #[test]
+fn decode_refuses_an_empty_file_a_bare_header_and_garbage_writing_nothing() {
+    let empty = tmp("empty.bin");
+    std::fs::write(&empty, b"").expect("write");
+    let header_only = tmp("header.rec");
+    std::fs::write(&header_only, b"STRIDREC").expect("write");
+    let garbage = tmp("garbage.bin");
+    let mut x: u32 = 7;
+    let bytes: Vec<u8> = (0..1 << 20)
+        .map(|_| {
+            x = x.wrapping_mul(1_664_525).wrapping_add(1_013_904_223);
+            (x >> 24) as u8
+        })
+        .collect();
+    std::fs::write(&garbage, bytes).expect("write");
+    for (path, says) in [
+        (&empty, "empty"),
+        (&header_only, "header"),
+        (&garbage, "no valid stride message"),
+    ] {
+        let csv = tmp("out.csv");
+        let _ = std::fs::remove_file(&csv);
+        let out = stride()
+            .arg("decode")
+            .arg(path)
+            .arg("--csv")
+            .arg(&csv)
+            .output()
+            .expect("runs");
+        let err = exited(&out, 3);
+        let name = path.file_name().unwrap_or_default().to_string_lossy();
+        assert!(err.contains(&*name) && err.contains(says), "{err}");
+        assert_eq!(err.trim().lines().count(), 1, "{err}");
+        assert!(!csv.exists(), "{name}: a CSV was written");
+    }
+}
+
+#[test]
 fn decode_names_a_missing_file() {
     let out = stride()
         .args(["decode", "/nonexistent/capture.bin"])

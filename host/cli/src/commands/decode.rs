@@ -66,6 +66,7 @@ pub fn run(a: Args) -> Result<(), CliError> {
         return Err(CliError::Failed("give a file or --tcp".into()));
     }
     let (decoded, stats, pending) = d.finish();
+    refuse_empty(&source, &decoded, &stats)?;
     if let Some(path) = &a.csv {
         stride_lab::atomic::write(path, |w| {
             stride_host::segments_csv::write(w, &decoded.frames)
@@ -114,12 +115,25 @@ pub fn run(a: Args) -> Result<(), CliError> {
             println!("  {source}: {e}");
         }
     }
-    if let Some(e) = schema_error(&decoded.errors) {
-        if stats.ok == 0 {
+    Ok(())
+}
+
+/// Refuses a stream with nothing valid in it — no bytes at all, only another protocol's frames,
+/// or no message that decodes — before anything is written.
+fn refuse_empty(
+    source: &str,
+    decoded: &stride_host::stream::Decoded,
+    stats: &stride_core::protocol::DecoderStats,
+) -> Result<(), CliError> {
+    if stats.bytes == 0 {
+        return Err(CliError::InvalidData(format!(
+            "{source}: empty: no bytes of a stride stream in it"
+        )));
+    }
+    if stats.ok == 0 {
+        if let Some(e) = schema_error(&decoded.errors) {
             return Err(CliError::InvalidData(format!("{source}: {e}")));
         }
-    }
-    if stats.ok == 0 && stats.bytes > 0 {
         return Err(CliError::InvalidData(format!(
             "{source}: no valid stride message in {} bytes",
             stats.bytes
