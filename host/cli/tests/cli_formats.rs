@@ -367,3 +367,43 @@ fn every_subcommand_documents_examples_and_exit_codes() {
         );
     }
 }
+
+#[test]
+fn a_recording_analysed_with_a_model_that_cannot_be_used_fails_before_writing() {
+    let rec = tmp("model_check.rec");
+    let _ = std::fs::remove_file(&rec);
+    let stream = stride_sim::Scenario::walk(3.0, 5).run_in_process();
+    stride_host::recording::write_stream(&rec, &stream, 4167, "test").expect("recording");
+    let broken = tmp("broken.osim");
+    std::fs::write(
+        &broken,
+        "<?xml version=\"1.0\"?>\n<OpenSimDocument>\n<Model name=\"m\"\n",
+    )
+    .expect("write");
+    let bodiless = tmp("bodiless.osim");
+    std::fs::write(
+        &bodiless,
+        "<?xml version=\"1.0\"?>\n<OpenSimDocument Version=\"40000\"><Model name=\"m\"><BodySet><objects/></BodySet></Model></OpenSimDocument>\n",
+    )
+    .expect("write");
+    for (model, says) in [(&broken, "broken.osim:"), (&bodiless, "no body named")] {
+        let dir = tmp("model_check_out");
+        let _ = std::fs::remove_dir_all(&dir);
+        let out = stride()
+            .arg("analyze")
+            .arg(&rec)
+            .arg("--model")
+            .arg(model)
+            .arg("--out")
+            .arg(&dir)
+            .output()
+            .expect("runs");
+        let err = exited(&out, 3);
+        assert!(err.contains(says), "{err}");
+        assert!(
+            !dir.exists(),
+            "an analysis folder was written for {}",
+            model.display()
+        );
+    }
+}

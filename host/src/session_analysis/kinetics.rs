@@ -20,6 +20,8 @@ pub enum KineticsUnavailable {
     #[error("kinetics: {0}")]
     Mapping(#[from] MappingError),
     #[error("kinetics: {0}")]
+    Unusable(#[from] ModelUnusable),
+    #[error("kinetics: {0}")]
     Run(#[from] KineticsError),
 }
 
@@ -37,10 +39,11 @@ pub enum Kinetics {
 /// the recorded body) fitted to the segment orientations, inverse dynamics, muscle recruitment
 /// with foot contact actuators (predicted GRF&M) and joint reaction forces. Writes the fitted
 /// coordinates, muscle forces, joint reactions and the predicted GRF&M as OpenSim tables.
+/// A model the user gave is loaded and checked first, by [`load_model`].
 pub fn kinetics_from_frames(
     frames: &[&SegmentFrame],
     body: &BodyDimensions,
-    model: Option<&Path>,
+    model: Option<&UserModel>,
 ) -> Kinetics {
     match kinetics_tables(frames, body, model) {
         Ok(tables) => Kinetics::Tables(tables),
@@ -48,19 +51,48 @@ pub fn kinetics_from_frames(
     }
 }
 
+/// A model the user gave for a recording's kinetics, read and mapped onto stride's segments.
+pub struct UserModel {
+    pub model: stride_msk::model::Model,
+    pub mapping: Mapping,
+}
+
+/// Reads the model at `path` and maps it onto stride's segments: a model the user asked for
+/// that cannot be used is an error (its file and line), not a note after the rest is written.
+pub fn load_model(path: &Path) -> Result<UserModel, KineticsUnavailable> {
+    let model = stride_msk::model::Model::from_file(path)?;
+    let mapping = Mapping::default_for(&model).map_err(|e| ModelUnusable {
+        path: path.to_path_buf(),
+        source: e,
+    })?;
+    Ok(UserModel { model, mapping })
+}
+
+/// A model that reads but cannot be mapped onto stride's segments.
+#[derive(Debug, thiserror::Error)]
+#[error("{}: {source}", path.display())]
+pub struct ModelUnusable {
+    pub path: std::path::PathBuf,
+    #[source]
+    pub source: MappingError,
+}
+
 fn kinetics_tables(
     frames: &[&SegmentFrame],
     body: &BodyDimensions,
-    model: Option<&Path>,
+    user: Option<&UserModel>,
 ) -> Result<Vec<(String, Table)>, KineticsUnavailable> {
-    let model = match model {
-        Some(p) => stride_msk::model::Model::from_file(p)?,
-        None => stride_msk::builtin::lower_limb(&stride_msk::builtin::Subject::new(
-            body.height_m as f64,
-            body.mass_kg as f64,
-        )),
+    let builtin;
+    let (model, mapping) = match user {
+        Some(u) => (&u.model, u.mapping.clone()),
+        None => {
+            builtin = stride_msk::builtin::lower_limb(&stride_msk::builtin::Subject::new(
+                body.height_m as f64,
+                body.mass_kg as f64,
+            ));
+            (&builtin, Mapping::default_for(&builtin)?)
+        }
     };
-    let mapping = Mapping::default_for(&model)?;
     let owned: Vec<SegmentFrame> = frames.iter().map(|f| **f).collect();
     let opts = KineticsOptions {
         height_m: (body.height_m > 0.0).then_some(body.height_m as f64),

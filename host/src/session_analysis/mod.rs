@@ -14,7 +14,9 @@ pub mod kinetics;
 pub mod session;
 
 pub use gait::hub_stances;
-pub use kinetics::{kinetics_from_frames, Kinetics, KineticsUnavailable};
+pub use kinetics::{
+    kinetics_from_frames, load_model, Kinetics, KineticsUnavailable, ModelUnusable, UserModel,
+};
 pub use session::session_summary;
 
 use crate::export;
@@ -88,7 +90,7 @@ pub fn analyze(
     rec: &Recording,
     out: &Path,
     reference: Option<&Path>,
-    model: Option<&Path>,
+    model: Option<&UserModel>,
     progress: &mut dyn FnMut(u64, u64, &str),
 ) -> Result<Outputs, AnalysisError> {
     let frames = &rec.decoded.frames;

@@ -204,6 +204,18 @@ pub fn run_recording(a: &Args, path: &Path) -> Result<(), CliError> {
         RecordingError::Io { .. } => CliError::Failed(e.to_string()),
         _ => CliError::InvalidData(e.to_string()),
     })?;
+    // A model asked for is read and mapped before anything is written.
+    let model = match &a.model {
+        Some(p) => Some(
+            stride_host::session_analysis::load_model(p).map_err(|e| match e {
+                stride_host::session_analysis::KineticsUnavailable::Model(
+                    stride_msk::OsimError::Read { .. },
+                ) => CliError::Failed(e.to_string()),
+                _ => CliError::InvalidData(e.to_string()),
+            })?,
+        ),
+        None => None,
+    };
     for w in super::convert::integrity_warnings(&rec) {
         bar.suspend(|| eprintln!("stride: warning: {w}"));
     }
@@ -218,7 +230,7 @@ pub fn run_recording(a: &Args, path: &Path) -> Result<(), CliError> {
         &rec,
         &a.out,
         a.reference.as_deref(),
-        a.model.as_deref(),
+        model.as_ref(),
         &mut progress,
     )
     // Every analysis error has always exited 3 (the recording's data), writes included.
