@@ -1,5 +1,6 @@
 #![doc = include_str!("../README.md")]
 
+pub mod analysis_folder;
 #[cfg(feature = "sim")]
 pub mod demo;
 pub mod export;

@@ -166,3 +166,51 @@ fn ik_refuses_to_write_over_its_markers() {
         &model,
     );
 }
+
+#[test]
+fn a_reused_analysis_folder_is_cleared_of_the_last_analysis_or_refused() {
+    let first = recording("reuse", "first.rec");
+    let second = recording("reuse", "second.rec");
+    let dir = tmp("reuse", "analysis");
+    let _ = std::fs::remove_dir_all(&dir);
+    let analyze = |rec: &Path, force: bool| {
+        let mut c = stride();
+        c.arg("analyze").arg(rec).arg("--out").arg(&dir);
+        if force {
+            c.arg("--force");
+        }
+        c.output().expect("runs")
+    };
+    succeeded(&analyze(&first, false));
+    succeeded(&stride().arg("report").arg(&dir).output().expect("runs"));
+    let manifest: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(dir.join("manifest.json")).expect("a manifest"),
+    )
+    .expect("JSON");
+    assert!(manifest["inputs"][0]["path"]
+        .as_str()
+        .is_some_and(|p| p.ends_with("first.rec")));
+    assert!(manifest["files"]
+        .as_array()
+        .is_some_and(|f| f.iter().any(|x| x == "joint_angles.mot")));
+
+    // The same folder for another recording: the old files and the old report go first.
+    let out = analyze(&second, false);
+    succeeded(&out);
+    assert!(String::from_utf8_lossy(&out.stderr).contains("replaced"));
+    assert!(!dir.join("report.html").exists(), "the old report is gone");
+    let session = std::fs::read_to_string(dir.join("session.json")).expect("session");
+    assert!(session.contains("second.rec") && !session.contains("first.rec"));
+
+    // A file of an output's name that no manifest lists (joint moments from elsewhere) is
+    // not taken for ours: refused (bad usage), kept, and replaced only with --force.
+    std::fs::write(dir.join("inverse_dynamics.sto"), "someone else's").expect("write");
+    let err = exited(&analyze(&first, false), 2);
+    assert!(
+        err.contains("inverse_dynamics.sto") && err.contains("--force"),
+        "{err}"
+    );
+    assert!(dir.join("inverse_dynamics.sto").is_file());
+    succeeded(&analyze(&first, true));
+    assert!(!dir.join("inverse_dynamics.sto").exists());
+}

@@ -1,6 +1,7 @@
 //! `stride analyze`: musculoskeletal analysis of a trial with an OpenSim model — inverse dynamics
 //! and muscle recruitment, writing OpenSim-compatible results.
 
+use super::paths::Files;
 use super::{values, CliError};
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -83,9 +84,14 @@ pub struct Args {
     /// Worker threads (frames are split between them).
     #[arg(long, default_value_t = 1, value_parser = values::threads)]
     pub threads: usize,
-    /// Output folder.
+    /// Output folder. A folder an earlier analysis wrote (its manifest.json says so) is cleared
+    /// of that analysis's files first; one holding files of stride's output names without a
+    /// manifest is refused.
     #[arg(long)]
     pub out: PathBuf,
+    /// Replace files of stride's output names in an --out folder that has no manifest.json.
+    #[arg(long)]
+    pub force: bool,
 }
 
 /// Everything read and computed for one analysis.
@@ -185,6 +191,12 @@ pub fn run_analysis(a: &Args, threads: usize) -> Result<Analysis, CliError> {
 /// Analyses a recording into `a.out`, with a progress bar.
 pub fn run_recording(a: &Args, path: &Path) -> Result<(), CliError> {
     use stride_host::recording::{Recording, RecordingError};
+    Files::new()
+        .input("the recording", path)
+        .input_opt("--model", a.model.as_ref())
+        .input_opt("--reference", a.reference.as_ref())
+        .outputs_in("--out", &a.out, stride_host::analysis_folder::OUTPUTS)
+        .check()?;
     for p in [a.model.as_ref(), a.reference.as_ref()]
         .into_iter()
         .flatten()
@@ -219,8 +231,7 @@ pub fn run_recording(a: &Args, path: &Path) -> Result<(), CliError> {
     for w in super::convert::integrity_warnings(&rec) {
         bar.suspend(|| eprintln!("stride: warning: {w}"));
     }
-    std::fs::create_dir_all(&a.out)
-        .map_err(|e| CliError::Failed(format!("cannot create {}: {e}", a.out.display())))?;
+    prepare_out(&a.out, a.force)?;
     let mut progress = |done: u64, total: u64, stage: &str| {
         bar.set_length(total);
         bar.set_position(done);
@@ -235,6 +246,12 @@ pub fn run_recording(a: &Args, path: &Path) -> Result<(), CliError> {
     )
     // Every analysis error has always exited 3 (the recording's data), writes included.
     .map_err(|e| CliError::InvalidData(e.to_string()))?;
+    let inputs = [
+        ("the recording", Some(path)),
+        ("--model", a.model.as_deref()),
+        ("--reference", a.reference.as_deref()),
+    ];
+    manifest(&a.out, "analyze (a recording)", &inputs, &outs.written)?;
     bar.finish_and_clear();
     if a.json {
         let mut v = serde_json::to_value(&outs.metrics)
@@ -262,20 +279,68 @@ pub fn run_recording(a: &Args, path: &Path) -> Result<(), CliError> {
     Ok(())
 }
 
+/// Readies the --out folder: created, or cleared of the analysis its manifest lists; one with
+/// files of stride's names and no manifest is bad usage without --force.
+fn prepare_out(out: &Path, force: bool) -> Result<(), CliError> {
+    use stride_host::analysis_folder::{prepare, FolderError};
+    match prepare(out, force) {
+        Ok(removed) => {
+            if !removed.is_empty() {
+                eprintln!(
+                    "stride: {}: the last analysis's {} replaced",
+                    out.display(),
+                    removed.join(", ")
+                );
+            }
+            Ok(())
+        }
+        Err(e @ FolderError::NotOurs { .. }) => Err(CliError::Usage(e.to_string())),
+        Err(e) => Err(CliError::Failed(e.to_string())),
+    }
+}
+
+/// Writes the folder's manifest.
+fn manifest(
+    out: &Path,
+    command: &str,
+    inputs: &[(&str, Option<&Path>)],
+    written: &[PathBuf],
+) -> Result<(), CliError> {
+    let given: Vec<(&str, &Path)> = inputs
+        .iter()
+        .filter_map(|(w, p)| p.map(|p| (*w, p)))
+        .collect();
+    stride_host::analysis_folder::write_manifest(out, command, &given, written)
+        .map_err(|e| CliError::Failed(format!("writing {}: {e}", out.display())))
+}
+
 pub fn run(a: Args) -> Result<(), CliError> {
     if let Some(r) = a.recording.clone() {
         if a.coordinates.is_none() {
             return run_recording(&a, &r);
         }
     }
+    Files::new()
+        .input_opt("--model", a.model.as_ref())
+        .input_opt("--coordinates", a.coordinates.as_ref())
+        .input_opt("--external-loads", a.external_loads.as_ref())
+        .input_opt("--residuals", a.residuals.as_ref())
+        .outputs_in("--out", &a.out, stride_host::analysis_folder::OUTPUTS)
+        .check()?;
     let an = run_analysis(&a, a.threads)?;
     for w in &an.warnings {
         eprintln!("stride: warning: {w}");
     }
-    std::fs::create_dir_all(&a.out)
-        .map_err(|e| CliError::Failed(format!("cannot create {}: {e}", a.out.display())))?;
-    write_outputs(&an, &a.out)
+    prepare_out(&a.out, a.force)?;
+    let written = write_outputs(&an, &a.out)
         .map_err(|e| CliError::Failed(format!("writing {}: {e}", a.out.display())))?;
+    let mut inputs = vec![
+        ("--model", a.model.as_deref()),
+        ("--coordinates", a.coordinates.as_deref()),
+    ];
+    inputs.push(("--external-loads", a.external_loads.as_deref()));
+    inputs.push(("--residuals", a.residuals.as_deref()));
+    manifest(&a.out, "analyze (a trial)", &inputs, &written)?;
     let r = &an.results;
     let n = r.times.len();
     for failure in &r.failures {
@@ -302,8 +367,14 @@ pub fn run(a: Args) -> Result<(), CliError> {
 }
 
 /// Writes inverse_dynamics.sto, muscle_forces.sto, activations.sto, moment_arms.csv, mt_length.csv
-/// and timing.json.
-pub fn write_outputs(an: &Analysis, out: &Path) -> std::io::Result<()> {
+/// and timing.json; returns the files written.
+pub fn write_outputs(an: &Analysis, out: &Path) -> std::io::Result<Vec<PathBuf>> {
+    let mut written = Vec::new();
+    let mut file = |name: &str| {
+        let p = out.join(name);
+        written.push(p.clone());
+        p
+    };
     let (m, r) = (&an.model, &an.results);
     let order = m.coordinates_in_tree_order();
     let labels = order
@@ -332,7 +403,7 @@ pub fn write_outputs(an: &Analysis, out: &Path) -> std::io::Result<()> {
             .map(|t| order.iter().map(|&c| t[c]).collect())
             .collect(),
     }
-    .write(out.join("inverse_dynamics.sto"))?;
+    .write(file("inverse_dynamics.sto"))?;
     if r.activations.first().is_some_and(|a| !a.is_empty()) {
         Table {
             name: "Static Optimization".into(),
@@ -341,7 +412,7 @@ pub fn write_outputs(an: &Analysis, out: &Path) -> std::io::Result<()> {
             time: r.times.clone(),
             rows: r.activations.clone(),
         }
-        .write(out.join("activations.sto"))?;
+        .write(file("activations.sto"))?;
         Table {
             name: "ModelForces".into(),
             in_degrees: false,
@@ -358,9 +429,9 @@ pub fn write_outputs(an: &Analysis, out: &Path) -> std::io::Result<()> {
                 })
                 .collect(),
         }
-        .write(out.join("muscle_forces.sto"))?;
+        .write(file("muscle_forces.sto"))?;
     }
-    atomic::write(out.join("moment_arms.csv"), |w| {
+    atomic::write(file("moment_arms.csv"), |w| {
         writeln!(w, "time,muscle,coordinate,moment_arm_m")?;
         for (t, g) in r.times.iter().zip(&r.geometry) {
             for (i, mu) in m.muscles.iter().enumerate() {
@@ -375,7 +446,7 @@ pub fn write_outputs(an: &Analysis, out: &Path) -> std::io::Result<()> {
         }
         Ok(())
     })?;
-    atomic::write(out.join("mt_length.csv"), |w| {
+    atomic::write(file("mt_length.csv"), |w| {
         write!(w, "time")?;
         for mu in &m.muscles {
             write!(w, ",{}", mu.name)?;
@@ -392,7 +463,7 @@ pub fn write_outputs(an: &Analysis, out: &Path) -> std::io::Result<()> {
     })?;
     let n = r.times.len().max(1) as f64;
     atomic::write_bytes(
-        out.join("timing.json"),
+        file("timing.json"),
         format!(
             "{{\"frames\": {}, \"per_frame_ms\": {{\"kinematics\": {:.6}, \"inverse_dynamics\": {:.6}, \"recruitment\": {:.6}}}, \"total_s\": {:.6}}}\n",
             r.times.len(),
@@ -401,5 +472,6 @@ pub fn write_outputs(an: &Analysis, out: &Path) -> std::io::Result<()> {
             1e3 * r.stage.recruitment / n,
             r.total_s
         ),
-    )
+    )?;
+    Ok(written)
 }
