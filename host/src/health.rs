@@ -324,8 +324,8 @@ mod tests {
             (2, (1 << 44) + 10),
             (3, u64::MAX),
         ] {
-            let n = stride_core::protocol::encode(&HubMessage::Frame(f.clone()), seq, &mut wire)
-                .expect("fits");
+            let n =
+                stride_core::protocol::encode(&HubMessage::Frame(f), seq, &mut wire).expect("fits");
             d.feed_slice(&wire[..n], |r| h.on_message(us, &r));
         }
         assert_eq!(h.frames, 4);

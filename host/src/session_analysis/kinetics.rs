@@ -101,7 +101,7 @@ fn kinetics_tables(
     let mut warnings = Vec::new();
     let time = |f: &SegmentFrame| f.t.micros as f64 * 1e-6;
     let (kin, k) = imu_kinetics(
-        &model,
+        model,
         &mapping,
         &owned,
         &time,
