@@ -24,6 +24,15 @@ pub enum OsimError {
         #[source]
         source: roxmltree::Error,
     },
+    /// Elements nested deeper than any model's (`MAX_XML_DEPTH`): refused before parsing, so a
+    /// crafted file cannot exhaust the parser's stack.
+    #[error("{}:{line}: elements nested {depth} deep (byte {offset}); stride reads XML up to {} deep", file.display(), crate::osim::MAX_XML_DEPTH)]
+    TooDeep {
+        file: PathBuf,
+        line: usize,
+        offset: usize,
+        depth: usize,
+    },
     /// An OpenSim 3.x document: OpenSim 4.0 changed the layout (joints in a JointSet, frames as
     /// sockets); 3.x files (Version 30000–30516) keep each joint inside its body.
     #[error("{}:{line}: OpenSimDocument Version {version} is OpenSim 3.x's layout: only OpenSim 4.x models (Version ≥ 40000) are read; open and save it in OpenSim 4 to convert it", file.display())]
@@ -112,6 +121,7 @@ impl OsimError {
         match self {
             Self::Read { file, .. }
             | Self::Xml { file, .. }
+            | Self::TooDeep { file, .. }
             | Self::Version { file, .. }
             | Self::Spline { file, .. }
             | Self::Frame { file, .. }
@@ -123,9 +133,10 @@ impl OsimError {
     /// The line the error is at, when known.
     pub fn line(&self) -> Option<usize> {
         match self {
-            Self::Xml { line, .. } | Self::Version { line, .. } | Self::Frame { line, .. } => {
-                Some(*line)
-            }
+            Self::Xml { line, .. }
+            | Self::TooDeep { line, .. }
+            | Self::Version { line, .. }
+            | Self::Frame { line, .. } => Some(*line),
             Self::Spline { line, .. } | Self::Invalid { line, .. } => *line,
             Self::Read { .. } => None,
             Self::Table(e) => e.line(),

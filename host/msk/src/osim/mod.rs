@@ -34,3 +34,4 @@ mod wrapping;
 pub(crate) mod xml;
 
 pub use frames::FrameError;
+pub use xml::MAX_XML_DEPTH;

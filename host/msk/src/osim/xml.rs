@@ -13,13 +13,78 @@ pub(crate) fn read_text(file: &Path) -> Result<String, OsimError> {
     std::fs::read_to_string(file).map_err(|e| OsimError::read(file, e))
 }
 
-/// Parses XML text, a syntax error naming its line.
+/// The deepest element nesting read (OpenSim's models nest about 12 deep): deeper is refused.
+pub const MAX_XML_DEPTH: usize = 256;
+
+/// Parses XML text, a syntax error naming its line; nesting deeper than [`MAX_XML_DEPTH`] is
+/// refused first.
 pub(crate) fn parse_document<'i>(text: &'i str, file: &Path) -> Result<Document<'i>, OsimError> {
+    if let Some((offset, depth)) = too_deep(text, MAX_XML_DEPTH) {
+        return Err(OsimError::TooDeep {
+            file: file.to_path_buf(),
+            line: 1 + text.as_bytes()[..offset]
+                .iter()
+                .filter(|&&b| b == b'\n')
+                .count(),
+            offset,
+            depth,
+        });
+    }
     Document::parse(text).map_err(|e| OsimError::Xml {
         file: file.to_path_buf(),
         line: e.pos().row as usize,
         source: e,
     })
+}
+
+/// The byte offset of the first start tag nested deeper than `limit`, and its depth: one linear
+/// pass over the tags, skipping comments, CDATA, processing instructions and declarations, and
+/// quoted attribute values. Malformed markup is left to the parser to name.
+fn too_deep(text: &str, limit: usize) -> Option<(usize, usize)> {
+    let b = text.as_bytes();
+    let after = |from: usize, pat: &str| text[from..].find(pat).map(|k| from + k + pat.len());
+    let mut depth = 0usize;
+    let mut i = 0;
+    while let Some(k) = b[i..].iter().position(|&c| c == b'<') {
+        let at = i + k;
+        let rest = &text[at..];
+        i = if rest.starts_with("<!--") {
+            after(at + 4, "-->")?
+        } else if rest.starts_with("<![CDATA[") {
+            after(at + 9, "]]>")?
+        } else if rest.starts_with("<?") {
+            after(at + 2, "?>")?
+        } else if rest.starts_with("<!") {
+            after(at + 2, ">")?
+        } else if rest.starts_with("</") {
+            depth = depth.saturating_sub(1);
+            after(at + 2, ">")?
+        } else {
+            // A start tag: to its '>' outside quotes; `/>` closes it at once.
+            let mut j = at + 1;
+            let mut quote = None;
+            while j < b.len() {
+                match (quote, b[j]) {
+                    (None, b'"' | b'\'') => quote = Some(b[j]),
+                    (Some(q), c) if c == q => quote = None,
+                    (None, b'>') => break,
+                    _ => {}
+                }
+                j += 1;
+            }
+            if j >= b.len() {
+                return None;
+            }
+            if b[j - 1] != b'/' {
+                depth += 1;
+                if depth > limit {
+                    return Some((at, depth));
+                }
+            }
+            j + 1
+        };
+    }
+    None
 }
 
 /// The 1-based line where `n` starts.
@@ -161,5 +226,42 @@ impl<'a, 'i> Parser<'a, 'i> {
         child(set, "objects")
             .map(|o| elements(o).collect())
             .unwrap_or_default()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn nested(n: usize) -> String {
+        format!(
+            "<?xml version=\"1.0\"?>\n<r>{}{}</r>",
+            "<a x='>'>".repeat(n),
+            "</a>".repeat(n)
+        )
+    }
+
+    #[test]
+    fn nesting_deeper_than_the_limit_is_refused_before_parsing() {
+        assert_eq!(too_deep(&nested(10), 11), None);
+        assert_eq!(too_deep(&nested(10), 10).map(|d| d.1), Some(11));
+        // Comments, CDATA, self-closing tags, quoted '>' and processing instructions do not
+        // nest.
+        let flat = "<r><!-- <a><a><a> --><![CDATA[<a><a>]]><b/><c k=\"/>\"/><?pi <a>?></r>";
+        assert_eq!(too_deep(flat, 1), None);
+        let e = parse_document(&nested(20_000), Path::new("deep.osim")).unwrap_err();
+        assert!(
+            matches!(
+                e,
+                OsimError::TooDeep {
+                    line: 2,
+                    depth: 257,
+                    ..
+                }
+            ),
+            "{e}"
+        );
+        assert!(e.to_string().starts_with("deep.osim:2:"), "{e}");
+        assert!(parse_document(&nested(200), Path::new("ok.osim")).is_ok());
     }
 }
