@@ -30,11 +30,15 @@ pub enum TrialError {
         #[source]
         source: crate::lab_frame::LabFrameError,
     },
-    /// Not valid TOML, or not the fields a trial has; `offset` is the byte range's start.
-    #[error("{}: {source}", path.display())]
+    /// Not valid TOML, or not the fields a trial has; `offset` is the byte range's start, `line`
+    /// and `column` (1-based) where it is. One line: the parser's message, without its snippet
+    /// (which repeats the whole line, however long).
+    #[error("{}{}: {}", path.display(), at_line(*line, *column, *offset), source.message().trim().replace('\n', "; "))]
     Toml {
         path: PathBuf,
         offset: Option<usize>,
+        line: Option<usize>,
+        column: Option<usize>,
         #[source]
         source: Box<toml::de::Error>,
     },
@@ -73,6 +77,14 @@ pub enum TrialError {
     /// marker file, a subject the markers do not fit).
     #[error("{}: {message}", path.display())]
     Invalid { path: PathBuf, message: String },
+}
+
+/// `:line:column (byte offset)` where known, for a message.
+fn at_line(line: Option<usize>, column: Option<usize>, offset: Option<usize>) -> String {
+    match (line, column, offset) {
+        (Some(l), Some(c), Some(o)) => format!(":{l}:{c} (byte {o})"),
+        _ => String::new(),
+    }
 }
 
 impl TrialError {
@@ -223,10 +235,16 @@ impl TrialSpec {
             path: file(),
             source,
         })?;
-        let mut spec: TrialSpec = toml::from_str(&text).map_err(|source| TrialError::Toml {
-            path: file(),
-            offset: source.span().map(|r| r.start),
-            source: Box::new(source),
+        let mut spec: TrialSpec = toml::from_str(&text).map_err(|source| {
+            let offset = source.span().map(|r| r.start.min(text.len()));
+            let before = offset.map(|o| &text.as_bytes()[..o]);
+            TrialError::Toml {
+                path: file(),
+                offset,
+                line: before.map(|b| 1 + b.iter().filter(|&&c| c == b'\n').count()),
+                column: before.map(|b| 1 + b.iter().rev().take_while(|&&c| c != b'\n').count()),
+                source: Box::new(source),
+            }
         })?;
         spec.dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
         if !stride_core::body::plausible_mass(spec.subject.mass_kg) {
@@ -411,5 +429,11 @@ mod tests {
             ) && e.to_string().contains("weight"),
             "{e}"
         );
+        // One line naming where, however long the line (a 20,000-deep array).
+        let deep = format!("v = {}{}\n", "[".repeat(20_000), "]".repeat(20_000));
+        let e = load_with(&deep).expect_err("too deep");
+        let msg = e.to_string();
+        assert!(msg.lines().count() == 1 && msg.len() < 300, "{msg}");
+        assert!(msg.contains("(byte "), "{msg}");
     }
 }
