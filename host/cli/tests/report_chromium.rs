@@ -194,3 +194,109 @@ fn the_report_renders_in_headless_chromium_with_every_plot_drawn() {
         verdict(&dom)
     );
 }
+
+/// Sets the page's root attribute `data-pwned` if it ever runs: as a script element, as an
+/// event handler, and breaking out of an attribute or a `<code>`/`<title>` element first.
+const PAYLOAD: &str = "\"'></code></title><script>document.documentElement.setAttribute('data-pwned','script')</script><img src=x onerror=\"document.documentElement.setAttribute('data-pwned','img')\">";
+
+#[test]
+fn hostile_strings_in_every_field_run_no_script_in_the_report() {
+    let Some(exe) = chromium() else {
+        if std::env::var("CI").is_ok_and(|v| v == "true") {
+            panic!("chromium is not installed (CI=true): .ci/run installs it with apt-get");
+        }
+        eprintln!("notice: chromium not installed; skipping the hostile report test");
+        return;
+    };
+    let rec_path = tmp("hostile.rec");
+    let _ = std::fs::remove_file(&rec_path);
+    let stream = stride_sim::Scenario::walk(6.0, 8).run_in_process();
+    write_stream(&rec_path, &stream, 4167, "test").expect("recording");
+    let rec = Recording::open(&rec_path).expect("reads");
+    let out = tmp("hostile");
+    let _ = std::fs::remove_dir_all(&out);
+    std::fs::create_dir_all(&out).expect("dir");
+    stride_host::session_analysis::analyze(&rec, &out, None, None, &mut |_, _, _| {})
+        .expect("analysis");
+    // Every string field of session.json and metrics.json a crafted recording or a hand
+    // edit could fill, a table's column labels, and a file's name.
+    let edit = |name: &str, f: &dyn Fn(&mut serde_json::Value)| {
+        let path = out.join(name);
+        let mut v: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(&path).expect(name)).expect("json");
+        f(&mut v);
+        std::fs::write(&path, v.to_string()).expect("write");
+    };
+    edit("session.json", &|v| {
+        v["recording"] = PAYLOAD.into();
+        v["integrity"] = PAYLOAD.into();
+        v["notes"] = vec![PAYLOAD].into();
+        v["device"]["board"] = PAYLOAD.into();
+        v["device"]["firmware"] = PAYLOAD.into();
+        for s in v["sensors"].as_array_mut().expect("sensors") {
+            s["segment"] = PAYLOAD.into();
+        }
+    });
+    edit("metrics.json", &|v| {
+        v["notes"] = vec![PAYLOAD].into();
+        v["feet"]["right"]["peak_vertical_grf_unit"] = PAYLOAD.into();
+    });
+    let time: Vec<f64> = (0..50).map(|i| i as f64 * 0.02).collect();
+    stride_lab::formats::storage::Table {
+        name: PAYLOAD.into(),
+        in_degrees: false,
+        labels: vec![
+            format!("hip_flexion_r_moment{PAYLOAD}"),
+            format!("knee_angle_r_moment{PAYLOAD}"),
+        ],
+        rows: time.iter().map(|t| vec![t.sin(), t.cos()]).collect(),
+        time,
+    }
+    .write(out.join("inverse_dynamics.sto"))
+    .expect("table");
+    std::fs::write(out.join("<b>bold_reaction.sto"), "not a table").expect("write");
+
+    let o = Command::new(env!("CARGO_BIN_EXE_stride"))
+        .arg("report")
+        .arg(&out)
+        .output()
+        .expect("runs");
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let report = out.join("report.html");
+    let html = std::fs::read_to_string(&report).expect("html");
+    // The payload is shown as text, escaped, wherever it went.
+    assert!(!html.contains("<script>document"), "unescaped payload");
+    assert!(
+        html.contains("&lt;script&gt;document"),
+        "the payload shown as text"
+    );
+    assert!(html.contains("&lt;b&gt;bold_reaction.sto"));
+    assert!(html.contains("Content-Security-Policy"));
+    let (dom, log) = run_chromium(&exe, &report, &["--dump-dom".into()]);
+    assert!(
+        !dom.contains("data-pwned=\""),
+        "an injected script ran: {log}"
+    );
+    assert!(verdict(&dom).starts_with("ok "), "{}: {log}", verdict(&dom));
+
+    // Should a value ever reach the page unescaped, the Content-Security-Policy stops it: the
+    // same page with a script and an event handler put in raw runs neither, while the page's
+    // own self-check (allowed by its hash) still runs.
+    let raw = html.replacen(
+        "<h1>",
+        "<script>document.documentElement.setAttribute('data-pwned','raw')</script><img src=x onerror=\"document.documentElement.setAttribute('data-pwned','raw-img')\"><h1>",
+        1,
+    );
+    let raw_path = tmp("raw.html");
+    std::fs::write(&raw_path, raw).expect("write");
+    let (dom, log) = run_chromium(&exe, &raw_path, &["--dump-dom".into()]);
+    assert!(
+        !dom.contains("data-pwned=\""),
+        "the policy let a script run: {log}"
+    );
+    assert!(
+        verdict(&dom).starts_with("ok "),
+        "the page's own script is blocked too: {}",
+        verdict(&dom)
+    );
+}

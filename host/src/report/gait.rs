@@ -85,9 +85,10 @@ pub(super) fn joint_angles(a: &Table, ev: &[Vec<gait::Stance>; 2]) -> Section {
     Section {
         title: "Joint angles over the gait cycle".into(),
         plots,
-        note: "ISB joint coordinate systems from the segment orientations; each side over its own \
-               cycles (heel strikes from the hub's contact detection); mean ± 1 SD across cycles."
-            .into(),
+        note: super::note(
+            "ISB joint coordinate systems from the segment orientations; each side over its own \
+             cycles (heel strikes from the hub's contact detection); mean ± 1 SD across cycles.",
+        ),
     }
 }
 
@@ -220,6 +221,6 @@ pub(super) fn ground_reactions(
     Section {
         title: "Ground reaction forces and moments per foot".into(),
         plots,
-        note,
+        note: super::note(&note),
     }
 }

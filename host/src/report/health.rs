@@ -1,10 +1,10 @@
 //! The session health section: frames, losses and sensor flags per second of the recorder's
 //! clock, and each sensor's flagged frames (from `session.json`).
 
-use super::svg::{esc, Plot, Series, COLORS};
+use super::svg::{Plot, Series, COLORS};
 use super::Section;
 use crate::summary::{Session, PER_SECOND_COLUMNS};
-use std::fmt::Write;
+use maud::html;
 
 /// Sensor health and data loss over the session.
 pub(super) fn session_health(s: &Session) -> Section {
@@ -38,33 +38,32 @@ pub(super) fn session_health(s: &Session) -> Section {
             Series::new("sensor flags (all sensors)", t, get(3), COLORS[4]),
         ],
     };
-    let mut table = String::from(
-        "<table><tr><th>segment</th><th>failed</th><th>magnetically disturbed</th><th>saturated</th><th>stale</th></tr>",
-    );
-    for r in &s.sensors {
-        let cell = |n: u64| format!("<td class=\"{}\">{n}</td>", if n > 0 { "warn" } else { "" });
-        let _ = write!(
-            table,
-            "<tr><td>{}</td>{}{}{}{}</tr>",
-            esc(&r.segment),
-            cell(r.failed),
-            cell(r.mag_disturbed),
-            cell(r.saturated),
-            cell(r.stale)
-        );
-    }
-    table += "</table><p class=\"note\">Frames in which each sensor was flagged by the hub.</p>";
     let summary = format!(
         "{} frames, {} lost, {} corrupt, {} of another protocol version. {}",
-        s.frames,
-        s.lost,
-        s.corrupt,
-        s.schema_mismatch,
-        esc(&s.integrity)
+        s.frames, s.lost, s.corrupt, s.schema_mismatch, s.integrity
     );
+    let cell = |n: u64| {
+        html! { td class=[(n > 0).then_some("warn")] { (n) } }
+    };
+    let note = html! {
+        p { (summary) }
+        table {
+            tr {
+                th { "segment" } th { "failed" } th { "magnetically disturbed" }
+                th { "saturated" } th { "stale" }
+            }
+            @for r in &s.sensors {
+                tr {
+                    td { (r.segment) }
+                    (cell(r.failed)) (cell(r.mag_disturbed)) (cell(r.saturated)) (cell(r.stale))
+                }
+            }
+        }
+        p.note { "Frames in which each sensor was flagged by the hub." }
+    };
     Section {
         title: "Sensor health and data loss".into(),
         plots: vec![rate, loss],
-        note: format!("<p>{summary}</p>{table}"),
+        note,
     }
 }

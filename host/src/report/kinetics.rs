@@ -113,6 +113,6 @@ pub(super) fn kinetics(
     Some(Section {
         title: "Kinetics (host musculoskeletal analysis)".into(),
         plots: kin,
-        note: "From stride analyze's OpenSim-format outputs in this folder.".into(),
+        note: super::note("From stride analyze's OpenSim-format outputs in this folder."),
     })
 }

@@ -50,11 +50,16 @@ pub struct Report {
     pub unreadable: Vec<String>,
 }
 
-/// One section of the page: its title, its plots and a note (HTML when it starts with `<`).
+/// One section of the page: its title, its plots and a note.
 struct Section {
     title: String,
     plots: Vec<Plot>,
-    note: String,
+    note: maud::Markup,
+}
+
+/// A section's note: one paragraph of text.
+fn note(text: &str) -> maud::Markup {
+    maud::html! { p.note { (text) } }
 }
 
 /// Builds the report from the files in `dir`.

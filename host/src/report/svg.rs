@@ -1,5 +1,6 @@
 //! Line plots as inline SVG: axes with ticks and units, a legend, mean ± SD bands.
 
+use maud::{html, Markup};
 use std::fmt::Write;
 
 pub const COLORS: [&str; 8] = [
@@ -37,13 +38,6 @@ pub struct Plot {
     pub x_label: String,
     pub y_label: String,
     pub series: Vec<Series>,
-}
-
-pub fn esc(s: &str) -> String {
-    s.replace('&', "&amp;")
-        .replace('<', "&lt;")
-        .replace('>', "&gt;")
-        .replace('"', "&quot;")
 }
 
 /// Tick positions covering [lo, hi] at a 1-2-5 step: at most [`MAX_TICKS`], each computed from
@@ -111,9 +105,15 @@ fn label(v: f64) -> String {
     }
 }
 
+/// A coordinate as written in the SVG: one decimal.
+fn n1(v: f64) -> String {
+    format!("{v:.1}")
+}
+
 impl Plot {
-    /// The plot as an `<svg>` element, or None when no series has a finite point.
-    pub fn svg(&self) -> Option<String> {
+    /// The plot as an `<svg>` element, or None when no series has a finite point. Every text
+    /// (title, labels, series names) goes in through maud, escaped.
+    pub fn svg(&self) -> Option<Markup> {
         let (w, h) = (690.0, 340.0);
         let (ml, mr, mt, mb) = (70.0, 180.0, 30.0, 46.0);
         let (pw, ph) = (w - ml - mr, h - mt - mb);
@@ -144,147 +144,81 @@ impl Plot {
         ys = widen(ys.0, ys.1, 0.05, 1e-6);
         let px = |x: f64| ml + (x - xs.0) / (xs.1 - xs.0) * pw;
         let py = |y: f64| mt + ph - (y - ys.0) / (ys.1 - ys.0) * ph;
-        let mut o = String::new();
-        let _ = write!(
-            o,
-            r#"<svg class="plot" id="{}" xmlns="http://www.w3.org/2000/svg" viewBox="0 0 {w} {h}" width="{w}" height="{h}" role="img" aria-label="{}">"#,
-            esc(&self.id),
-            esc(&self.title)
-        );
-        let _ = write!(
-            o,
-            r#"<text x="{}" y="18" class="title">{}</text>"#,
-            ml,
-            esc(&self.title)
-        );
-        // Grid and ticks.
-        for t in ticks(xs.0, xs.1) {
-            let x = px(t);
-            let _ = write!(
-                o,
-                r#"<line class="grid" x1="{x:.1}" y1="{mt}" x2="{x:.1}" y2="{:.1}"/><text class="tick" x="{x:.1}" y="{:.1}" text-anchor="middle">{}</text>"#,
-                mt + ph,
-                mt + ph + 16.0,
-                label(t)
-            );
-        }
-        for t in ticks(ys.0, ys.1) {
-            let y = py(t);
-            let _ = write!(
-                o,
-                r#"<line class="grid" x1="{ml}" y1="{y:.1}" x2="{:.1}" y2="{y:.1}"/><text class="tick" x="{:.1}" y="{:.1}" text-anchor="end">{}</text>"#,
-                ml + pw,
-                ml - 6.0,
-                y + 4.0,
-                label(t)
-            );
-        }
-        let _ = write!(
-            o,
-            r#"<rect class="frame" x="{ml}" y="{mt}" width="{pw}" height="{ph}"/>"#
-        );
-        let _ = write!(
-            o,
-            r#"<text class="axis" x="{:.1}" y="{:.1}" text-anchor="middle">{}</text>"#,
-            ml + pw / 2.0,
-            h - 8.0,
-            esc(&self.x_label)
-        );
-        let _ = write!(
-            o,
-            r#"<text class="axis" transform="translate(16 {:.1}) rotate(-90)" text-anchor="middle">{}</text>"#,
-            mt + ph / 2.0,
-            esc(&self.y_label)
-        );
-        let _ = write!(
-            o,
-            r#"<clipPath id="{}-clip"><rect x="{ml}" y="{mt}" width="{pw}" height="{ph}"/></clipPath><g clip-path="url(#{}-clip)">"#,
-            esc(&self.id),
-            esc(&self.id)
-        );
-        for s in &self.series {
-            let pts: Vec<(usize, f64, f64)> =
-                s.x.iter()
-                    .zip(&s.y)
-                    .enumerate()
-                    .filter(|(_, (x, y))| x.is_finite() && y.is_finite())
-                    .map(|(i, (&x, &y))| (i, x, y))
-                    .collect();
-            if let Some(b) = &s.band {
+        let dash = |s: &Series| s.dashed.then_some("6 4");
+        // Each series' line, and its band's outline, as path data (numbers only).
+        let paths: Vec<(Option<String>, String)> = self
+            .series
+            .iter()
+            .map(|s| {
+                let pts: Vec<(usize, f64, f64)> =
+                    s.x.iter()
+                        .zip(&s.y)
+                        .enumerate()
+                        .filter(|(_, (x, y))| x.is_finite() && y.is_finite())
+                        .map(|(i, (&x, &y))| (i, x, y))
+                        .collect();
+                let step = |k: usize| if k == 0 { "M" } else { "L" };
+                let band = s.band.as_ref().map(|b| {
+                    let half =
+                        |i: usize| b.get(i).copied().filter(|v| v.is_finite()).unwrap_or(0.0);
+                    let mut d = String::new();
+                    for (k, &(i, x, y)) in pts.iter().enumerate() {
+                        let _ = write!(d, "{}{:.1},{:.1}", step(k), px(x), py(y + half(i)));
+                    }
+                    for &(i, x, y) in pts.iter().rev() {
+                        let _ = write!(d, "L{:.1},{:.1}", px(x), py(y - half(i)));
+                    }
+                    d + "Z"
+                });
                 let mut d = String::new();
-                for (k, &(i, x, y)) in pts.iter().enumerate() {
-                    let bi = b.get(i).copied().filter(|v| v.is_finite()).unwrap_or(0.0);
-                    let _ = write!(
-                        d,
-                        "{}{:.1},{:.1}",
-                        if k == 0 { "M" } else { "L" },
-                        px(x),
-                        py(y + bi)
-                    );
+                for (k, &(_, x, y)) in pts.iter().enumerate() {
+                    let _ = write!(d, "{}{:.1},{:.1}", step(k), px(x), py(y));
                 }
-                for &(i, x, y) in pts.iter().rev() {
-                    let bi = b.get(i).copied().filter(|v| v.is_finite()).unwrap_or(0.0);
-                    let _ = write!(d, "L{:.1},{:.1}", px(x), py(y - bi));
+                (band, d)
+            })
+            .collect();
+        let clip = format!("{}-clip", self.id);
+        let legend_x = ml + pw + 12.0;
+        let legend_y = |k: usize| mt + 10.0 + k as f64 * 18.0;
+        Some(html! {
+            svg.plot id=(self.id) xmlns="http://www.w3.org/2000/svg" viewBox=(format!("0 0 {w} {h}"))
+                width=(w) height=(h) role="img" aria-label=(self.title) {
+                text x=(ml) y="18" class="title" { (self.title) }
+                @for t in ticks(xs.0, xs.1) {
+                    line.grid x1=(n1(px(t))) y1=(mt) x2=(n1(px(t))) y2=(n1(mt + ph)) {}
+                    text.tick x=(n1(px(t))) y=(n1(mt + ph + 16.0)) text-anchor="middle" { (label(t)) }
                 }
-                let _ = write!(
-                    o,
-                    r#"<path class="band" d="{d}Z" fill="{}" fill-opacity="0.18" stroke="none"/>"#,
-                    s.color
-                );
+                @for t in ticks(ys.0, ys.1) {
+                    line.grid x1=(ml) y1=(n1(py(t))) x2=(n1(ml + pw)) y2=(n1(py(t))) {}
+                    text.tick x=(n1(ml - 6.0)) y=(n1(py(t) + 4.0)) text-anchor="end" { (label(t)) }
+                }
+                rect.frame x=(ml) y=(mt) width=(pw) height=(ph) {}
+                text.axis x=(n1(ml + pw / 2.0)) y=(n1(h - 8.0)) text-anchor="middle" { (self.x_label) }
+                text.axis transform=(format!("translate(16 {:.1}) rotate(-90)", mt + ph / 2.0))
+                    text-anchor="middle" { (self.y_label) }
+                clipPath id=(clip) { rect x=(ml) y=(mt) width=(pw) height=(ph) {} }
+                g clip-path=(format!("url(#{clip})")) {
+                    @for (s, (band, d)) in self.series.iter().zip(&paths) {
+                        @if let Some(b) = band {
+                            path.band d=(b) fill=(s.color) fill-opacity="0.18" stroke="none" {}
+                        }
+                        path.series d=(d) fill="none" stroke=(s.color) stroke-width="1.8"
+                            stroke-dasharray=[dash(s)] { title { (s.name) } }
+                    }
+                }
+                // The legend, right of the plot.
+                @for (k, s) in self.series.iter().enumerate() {
+                    line x1=(legend_x) y1=(legend_y(k)) x2=(n1(legend_x + 20.0)) y2=(legend_y(k))
+                        stroke=(s.color) stroke-width="2.5" stroke-dasharray=[dash(s)] {}
+                    text.legend x=(n1(legend_x + 26.0)) y=(n1(legend_y(k) + 4.0)) { (s.name) }
+                }
+                @if self.series.iter().any(|s| s.band.is_some()) {
+                    text.legend x=(n1(legend_x)) y=(n1(legend_y(self.series.len()) + 4.0)) {
+                        "bands: ± 1 SD"
+                    }
+                }
             }
-            let mut d = String::new();
-            for (k, &(_, x, y)) in pts.iter().enumerate() {
-                let _ = write!(
-                    d,
-                    "{}{:.1},{:.1}",
-                    if k == 0 { "M" } else { "L" },
-                    px(x),
-                    py(y)
-                );
-            }
-            let _ = write!(
-                o,
-                r#"<path class="series" d="{d}" fill="none" stroke="{}" stroke-width="1.8"{}><title>{}</title></path>"#,
-                s.color,
-                if s.dashed {
-                    r#" stroke-dasharray="6 4""#
-                } else {
-                    ""
-                },
-                esc(&s.name)
-            );
-        }
-        o += "</g>";
-        // Legend, right of the plot.
-        for (k, s) in self.series.iter().enumerate() {
-            let y = mt + 10.0 + k as f64 * 18.0;
-            let x = ml + pw + 12.0;
-            let _ = write!(
-                o,
-                r#"<line x1="{x}" y1="{y}" x2="{:.1}" y2="{y}" stroke="{}" stroke-width="2.5"{}/><text class="legend" x="{:.1}" y="{:.1}">{}</text>"#,
-                x + 20.0,
-                s.color,
-                if s.dashed {
-                    r#" stroke-dasharray="6 4""#
-                } else {
-                    ""
-                },
-                x + 26.0,
-                y + 4.0,
-                esc(&s.name)
-            );
-        }
-        if self.series.iter().any(|s| s.band.is_some()) {
-            let y = mt + 10.0 + self.series.len() as f64 * 18.0;
-            let _ = write!(
-                o,
-                r#"<text class="legend" x="{:.1}" y="{:.1}">bands: ± 1 SD</text>"#,
-                ml + pw + 12.0,
-                y + 4.0
-            );
-        }
-        o += "</svg>";
-        Some(o)
+        })
     }
 }
 
@@ -337,9 +271,19 @@ mod tests {
         };
         assert!(p.svg().is_none());
         p.series[0].y = vec![1.0, 2.0];
-        let svg = p.svg().expect("drawn");
+        let svg = p.svg().expect("drawn").into_string();
         assert!(
             svg.contains("x (s)") && svg.contains("y (N)") && svg.contains(r#"class="series""#)
         );
+        // Every text is escaped: a label cannot open an element or leave its attribute.
+        p.title = "<script>alert(1)</script>".into();
+        p.id = "a\" onload=\"alert(1)".into();
+        p.series[0].name = "</title><script>alert(2)</script>".into();
+        let svg = p.svg().expect("drawn").into_string();
+        assert!(
+            !svg.contains("<script") && !svg.contains("\" onload"),
+            "{svg}"
+        );
+        assert!(svg.contains("&lt;script&gt;alert(1)"), "{svg}");
     }
 }
