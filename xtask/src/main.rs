@@ -12,11 +12,14 @@
 //!   flash and static RAM of the STM32F405 board's release image (llvm-size), and the wall
 //!   clock per simulated second of the firmware under QEMU against the simulated bus
 //!   (`stride bench qemu`).
+//! - `cargo xtask fuzz [--minutes N] [--target T]`: libFuzzer (cargo-fuzz, nightly) on every
+//!   reader of a file or stream, N minutes per target (1 by default); executions, rate, crashes.
 //! - `cargo xtask profile [--top N] [bin]`: retired instructions per function of a firmware
 //!   binary under QEMU (`bench_frame` by default), exact, from QEMU's block log.
 
 mod bench;
 mod demo;
+mod fuzz;
 mod images;
 mod process;
 mod profile;
@@ -32,10 +35,12 @@ fn main() -> ExitCode {
         Some("demo") => demo::demo(&args[1..]),
         Some("bench") => bench::bench(&args[1..]),
         Some("profile") => profile::profile(&args[1..]),
+        Some("fuzz") => fuzz::fuzz(&args[1..]),
         _ => {
             eprintln!(
                 "usage: cargo xtask test | cargo xtask demo [--qemu | --in-process] [--seconds S] [--live-check] | \
-                 cargo xtask bench [--json <file>] | cargo xtask profile [--top N] [bin]"
+                 cargo xtask bench [--json <file>] | cargo xtask profile [--top N] [bin] | \
+                 cargo xtask fuzz [--minutes N] [--target T]"
             );
             ExitCode::from(2)
         }

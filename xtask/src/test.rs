@@ -162,6 +162,8 @@ pub(crate) fn test() -> ExitCode {
         Ok(()) => t.check("firmware under QEMU (firmware did not build)", false),
     }
 
+    crate::fuzz::smoke(&mut t);
+
     let (ok, _) = run(
         "rustfmt (workspace)",
         cargo().current_dir(&root).args(["fmt", "--all", "--check"]),

@@ -229,13 +229,20 @@ pub const REQUIRED_SEGMENTS: [(&str, usize); 15] = [
 ];
 
 impl TrialSpec {
+    /// Reads and checks the trial file at `path`.
     pub fn load(path: &Path) -> Result<TrialSpec, TrialError> {
-        let file = || path.to_path_buf();
         let text = std::fs::read_to_string(path).map_err(|source| TrialError::Read {
-            path: file(),
+            path: path.to_path_buf(),
             source,
         })?;
-        let mut spec: TrialSpec = toml::from_str(&text).map_err(|source| {
+        Self::parse(&text, path)
+    }
+
+    /// Reads and checks a trial file's text; `path` names it in errors and places the files it
+    /// names.
+    pub fn parse(text: &str, path: &Path) -> Result<TrialSpec, TrialError> {
+        let file = || path.to_path_buf();
+        let mut spec: TrialSpec = toml::from_str(text).map_err(|source| {
             let offset = source.span().map(|r| r.start.min(text.len()));
             let before = offset.map(|o| &text.as_bytes()[..o]);
             TrialError::Toml {

@@ -18,8 +18,13 @@ pub(crate) fn load(path: &Path) -> Result<C3dFile, C3dError> {
         path: path.to_path_buf(),
         source,
     })?;
-    let c3d = parse(path, &bytes)?;
-    let records = Records::read(path, &bytes)?;
+    from_bytes(path, &bytes)
+}
+
+/// A C3D file's bytes as read; `path` names it in errors.
+pub(crate) fn from_bytes(path: &Path, bytes: &[u8]) -> Result<C3dFile, C3dError> {
+    let c3d = parse(path, bytes)?;
+    let records = Records::read(path, bytes)?;
     check_frames(path, &c3d, &records)?;
     Ok(C3dFile {
         path: path.to_path_buf(),

@@ -51,7 +51,20 @@ pub fn read_c3d(path: &Path) -> Result<C3dRecording, C3dError> {
 
 /// [`read_c3d`] with the plates read as `options` say.
 pub fn read_c3d_with(path: &Path, options: PlateOptions) -> Result<C3dRecording, C3dError> {
-    let file = file::load(path)?;
+    from_file(file::load(path)?, options)
+}
+
+/// [`read_c3d_with`] on a C3D file's bytes; `path` names it in errors.
+pub fn parse_c3d(
+    path: &Path,
+    bytes: &[u8],
+    options: PlateOptions,
+) -> Result<C3dRecording, C3dError> {
+    from_file(file::from_bytes(path, bytes)?, options)
+}
+
+fn from_file(file: file::C3dFile, options: PlateOptions) -> Result<C3dRecording, C3dError> {
+    let path = file.path.as_path();
     let (c3d, records) = (&file.c3d, &file.records);
     let markers = points::markers(path, c3d)?;
     let analog = analog::channels(path, c3d)?;
@@ -65,7 +78,7 @@ pub fn read_c3d_with(path: &Path, options: PlateOptions) -> Result<C3dRecording,
         plates,
         events,
         subject,
-        path: file.path,
+        path: path.to_path_buf(),
     })
 }
 

@@ -1,0 +1,5 @@
+//! libFuzzer on `stride_fuzz_targets::stream_decoder`.
+#![no_main]
+use libfuzzer_sys::fuzz_target;
+
+fuzz_target!(|data: &[u8]| stride_fuzz_targets::stream_decoder(data));
