@@ -13,8 +13,11 @@ pub mod replay;
 /// A target: its name (the cargo-fuzz binary's), what its seeds are (file extensions, from the
 /// shared data folder), and the function.
 pub struct Target {
+    /// The cargo-fuzz binary's name (`fuzz/fuzz_targets/<name>.rs`).
     pub name: &'static str,
+    /// The extensions of the shared data's files that seed it.
     pub seeds: &'static [&'static str],
+    /// What it runs on one input.
     pub run: fn(&[u8]),
 }
 

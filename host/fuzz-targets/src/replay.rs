@@ -118,9 +118,11 @@ const TWO_JOINTS: &str = "HIERARCHY\nROOT Hips\n{\n  OFFSET 0 0 0\n  CHANNELS 6 
 pub struct Rng(u64);
 
 impl Rng {
+    /// A generator started from `seed` (0 is taken as 1).
     pub fn new(seed: u64) -> Rng {
         Rng(seed.max(1))
     }
+    /// The next number.
     pub fn next_u64(&mut self) -> u64 {
         self.0 ^= self.0 >> 12;
         self.0 ^= self.0 << 25;
