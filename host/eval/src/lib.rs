@@ -9,6 +9,7 @@ pub mod grf;
 pub mod kinetics;
 pub mod metric;
 pub mod orientation;
+pub mod parallel;
 pub mod trial;
 pub mod tuning;
 

@@ -421,30 +421,9 @@ pub fn evaluate(
             source,
         })?;
     }
-    let next = std::sync::atomic::AtomicUsize::new(0);
-    let workers = std::thread::available_parallelism()
-        .map_or(1, |n| n.get())
-        .clamp(1, 4);
     type One = Result<TrialResult, EvalError>;
-    let results: Vec<One> = std::thread::scope(|s| {
-        let handles: Vec<_> = (0..workers)
-            .map(|_| {
-                s.spawn(|| {
-                    let mut out: Vec<One> = Vec::new();
-                    loop {
-                        let k = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
-                        let Some(path) = files.get(k) else { break };
-                        out.push(evaluate_trial(path, write_estimates, delay));
-                    }
-                    out
-                })
-            })
-            .collect();
-        handles
-            .into_iter()
-            .flat_map(|h| h.join().unwrap_or_default())
-            .collect()
-    });
+    let results: Vec<One> =
+        crate::parallel::map(&files, |path| evaluate_trial(path, write_estimates, delay));
     let mut report = Report {
         groups,
         delay_choice: delay,

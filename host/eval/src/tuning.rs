@@ -143,43 +143,23 @@ fn score_all(trials: &[Trial], cands: &[Candidate]) -> Vec<Vec<Scores>> {
     let jobs: Vec<(usize, usize)> = (0..cands.len())
         .flat_map(|c| (0..trials.len()).map(move |t| (c, t)))
         .collect();
-    let next = std::sync::atomic::AtomicUsize::new(0);
-    let workers = std::thread::available_parallelism()
-        .map_or(1, |n| n.get())
-        .clamp(1, 4);
-    let done: Vec<((usize, usize), Scores)> = std::thread::scope(|s| {
-        let handles: Vec<_> = (0..workers)
-            .map(|_| {
-                s.spawn(|| {
-                    let mut out = Vec::new();
-                    loop {
-                        let k = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
-                        let Some(&(c, t)) = jobs.get(k) else { break };
-                        let trial = &trials[t];
-                        let params = FilterParams {
-                            sensor_delay: latency[t] as f32,
-                            ..cands[c].params
-                        };
-                        let score = |mag: bool| {
-                            let est = run(&mut Stride::with_params(params, mag), trial);
-                            trial_error(&est, &trial.opt_quat, &trial.movement, !mag)
-                        };
-                        out.push((
-                            (c, t),
-                            Scores {
-                                nine: score(true),
-                                six: score(false),
-                            },
-                        ));
-                    }
-                    out
-                })
-            })
-            .collect();
-        handles
-            .into_iter()
-            .flat_map(|h| h.join().unwrap_or_default())
-            .collect()
+    let done: Vec<((usize, usize), Scores)> = crate::parallel::map(&jobs, |&(c, t)| {
+        let trial = &trials[t];
+        let params = FilterParams {
+            sensor_delay: latency[t] as f32,
+            ..cands[c].params
+        };
+        let score = |mag: bool| {
+            let est = run(&mut Stride::with_params(params, mag), trial);
+            trial_error(&est, &trial.opt_quat, &trial.movement, !mag)
+        };
+        (
+            (c, t),
+            Scores {
+                nine: score(true),
+                six: score(false),
+            },
+        )
     });
     let blank = TrialError {
         total: f64::NAN,
