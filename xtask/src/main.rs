@@ -14,6 +14,9 @@
 //!   (`stride bench qemu`).
 //! - `cargo xtask fuzz [--minutes N] [--target T]`: libFuzzer (cargo-fuzz, nightly) on every
 //!   reader of a file or stream, N minutes per target (1 by default); executions, rate, crashes.
+//! - `cargo xtask soak [--hours H] [--qemu-hours Q]`: `stride record` from the simulated hub
+//!   for H simulated hours unpaced (6), then from the firmware under QEMU (1): the recorder's
+//!   memory over the run and what the recording holds (not in CI).
 //! - `cargo xtask profile [--top N] [bin]`: retired instructions per function of a firmware
 //!   binary under QEMU (`bench_frame` by default), exact, from QEMU's block log.
 
@@ -24,6 +27,7 @@ mod images;
 mod process;
 mod profile;
 mod setup;
+mod soak;
 mod test;
 
 use std::process::ExitCode;
@@ -36,11 +40,12 @@ fn main() -> ExitCode {
         Some("bench") => bench::bench(&args[1..]),
         Some("profile") => profile::profile(&args[1..]),
         Some("fuzz") => fuzz::fuzz(&args[1..]),
+        Some("soak") => soak::soak(&args[1..]),
         _ => {
             eprintln!(
                 "usage: cargo xtask test | cargo xtask demo [--qemu | --in-process] [--seconds S] [--live-check] | \
                  cargo xtask bench [--json <file>] | cargo xtask profile [--top N] [bin] | \
-                 cargo xtask fuzz [--minutes N] [--target T]"
+                 cargo xtask fuzz [--minutes N] [--target T] | cargo xtask soak [--hours H] [--qemu-hours Q]"
             );
             ExitCode::from(2)
         }
