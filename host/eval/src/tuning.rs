@@ -21,6 +21,7 @@ use stride_lab::formats::broad::{read_trial, trial_files, Trial};
 pub struct Candidate {
     /// `defaults`, or the parameter changed and its value, e.g. `tau_acc=6`.
     pub name: String,
+    /// The filter's parameters under it.
     pub params: FilterParams,
 }
 
@@ -91,31 +92,39 @@ pub fn group_of(trial: &str) -> String {
 /// Stride 9D's and 6D's error on one trial under one candidate.
 #[derive(Clone, Copy, Debug)]
 pub struct Scores {
+    /// 9D (with the magnetometer).
     pub nine: TrialError,
+    /// 6D.
     pub six: TrialError,
 }
 
 /// One fold: a group held out.
 #[derive(Clone, Debug)]
 pub struct Fold {
+    /// The group's name (`disturbed_attached_magnet`).
     pub group: String,
+    /// Its trials.
     pub trials: Vec<String>,
     /// The candidate the other groups chose.
     pub chosen: String,
     /// The chosen candidate's mean errors on the group (9D total, 9D inclination, 6D
     /// inclination), and the defaults'.
     pub held_out: [f64; 3],
+    /// The defaults' on the group.
     pub defaults: [f64; 3],
 }
 
 /// The cross-validation's result.
 #[derive(Clone, Debug)]
 pub struct CrossValidation {
+    /// The candidates' names, the defaults first.
     pub candidates: Vec<String>,
+    /// One per group.
     pub folds: Vec<Fold>,
     /// Over every trial (each scored by the candidate chosen without its group): 9D total,
     /// 9D inclination, 6D inclination; the same for the defaults.
     pub held_out: [f64; 3],
+    /// The defaults' over every trial.
     pub defaults: [f64; 3],
     /// The candidate best on all trials (fitted) and its figures.
     pub fitted: (String, [f64; 3]),
