@@ -60,7 +60,7 @@ fn soak_one(stride: &Path, firmware: Option<&Path>, hours: f64, name: &str) -> b
         if let Ok(Some(s)) = recorder.try_wait() {
             break s;
         }
-        if let Some(kb) = rss_kb(recorder.id()) {
+        if let Some(kb) = rss_kb(recorder.id()).filter(|&kb| kb > 0) {
             samples.push(Sample {
                 wall_s: start.elapsed().as_secs_f64(),
                 rss_kb: kb,
