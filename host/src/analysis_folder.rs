@@ -47,6 +47,9 @@ pub enum FolderError {
         files.join(", ")
     )]
     NotOurs { dir: PathBuf, files: Vec<String> },
+    /// The folder's path names something that is not a folder.
+    #[error("{}: is a file, not a folder: give a folder (new or an earlier analysis's) for --out", dir.display())]
+    NotAFolder { dir: PathBuf },
     #[error("{}: {source}", path.display())]
     Io {
         path: PathBuf,
@@ -64,6 +67,11 @@ pub fn prepare(dir: &Path, force: bool) -> Result<Vec<String>, FolderError> {
         let path = path.to_path_buf();
         move |source| FolderError::Io { path, source }
     };
+    if dir.exists() && !dir.is_dir() {
+        return Err(FolderError::NotAFolder {
+            dir: dir.to_path_buf(),
+        });
+    }
     std::fs::create_dir_all(dir).map_err(io(dir))?;
     let present: Vec<&str> = OUTPUTS
         .iter()
@@ -217,6 +225,12 @@ mod tests {
             vec!["muscle_forces.sto"]
         );
         assert!(!d.join("muscle_forces.sto").exists());
+        // A file where the folder should be.
+        let f = d.join("metrics.json");
+        std::fs::write(&f, "{}").expect("write");
+        let e = prepare(&f, false).expect_err("a file");
+        assert!(matches!(e, FolderError::NotAFolder { .. }), "{e}");
+        assert!(e.to_string().contains("is a file, not a folder"), "{e}");
     }
 
     #[test]

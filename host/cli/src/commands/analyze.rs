@@ -294,7 +294,9 @@ fn prepare_out(out: &Path, force: bool) -> Result<(), CliError> {
             }
             Ok(())
         }
-        Err(e @ FolderError::NotOurs { .. }) => Err(CliError::Usage(e.to_string())),
+        Err(e @ (FolderError::NotOurs { .. } | FolderError::NotAFolder { .. })) => {
+            Err(CliError::Usage(e.to_string()))
+        }
         Err(e) => Err(CliError::Failed(e.to_string())),
     }
 }

@@ -26,7 +26,7 @@ pub enum TrcError {
         value: Option<String>,
     },
     /// The header's `Units` (line 3) are not mm, cm or m.
-    #[error("{}, line 3: unknown Units {units:?} (expected mm, cm or m)", path.display())]
+    #[error("{}, line 3: Units {}: expected mm, cm or m", path.display(), units.as_deref().map_or("missing".to_string(), |u| format!("{u:?}")))]
     Units {
         path: PathBuf,
         units: Option<String>,
