@@ -161,3 +161,40 @@ fn analyze_reports_malformed_input_with_file_and_line() {
     let err = exited(&out, 3);
     assert!(err.contains("q.mot:7:") && err.contains("'x'"), "{err}");
 }
+
+#[test]
+fn an_input_that_cannot_be_read_exits_1_and_one_that_is_malformed_exits_3() {
+    // A folder where a file should be cannot be read: an I/O failure, not invalid data.
+    let folder = tmp("a_folder");
+    std::fs::create_dir_all(&folder).expect("dir");
+    let out = stride()
+        .args(["eval", "grf", "--trial"])
+        .arg(&folder)
+        .output()
+        .expect("runs");
+    assert!(exited(&out, 1).contains("a_folder"));
+    let bad = tmp("bad_trial.toml");
+    std::fs::write(&bad, "name = [\n").expect("write");
+    let out = stride()
+        .args(["eval", "grf", "--trial"])
+        .arg(&bad)
+        .output()
+        .expect("runs");
+    assert!(exited(&out, 3).contains("bad_trial.toml:"));
+    let mot = tmp("q_for_folder.mot");
+    std::fs::write(
+        &mot,
+        "Coordinates\nversion=1\ninDegrees=yes\nendheader\ntime\tq\n0\t1\n",
+    )
+    .expect("write");
+    let out = stride()
+        .args(["analyze", "--model"])
+        .arg(&folder)
+        .arg("--coordinates")
+        .arg(&mot)
+        .arg("--out")
+        .arg(tmp("folder_out"))
+        .output()
+        .expect("runs");
+    assert!(exited(&out, 1).contains("a_folder"));
+}

@@ -101,8 +101,8 @@ pub struct Analysis {
     pub warnings: Vec<String>,
 }
 
-fn invalid(e: impl std::fmt::Display) -> CliError {
-    CliError::InvalidData(e.to_string())
+fn invalid(e: impl std::error::Error + 'static) -> CliError {
+    CliError::from_error(&e)
 }
 
 /// Reads the inputs and runs the analysis (no output written).

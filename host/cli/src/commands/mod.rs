@@ -83,6 +83,23 @@ pub enum CliError {
 }
 
 impl CliError {
+    /// A library error as the CLI's: a failure to read or write (exit 1) when an I/O error
+    /// that is not about the data is among its causes (a permission, a missing file, a full
+    /// disk), else invalid data (exit 3).
+    pub fn from_error(e: &(dyn std::error::Error + 'static)) -> CliError {
+        let mut cause: Option<&(dyn std::error::Error + 'static)> = Some(e);
+        while let Some(c) = cause {
+            if let Some(io) = c.downcast_ref::<std::io::Error>() {
+                use std::io::ErrorKind::{InvalidData, UnexpectedEof};
+                if !matches!(io.kind(), InvalidData | UnexpectedEof) {
+                    return CliError::Failed(e.to_string());
+                }
+            }
+            cause = c.source();
+        }
+        CliError::InvalidData(e.to_string())
+    }
+
     pub fn exit_code(&self) -> u8 {
         match self {
             CliError::Failed(_) => 1,

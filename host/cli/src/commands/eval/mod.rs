@@ -192,7 +192,7 @@ fn cli_error(e: EvalError) -> CliError {
     if is_failure(&e) {
         CliError::Failed(e.to_string())
     } else {
-        CliError::InvalidData(e.to_string())
+        CliError::from_error(&e)
     }
 }
 
