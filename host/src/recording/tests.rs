@@ -218,3 +218,31 @@ fn damage_crafted_to_look_like_records_is_searched_within_a_bound_and_said() {
         Some(random.len() - good.len())
     );
 }
+
+#[test]
+fn a_flood_of_delimiters_and_garbage_costs_its_bytes_not_a_record_each() {
+    let s = stream(0.3);
+    // 1 MB of idle delimiters and two-byte garbage frames, then the real stream.
+    let mut flood = Vec::new();
+    for k in 0..(1 << 19) {
+        flood.extend_from_slice(if k % 2 == 0 { b"\x00\x00" } else { b"\x07\x00" });
+    }
+    let bytes = [flood.clone(), s.clone()].concat();
+    let file = record(&bytes, 4096);
+    assert_eq!(Recording::stream(&file), bytes, "byte for byte");
+    let overhead = file.len() as f64 / bytes.len() as f64;
+    assert!(
+        overhead < 1.05,
+        "{} bytes for {} ({overhead:.2}×)",
+        file.len(),
+        bytes.len()
+    );
+    let rec = Recording::from_bytes(&file, Path::new("flood.rec")).expect("reads");
+    let (d, stats, _) = crate::stream::decode_all(&s);
+    assert_eq!(rec.decoded.frames.len(), d.frames.len());
+    assert_eq!(
+        rec.stats.corrupt,
+        stats.corrupt + (1 << 18),
+        "each garbage frame counted"
+    );
+}

@@ -76,7 +76,10 @@ impl<W: Write> Writer<W> {
             }
             self.partial.push(b);
             let r = self.decoder.feed(b);
-            if b == 0 || self.partial.len() >= MAX_WIRE_BYTES {
+            // A record ends with a message: idle delimiters, damaged frames and garbage are
+            // kept byte for byte but gathered into the next record (up to MAX_WIRE_BYTES), so
+            // a flood of them costs their bytes, not a 17-byte record each.
+            if matches!(r, Some(Ok(_))) || self.partial.len() >= MAX_WIRE_BYTES {
                 let start = buf.len();
                 push_record(
                     &mut buf,
