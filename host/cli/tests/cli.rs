@@ -198,3 +198,32 @@ fn an_input_that_cannot_be_read_exits_1_and_one_that_is_malformed_exits_3() {
         .expect("runs");
     assert!(exited(&out, 1).contains("a_folder"));
 }
+
+#[test]
+fn a_model_with_nothing_to_move_or_a_file_of_another_model_is_refused_not_analysed() {
+    let bodiless = tmp("bodiless.osim");
+    std::fs::write(&bodiless, "<OpenSimDocument Version=\"40000\"><Model name=\"m\"><BodySet><objects/></BodySet></Model></OpenSimDocument>").expect("write");
+    let pin = tmp("pin_only.osim");
+    std::fs::write(&pin, "<OpenSimDocument Version=\"40000\"><Model name=\"x\"><BodySet><objects><Body name=\"b\"><mass>1</mass><mass_center>0 -1 0</mass_center><inertia>0 0 0 0 0 0</inertia></Body></objects></BodySet><JointSet><objects><PinJoint name=\"p\"><socket_parent_frame>/ground</socket_parent_frame><socket_child_frame>/bodyset/b</socket_child_frame><coordinates><Coordinate name=\"q\"/></coordinates></PinJoint></objects></JointSet></Model></OpenSimDocument>").expect("write");
+    let other = tmp("other_model.mot");
+    std::fs::write(
+        &other,
+        "Coordinates\nversion=1\ninDegrees=yes\nendheader\ntime\tknee_angle_r\n0\t1\n0.01\t2\n0.02\t3\n",
+    )
+    .expect("write");
+    for (model, says) in [(&bodiless, "no coordinates"), (&pin, "no column is one of")] {
+        let dir = tmp("refused_out");
+        let _ = std::fs::remove_dir_all(&dir);
+        let out = stride()
+            .args(["analyze", "--model"])
+            .arg(model)
+            .arg("--coordinates")
+            .arg(&other)
+            .arg("--out")
+            .arg(&dir)
+            .output()
+            .expect("runs");
+        assert!(exited(&out, 3).contains(says));
+        assert!(!dir.exists(), "nothing written");
+    }
+}

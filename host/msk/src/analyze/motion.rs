@@ -34,6 +34,41 @@ pub fn coordinates_motion(
     if n < 2 {
         return Err(OsimError::new(file, None, "needs at least 2 rows"));
     }
+    // A model with nothing to move, or a file with none of its coordinates, analyses nothing:
+    // said, not answered with tables of defaults.
+    if model.coordinates.is_empty() {
+        return Err(OsimError::new(
+            file,
+            None,
+            format!(
+                "model {} has no coordinates (no joint that moves): nothing to analyse",
+                model.name
+            ),
+        ));
+    }
+    if !model
+        .coordinates
+        .iter()
+        .any(|c| table.labels.iter().any(|l| coordinate_label(l) == c.name))
+    {
+        let names: Vec<&str> = model
+            .coordinates
+            .iter()
+            .take(5)
+            .map(|c| c.name.as_str())
+            .collect();
+        return Err(OsimError::new(
+            file,
+            None,
+            format!(
+                "no column is one of model {}'s {} coordinates ({}{}): is it this model's coordinates file?",
+                model.name,
+                model.coordinates.len(),
+                names.join(", "),
+                if model.coordinates.len() > 5 { ", …" } else { "" }
+            ),
+        ));
+    }
     // Uniform time grid (resampled with natural cubic splines if it is not; OpenSim resamples too).
     let (t0, t1) = (table.time[0], table.time[n - 1]);
     let dt_mean = (t1 - t0) / (n - 1) as f64;
@@ -104,9 +139,9 @@ pub fn coordinates_motion(
             file,
             None,
             format!(
-                "no samples between {:?} and {:?} s (file covers {} to {} s)",
-                start,
-                end,
+                "no samples between {} and {} s (file covers {} to {} s)",
+                start.map_or("its start".to_string(), |s| s.to_string()),
+                end.map_or("its end".to_string(), |e| e.to_string()),
                 times[0],
                 times[n - 1]
             ),
