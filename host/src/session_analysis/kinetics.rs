@@ -28,8 +28,9 @@ pub enum KineticsUnavailable {
 /// What the host's musculoskeletal pipeline produced for a recording.
 pub enum Kinetics {
     /// OpenSim tables to write (file name, table): inverse dynamics, muscle forces, joint
-    /// reaction forces, predicted GRF&M.
-    Tables(Vec<(String, Table)>),
+    /// reaction forces, predicted GRF&M; and what the run warned of — frames the recruitment
+    /// could not balance within its limits, counted, and the pipeline's warnings.
+    Tables(Vec<(String, Table)>, Vec<String>),
     /// Why there is nothing.
     NotAvailable(KineticsUnavailable),
 }
@@ -46,7 +47,7 @@ pub fn kinetics_from_frames(
     model: Option<&UserModel>,
 ) -> Kinetics {
     match kinetics_tables(frames, body, model) {
-        Ok(tables) => Kinetics::Tables(tables),
+        Ok((tables, notes)) => Kinetics::Tables(tables, notes),
         Err(why) => Kinetics::NotAvailable(why),
     }
 }
@@ -81,7 +82,7 @@ fn kinetics_tables(
     frames: &[&SegmentFrame],
     body: &BodyDimensions,
     user: Option<&UserModel>,
-) -> Result<Vec<(String, Table)>, KineticsUnavailable> {
+) -> Result<(Vec<(String, Table)>, Vec<String>), KineticsUnavailable> {
     let builtin;
     let (model, mapping) = match user {
         Some(u) => (&u.model, u.mapping.clone()),
@@ -191,7 +192,21 @@ fn kinetics_tables(
                 .collect()
         })
         .collect();
-    Ok(vec![
+    // Frames the recruitment could not balance within its limits: counted and said, the first
+    // named (their forces are the best it found) — before, they went unsaid.
+    let mut notes: Vec<String> = warnings
+        .into_iter()
+        .map(|w| format!("kinetics: {w}"))
+        .collect();
+    if let Some((t, why)) = k.failures.first() {
+        notes.push(format!(
+            "kinetics: {} of {} frames ({:.1} %) not balanced within the muscles' strength and the residuals' limits (first at {t:.3} s: {why}); their forces are the best the recruitment found",
+            k.failures.len(),
+            k.times.len(),
+            100.0 * k.failures.len() as f64 / k.times.len().max(1) as f64
+        ));
+    }
+    let tables = vec![
         ("model_coordinates.mot".into(), coords),
         (
             "muscle_forces.sto".into(),
@@ -210,5 +225,41 @@ fn kinetics_tables(
             "predicted_grf.mot".into(),
             table("PredictedGRF", grf_labels, grf_rows, false),
         ),
-    ])
+    ];
+    Ok((tables, notes))
+}
+
+#[cfg(all(test, feature = "sim"))]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_notes_count_the_frames_the_recruitment_could_not_balance() {
+        let s = stride_sim::Scenario::walk(3.0, 5).run_in_process();
+        let (d, _, _) = crate::stream::decode_all(&s);
+        let cal = crate::export::calibrated(&d.frames);
+        let body = d.device.as_ref().map(|x| x.body).expect("device info");
+        let Kinetics::Tables(tables, notes) = kinetics_from_frames(&cal, &body, None) else {
+            panic!("no kinetics");
+        };
+        let frames = tables
+            .iter()
+            .find(|(n, _)| n == "muscle_forces.sto")
+            .map(|(_, t)| t.time.len())
+            .expect("muscle forces");
+        // Every note is the pipeline's; a count of unbalanced frames names the frames it is of.
+        assert!(
+            notes.iter().all(|n| n.starts_with("kinetics: ")),
+            "{notes:?}"
+        );
+        for n in notes.iter().filter(|n| n.contains("not balanced")) {
+            let of: usize = n
+                .split(" of ")
+                .nth(1)
+                .and_then(|r| r.split_whitespace().next())
+                .and_then(|v| v.parse().ok())
+                .expect("a count");
+            assert_eq!(of, frames, "{n}");
+        }
+    }
 }

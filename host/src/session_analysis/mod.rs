@@ -145,10 +145,11 @@ pub fn analyze(
 
     // Kinetics from the host's pipeline.
     match kinetics_from_frames(&cal, &body, model) {
-        Kinetics::Tables(tables) => {
+        Kinetics::Tables(tables, warned) => {
             for (name, table) in tables {
                 folder.write(&name, |p| table.write(p))?;
             }
+            notes.extend(warned);
         }
         Kinetics::NotAvailable(why) => notes.push(why.to_string()),
     }
