@@ -25,12 +25,15 @@ pub enum KineticsUnavailable {
     Run(#[from] KineticsError),
 }
 
+/// OpenSim tables to write: (file name, table).
+pub type Tables = Vec<(String, Table)>;
+
 /// What the host's musculoskeletal pipeline produced for a recording.
 pub enum Kinetics {
     /// OpenSim tables to write (file name, table): inverse dynamics, muscle forces, joint
     /// reaction forces, predicted GRF&M; and what the run warned of — frames the recruitment
     /// could not balance within its limits, counted, and the pipeline's warnings.
-    Tables(Vec<(String, Table)>, Vec<String>),
+    Tables(Tables, Vec<String>),
     /// Why there is nothing.
     NotAvailable(KineticsUnavailable),
 }
@@ -82,7 +85,7 @@ fn kinetics_tables(
     frames: &[&SegmentFrame],
     body: &BodyDimensions,
     user: Option<&UserModel>,
-) -> Result<(Vec<(String, Table)>, Vec<String>), KineticsUnavailable> {
+) -> Result<(Tables, Vec<String>), KineticsUnavailable> {
     let builtin;
     let (model, mapping) = match user {
         Some(u) => (&u.model, u.mapping.clone()),
