@@ -244,12 +244,12 @@ impl TrialSpec {
         let file = || path.to_path_buf();
         let mut spec: TrialSpec = toml::from_str(text).map_err(|source| {
             let offset = source.span().map(|r| r.start.min(text.len()));
-            let before = offset.map(|o| &text.as_bytes()[..o]);
+            let at = offset.map(|o| crate::formats::position::line_column(text, o));
             TrialError::Toml {
                 path: file(),
                 offset,
-                line: before.map(|b| 1 + b.iter().filter(|&&c| c == b'\n').count()),
-                column: before.map(|b| 1 + b.iter().rev().take_while(|&&c| c != b'\n').count()),
+                line: at.map(|a| a.0),
+                column: at.map(|a| a.1),
                 source: Box::new(source),
             }
         })?;

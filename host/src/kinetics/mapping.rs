@@ -208,10 +208,10 @@ impl Mapping {
     pub fn parse(text: &str, file: &str, model: &Model) -> Result<Self, MappingError> {
         let file = || file.to_string();
         let value: toml::Table = text.parse().map_err(|e: toml::de::Error| {
-            let at = e.span().map_or(0, |s| s.start.min(text.len()));
+            let at = e.span().map_or(0, |s| s.start);
             MappingError::Toml {
                 file: file(),
-                line: text[..at].matches('\n').count() + 1,
+                line: stride_lab::formats::position::line_column(text, at).0,
                 message: e.message().to_string(),
             }
         })?;

@@ -191,12 +191,13 @@ pub fn run_analysis(a: &Args, threads: usize) -> Result<Analysis, CliError> {
 /// Analyses a recording into `a.out`, with a progress bar.
 pub fn run_recording(a: &Args, path: &Path) -> Result<(), CliError> {
     use stride_host::recording::{Recording, RecordingError};
-    Files::new()
-        .input("the recording", path)
-        .input_opt("--model", a.model.as_ref())
-        .input_opt("--reference", a.reference.as_ref())
-        .outputs_in("--out", &a.out, stride_host::analysis_folder::OUTPUTS)
-        .check()?;
+    // What it reads, once: checked against what it writes, and listed in the manifest.
+    let inputs = [
+        ("the recording", Some(path)),
+        ("--model", a.model.as_deref()),
+        ("--reference", a.reference.as_deref()),
+    ];
+    check_out(&a.out, &inputs)?;
     for p in [a.model.as_ref(), a.reference.as_ref()]
         .into_iter()
         .flatten()
@@ -246,11 +247,6 @@ pub fn run_recording(a: &Args, path: &Path) -> Result<(), CliError> {
     )
     // Every analysis error has always exited 3 (the recording's data), writes included.
     .map_err(|e| CliError::InvalidData(e.to_string()))?;
-    let inputs = [
-        ("the recording", Some(path)),
-        ("--model", a.model.as_deref()),
-        ("--reference", a.reference.as_deref()),
-    ];
     manifest(&a.out, "analyze (a recording)", &inputs, &outs.written)?;
     bar.finish_and_clear();
     if a.json {
@@ -301,6 +297,15 @@ fn prepare_out(out: &Path, force: bool) -> Result<(), CliError> {
     }
 }
 
+/// Refuses an --out folder whose outputs would overwrite one of `inputs`.
+fn check_out(out: &Path, inputs: &[(&str, Option<&Path>)]) -> Result<(), CliError> {
+    inputs
+        .iter()
+        .fold(Files::new(), |f, (what, p)| f.input_opt(*what, *p))
+        .outputs_in("--out", out, stride_host::analysis_folder::OUTPUTS)
+        .check()
+}
+
 /// Writes the folder's manifest.
 fn manifest(
     out: &Path,
@@ -322,13 +327,13 @@ pub fn run(a: Args) -> Result<(), CliError> {
             return run_recording(&a, &r);
         }
     }
-    Files::new()
-        .input_opt("--model", a.model.as_ref())
-        .input_opt("--coordinates", a.coordinates.as_ref())
-        .input_opt("--external-loads", a.external_loads.as_ref())
-        .input_opt("--residuals", a.residuals.as_ref())
-        .outputs_in("--out", &a.out, stride_host::analysis_folder::OUTPUTS)
-        .check()?;
+    let inputs = [
+        ("--model", a.model.as_deref()),
+        ("--coordinates", a.coordinates.as_deref()),
+        ("--external-loads", a.external_loads.as_deref()),
+        ("--residuals", a.residuals.as_deref()),
+    ];
+    check_out(&a.out, &inputs)?;
     let an = run_analysis(&a, a.threads)?;
     for w in &an.warnings {
         eprintln!("stride: warning: {w}");
@@ -336,12 +341,6 @@ pub fn run(a: Args) -> Result<(), CliError> {
     prepare_out(&a.out, a.force)?;
     let written = write_outputs(&an, &a.out)
         .map_err(|e| CliError::Failed(format!("writing {}: {e}", a.out.display())))?;
-    let mut inputs = vec![
-        ("--model", a.model.as_deref()),
-        ("--coordinates", a.coordinates.as_deref()),
-    ];
-    inputs.push(("--external-loads", a.external_loads.as_deref()));
-    inputs.push(("--residuals", a.residuals.as_deref()));
     manifest(&a.out, "analyze (a trial)", &inputs, &written)?;
     let r = &an.results;
     let n = r.times.len();

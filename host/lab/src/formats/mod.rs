@@ -7,7 +7,8 @@
 //! - [`c3d`]: C3D motion-capture files (markers, analog channels, force plates, events,
 //!   subject parameters; parsed with the `c3dio` crate);
 //! - [`markers`]: a marker file of either format, by its extension;
-//! - [`number`]: numbers as these files write them.
+//! - [`number`]: numbers as these files write them;
+//! - [`position`]: the line and column of a byte offset, for messages.
 
 #[cfg(feature = "broad")]
 pub mod broad;
@@ -15,5 +16,6 @@ pub mod bvh;
 pub mod c3d;
 pub mod markers;
 pub mod number;
+pub mod position;
 pub mod storage;
 pub mod trc;

@@ -22,10 +22,7 @@ pub(crate) fn parse_document<'i>(text: &'i str, file: &Path) -> Result<Document<
     if let Some((offset, depth)) = too_deep(text, MAX_XML_DEPTH) {
         return Err(OsimError::TooDeep {
             file: file.to_path_buf(),
-            line: 1 + text.as_bytes()[..offset]
-                .iter()
-                .filter(|&&b| b == b'\n')
-                .count(),
+            line: stride_lab::formats::position::line_column(text, offset).0,
             offset,
             depth,
         });
