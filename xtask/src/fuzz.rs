@@ -11,6 +11,7 @@
 
 use crate::images::root;
 use crate::process::{cargo, run, Tally};
+use std::path::{Path, PathBuf};
 use std::process::{Command, ExitCode, Stdio};
 
 /// The targets: one `fuzz/fuzz_targets/<name>.rs` each (host/fuzz-targets' test checks that they
@@ -60,9 +61,23 @@ fn available() -> Result<(), String> {
     Ok(())
 }
 
-/// Writes the seeds into `target/fuzz-corpus/<target>/`.
-fn prepare_corpus() -> bool {
-    let corpus = root().join("target/fuzz-corpus");
+/// Where `cargo xtask fuzz` keeps its corpus, grown run after run.
+fn campaign_corpus() -> PathBuf {
+    root().join("target/fuzz-corpus")
+}
+
+/// The smoke's corpus: the seeds alone, written afresh each time.
+fn smoke_corpus() -> PathBuf {
+    root().join("target/fuzz-smoke")
+}
+
+/// The smoke's libFuzzer seed. Fixed, so that from the same seeds (written afresh) a machine
+/// as fast as this one runs the same inputs: a crash the smoke finds on CI is found here too,
+/// and a smoke that passed here does not fail there by chance.
+const SMOKE_SEED: u32 = 1;
+
+/// Writes the seeds into `<corpus>/<target>/`.
+fn prepare_corpus(corpus: &Path) -> bool {
     let (ok, _) = run(
         "fuzz seeds",
         cargo().current_dir(root()).args([
@@ -79,9 +94,10 @@ fn prepare_corpus() -> bool {
     ok
 }
 
-/// Runs libFuzzer on `target` for `seconds`.
-fn fuzz_one(target: &str, seconds: u64) -> Outcome {
-    let corpus = root().join("target/fuzz-corpus").join(target);
+/// Runs libFuzzer on `target` for `seconds`, from the corpus in `corpus/<target>` (which it
+/// grows), with libFuzzer's random `seed` (0: a new one each run).
+fn fuzz_one(corpus: &Path, target: &str, seconds: u64, seed: u32) -> Outcome {
+    let corpus = corpus.join(target);
     let (ok, lines) = run(
         &format!("fuzz {target} for {seconds} s"),
         Command::new("cargo").current_dir(root()).args([
@@ -92,6 +108,7 @@ fn fuzz_one(target: &str, seconds: u64) -> Outcome {
             &corpus.display().to_string(),
             "--",
             &format!("-max_total_time={seconds}"),
+            &format!("-seed={seed}"),
             &format!("-timeout={INPUT_TIMEOUT_S}"),
             &format!("-rss_limit_mb={RSS_LIMIT_MB}"),
             &format!("-max_len={MAX_LEN}"),
@@ -109,6 +126,14 @@ fn fuzz_one(target: &str, seconds: u64) -> Outcome {
         }
     });
     let (executions, secs) = done.unwrap_or((0, 0));
+    if !ok || done.is_none() {
+        // What libFuzzer said of the crash, again, where a log's tail will show it.
+        for l in lines.iter().filter(|l| {
+            l.starts_with("panic:") || l.starts_with("SUMMARY:") || l.contains("Test unit written")
+        }) {
+            println!("xtask: fuzz {target}: {l}");
+        }
+    }
     Outcome {
         executions,
         seconds: secs,
@@ -150,14 +175,14 @@ pub(crate) fn fuzz(args: &[String]) -> ExitCode {
         eprintln!("xtask fuzz: {e}");
         return ExitCode::FAILURE;
     }
-    if !prepare_corpus() {
+    if !prepare_corpus(&campaign_corpus()) {
         return ExitCode::FAILURE;
     }
     let seconds = (minutes * 60.0).round().max(1.0) as u64;
     let mut crashed = Vec::new();
     let mut table = Vec::new();
     for t in all.iter().filter(|t| only.as_ref().is_none_or(|o| o == *t)) {
-        let o = fuzz_one(t, seconds);
+        let o = fuzz_one(&campaign_corpus(), t, seconds, 0);
         if o.crashed {
             crashed.push(t.as_str());
         }
@@ -193,12 +218,21 @@ pub(crate) fn smoke(t: &mut Tally) {
         println!("xtask: fuzz smoke skipped: {e}; the stable replay of every target ran in the workspace tests");
         return;
     }
-    if !prepare_corpus() {
+    let corpus = smoke_corpus();
+    // A corpus grown by an earlier run would make this run another one than CI's.
+    if let Err(e) = std::fs::remove_dir_all(&corpus) {
+        if e.kind() != std::io::ErrorKind::NotFound {
+            println!("xtask: cannot clear {}: {e}", corpus.display());
+            t.check("fuzz smoke corpus cleared", false);
+            return;
+        }
+    }
+    if !prepare_corpus(&corpus) {
         t.check("fuzz seeds written", false);
         return;
     }
     for target in targets() {
-        let o = fuzz_one(&target, 30);
+        let o = fuzz_one(&corpus, &target, 30, SMOKE_SEED);
         println!(
             "xtask: fuzz {target}: {} executions in {} s",
             o.executions, o.seconds

@@ -133,8 +133,8 @@ impl Records {
             Some(86) => Encoding::Mips,
             _ => return Err(bad(start + 3)),
         };
-        let mut groups: Vec<(i8, String)> = Vec::new();
-        let mut pending: Vec<(i8, Record)> = Vec::new();
+        let mut groups: Vec<(u8, String)> = Vec::new();
+        let mut pending: Vec<(u8, Record)> = Vec::new();
         let mut at = start + 4;
         loop {
             let mut cur = Cursor {
@@ -153,10 +153,11 @@ impl Records {
             let link_at = cur.at;
             let next = usize::from(cur.u16().ok_or_else(|| bad(record_start))?);
             if id < 0 {
-                groups.push((-id, name));
+                // −128 has no positive i8: the group's number is kept unsigned.
+                groups.push((id.unsigned_abs(), name));
             } else {
                 let record = cur.parameter(name).ok_or_else(|| bad(record_start))?;
-                pending.push((id, record));
+                pending.push((id.unsigned_abs(), record));
             }
             if next == 0 {
                 break;
@@ -208,7 +209,8 @@ impl Cursor<'_> {
         let kind = self.u8()? as i8;
         let n_dims = usize::from(self.u8()?);
         let dims: Vec<usize> = self.take(n_dims)?.iter().map(|&d| usize::from(d)).collect();
-        let count: usize = dims.iter().product();
+        // Up to 255 dimensions of up to 255 each: a damaged record's product can overflow.
+        let count = dims.iter().try_fold(1usize, |n, &d| n.checked_mul(d))?;
         let e = self.encoding;
         let values = match kind {
             -1 => Values::Chars(self.take(count)?.to_vec()),
@@ -292,6 +294,24 @@ mod tests {
         let mut bytes = file(84, [0.0; 4]);
         bytes.truncate(540);
         let err = Records::read(Path::new("t.c3d"), &bytes).expect_err("cut");
+        assert!(matches!(err, C3dError::ParameterSection { offset, .. } if offset > 512));
+    }
+
+    #[test]
+    fn dimensions_whose_product_overflows_and_group_minus_128_are_damage_not_a_panic() {
+        // A group numbered −128, then a parameter of 255 dimensions of 255 each.
+        let mut b = vec![0u8; 2048];
+        b[0] = 2;
+        b[512 + 3] = 84;
+        let mut p = vec![1u8, 0x80, b'G'];
+        p.extend(3u16.to_le_bytes());
+        p.push(0);
+        p.extend([1u8, 1, b'P']);
+        p.extend(0u16.to_le_bytes());
+        p.extend([4u8, 255]);
+        p.extend([255u8; 255]);
+        b[516..516 + p.len()].copy_from_slice(&p);
+        let err = Records::read(Path::new("t.c3d"), &b).expect_err("damaged");
         assert!(matches!(err, C3dError::ParameterSection { offset, .. } if offset > 512));
     }
 }
