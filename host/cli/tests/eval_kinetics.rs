@@ -330,23 +330,60 @@ fn the_built_in_model_driven_by_the_imus_beats_the_seeds_predicted_ground_reacti
 }
 
 #[test]
-fn a_trial_without_an_optical_reference_is_refused_naming_the_file() {
+fn without_external_loads_the_plates_given_to_the_feet_load_the_same_bodies_alike() {
+    // subject01's ExternalLoads puts its two force sets on calcn_r and calcn_l, in ground; the
+    // plates as the trial's [feet] give them to the feet must load the model the same way (the
+    // loads a C3D trial's reference run gets, having no ExternalLoads file).
     let Some(trial) = trial() else { return };
     let path = trial_without(&trial, "external_loads", "no_loads.toml");
-    let opts = stride_host::kinetics::KineticsOptions::default();
-    let err = match stride_eval::kinetics::evaluate(&path, None, 1, &opts) {
-        Ok(_) => panic!("accepted a trial without external loads"),
-        Err(e) => e,
-    };
-    assert!(
-        matches!(&err, stride_eval::EvalError::NoExternalLoads { trial, c3d: false } if *trial == path),
-        "{err:?}"
-    );
-    let err = err.to_string();
-    assert!(
-        err.contains("no_loads.toml") && err.contains("external_loads"),
-        "{err}"
-    );
+    let loaded = stride_eval::trial::LoadedTrial::load(&path).expect("loads");
+    let model = stride_msk::model::Model::from_file(
+        trial
+            .parent()
+            .expect("dir")
+            .join("../../shared/data/opensim/gait2392/subject01_simbody.osim"),
+    )
+    .expect("model");
+    let (plates, note) =
+        stride_eval::kinetics::plate_loads::from_plates(&loaded, &model).expect("plate loads");
+    assert!(note.contains("calcn_r and calcn_l"), "{note}");
+    let file = stride_msk::external::ExternalLoads::from_file(
+        trial
+            .parent()
+            .expect("dir")
+            .join("../../shared/data/opensim/gait2392/subject01_walk1_grf.xml"),
+        &model,
+    )
+    .expect("external loads");
+    let mut poses = Vec::new();
+    stride_msk::kinematics::body_poses(&model, &model.default_q(), &mut poses);
+    let (mut a, mut b) = (Vec::new(), Vec::new());
+    let mut loaded_frames = 0;
+    for k in 0..200 {
+        let t = 0.5 + k as f64 * 0.0075;
+        plates.at(t, &poses, &mut a);
+        file.at(t, &poses, &mut b);
+        assert_eq!(a.len(), 2, "{t}");
+        for load in &a {
+            let other = b.iter().find(|l| l.body == load.body).expect("same bodies");
+            assert!((load.force - other.force).norm() < 1e-6, "{t}: force");
+            // Where the foot is loaded, the point and free moment are the file's; unloaded, the
+            // point is held (the file's own there is arbitrary) and the force is near zero.
+            if load.force.y > 50.0 {
+                loaded_frames += 1;
+                assert!((load.point - other.point).norm() < 1e-6, "{t}: point");
+                // The plates' free moment is about the vertical; the file's few tenths of a
+                // newton-metre about the horizontal axes are not carried.
+                assert!(
+                    (load.torque.y - other.torque.y).abs() < 1e-6,
+                    "{t}: free moment"
+                );
+                assert!(load.torque.x == 0.0 && load.torque.z == 0.0);
+                assert!(other.torque.xz().norm() < 2.0, "{t}: {}", other.torque);
+            }
+        }
+    }
+    assert!(loaded_frames > 150, "{loaded_frames} loaded frames");
 }
 
 #[test]

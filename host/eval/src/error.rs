@@ -101,13 +101,23 @@ pub enum EvalError {
         /// `" (n left out: …)"` where stances were left out, else empty.
         left_out: String,
     },
-    /// The trial names no external loads for the reference run.
-    #[error("{}: the optical reference needs [files] external_loads = \"….xml\"{}", trial.display(), if *c3d { " (eval kinetics does not yet build them from a C3D's plates; eval grf compares the hub with them)" } else { "" })]
-    NoExternalLoads {
+    /// The model has no body for a foot's plate loads.
+    #[error("model {model}: no body is mapped to the {side} foot, so the plates' loads have nowhere to act")]
+    NoFootBody {
+        /// The model's name.
+        model: String,
+        /// "right" or "left".
+        side: &'static str,
+    },
+    /// The plates' loads could not be splined for the reference run.
+    #[error("{}: the plates' {what}: {source}", trial.display())]
+    PlateLoads {
         /// The trial description.
         trial: PathBuf,
-        /// Whether the trial is a C3D's (whose plates eval grf reads).
-        c3d: bool,
+        /// Which foot's force, centre of pressure or free moment.
+        what: String,
+        /// What the spline said.
+        source: stride_msk::function::SplineError,
     },
     /// The trial names no IK and the model carries too few of its markers for stride's own.
     #[error("{}: the optical reference needs [files] ik = \"….mot\", or a model carrying at least {min} of the trial's markers for stride's own IK ({model} carries {shared})", trial.display())]

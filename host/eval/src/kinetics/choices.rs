@@ -7,7 +7,8 @@ pub enum ReferenceIk {
     /// The trial's IK on the model it was solved for; on another model that carries at least
     /// [`STRIDE_IK_MIN_MARKERS`] of the trial's markers, stride's marker IK on that model (so
     /// the reference stands on that model's feet); on one that does not, `Placed`; the trial's
-    /// IK by coordinate name where neither can be done.
+    /// IK by coordinate name where neither can be done but the trial has an IK; without one
+    /// (a C3D walk), `Segments`.
     #[default]
     Auto,
     /// The trial's IK `.mot`, on any model (coordinates taken by name).
@@ -19,6 +20,10 @@ pub enum ReferenceIk {
     /// ([`stride_msk::ik::place_markers`], from the trial's IK pose taken by coordinate name):
     /// for a model without the trial's markers, such as the built-in one.
     Placed,
+    /// stride's marker IK with the trial's markers placed on the model's bodies from the pose
+    /// the segments rebuilt from the markers give ([`super::segment_pose`]): for a trial with
+    /// no IK of its own.
+    Segments,
 }
 
 /// The fewest shared markers for which `Auto` solves its own IK: three per segment of a

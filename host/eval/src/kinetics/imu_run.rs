@@ -74,7 +74,7 @@ impl ImuRun {
 
 /// The model's default mapping onto stride's segments, its pelvis and torso registered to the
 /// trial's landmarks where `opts` asks for it (notes in `warnings`).
-fn registered_mapping(
+pub(crate) fn registered_mapping(
     trial: &LoadedTrial,
     model: &Model,
     opts: &KineticsOptions,

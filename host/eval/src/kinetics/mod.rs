@@ -5,8 +5,9 @@
 //!   the segment orientations, pelvis tracked from foot contacts, accelerations fitted to the
 //!   sensors', inverse dynamics, recruitment with foot contact actuators → predicted GRF&M, joint
 //!   reaction forces and net moments.
-//! - OMC-MGRF (reference): the same model driven by the trial's optical IK (`.mot`) with the
-//!   measured forces (its ExternalLoads `.xml`), the same recruitment (pelvis residuals absorb the
+//! - OMC-MGRF (reference): the same model driven by the trial's optical IK (`.mot`, else
+//!   stride's marker IK) with the measured forces (its ExternalLoads `.xml`, else the plates as
+//!   given to the feet), the same recruitment (pelvis residuals absorb the
 //!   plates' inconsistency with the motion) and the same reaction code.
 //!
 //! GRF&M and JRF&M are compared over each full stance of the plates (the joints of the stance
@@ -19,10 +20,12 @@
 //! - [`evaluate`](mod@evaluate): the entry points, one named step per stage of the data flow,
 //!   ending with the checks on the prediction ([`crate::checks`]).
 //! - [`choices`]: the evaluation's own choices (`--reference-ik`, `--ceiling-optical`).
-//! - [`model`]: the model both runs drive and the trial's external loads on it.
+//! - [`model`]: the model both runs drive and the trial's external loads on it, or its plates'
+//!   ([`plate_loads`]) where it names none.
 //! - [`imu_run`]: IMC-PGRF, the IMU-driven run on the hub's frames.
 //! - [`reference`](mod@reference): OMC-MGRF, the reference run; [`reference_ik`] its kinematics (the trial's
-//!   IK, stride's marker IK, or the trial's markers placed on the model).
+//!   IK, stride's marker IK, or the trial's markers placed on the model — from the trial's IK
+//!   pose or, without one, from [`segment_pose`]'s fit to the segments rebuilt from the markers).
 //! - [`evaluation`]: both runs on one trial and model, as the comparisons read them.
 //! - The comparisons, the seed's three tables: [`ground`] (GRF&M), [`joints`] (JRF&M),
 //!   [`angles`] (joint angles and the fit's coordinate offsets); [`seed`] names them and holds
@@ -50,12 +53,14 @@ pub mod json;
 pub mod model;
 pub mod optical;
 pub mod pd_breakdown;
+pub mod plate_loads;
 pub mod reference;
 pub mod reference_ik;
 pub mod report;
 pub mod residuals;
 pub mod sampling;
 pub mod seed;
+pub mod segment_pose;
 pub mod table;
 
 pub use angles::{coordinate_offsets, CoordinateOffset};

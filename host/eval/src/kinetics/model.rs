@@ -14,13 +14,16 @@ pub(crate) struct ModelSetup {
     pub name: String,
     /// Whether it is the trial's own `[files] model` (the one its IK was solved for).
     pub trial_model: bool,
-    /// The trial's external loads (`[files] external_loads`) on the model.
+    /// The trial's measured loads on the model: its `[files] external_loads`, else the plates
+    /// as given to the feet ([`super::plate_loads`]).
     pub loads: ExternalLoads,
+    /// Where the loads came from, said with the trial's notes.
+    pub loads_source: String,
 }
 
 impl ModelSetup {
     /// The model for `trial`, `model_path` overriding the trial's, with the trial's external
-    /// loads; an error when the trial names none.
+    /// loads, or its plates' where it names none.
     pub(crate) fn choose(
         trial: &LoadedTrial,
         model_path: Option<&Path>,
@@ -43,18 +46,19 @@ impl ModelSetup {
             ),
         };
         let trial_model = chosen.is_some() && chosen == spec.model_path();
-        let loads_path = spec
-            .external_loads_path()
-            .ok_or_else(|| EvalError::NoExternalLoads {
-                trial: trial.path.clone(),
-                c3d: spec.files.c3d.is_some(),
-            })?;
-        let loads = ExternalLoads::from_file(&loads_path, &model)?;
+        let (loads, loads_source) = match spec.external_loads_path() {
+            Some(path) => (
+                ExternalLoads::from_file(&path, &model)?,
+                format!("the reference's measured loads: {}", path.display()),
+            ),
+            None => super::plate_loads::from_plates(trial, &model)?,
+        };
         Ok(ModelSetup {
             model,
             name,
             trial_model,
             loads,
+            loads_source,
         })
     }
 

@@ -32,7 +32,7 @@ impl ReferenceRun {
     ) -> Result<ReferenceRun, EvalError> {
         let model = &setup.model;
         let mut motion_warnings = Vec::new();
-        let kinematics = reference_kinematics(trial, setup, choice, &mut motion_warnings)?;
+        let kinematics = reference_kinematics(trial, setup, choice, opts, &mut motion_warnings)?;
         let motion = coordinates_motion(
             model,
             &kinematics.table,

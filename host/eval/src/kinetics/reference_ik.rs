@@ -4,12 +4,15 @@
 //! markers first placed on the model's bodies from the trial's IK pose.
 
 use super::choices::{ReferenceIk, STRIDE_IK_MIN_MARKERS};
+use super::imu_run::registered_mapping;
 use super::model::ModelSetup;
 use super::sampling::nearest;
+use super::segment_pose::segment_poses;
 use crate::trial::LoadedTrial;
 use crate::EvalError;
 use std::path::PathBuf;
 use stride_host::kinetics::mapping::Mapping;
+use stride_host::kinetics::KineticsOptions;
 use stride_lab::formats::storage::Table;
 use stride_lab::marker_set::SegmentMarkers;
 use stride_msk::model::{Model, MotionType};
@@ -30,6 +33,7 @@ pub(crate) fn reference_kinematics(
     trial: &LoadedTrial,
     setup: &ModelSetup,
     choice: ReferenceIk,
+    opts: &KineticsOptions,
     warnings: &mut Vec<String>,
 ) -> Result<ReferenceKinematics, EvalError> {
     let (spec, spec_path, markers) = (&trial.spec, &trial.path, &trial.markers);
@@ -47,9 +51,13 @@ pub(crate) fn reference_kinematics(
         ReferenceIk::Trial => ReferenceIk::Trial,
         ReferenceIk::Stride => ReferenceIk::Stride,
         ReferenceIk::Placed => ReferenceIk::Placed,
+        ReferenceIk::Segments => ReferenceIk::Segments,
         ReferenceIk::Auto if trial_model && ik_path.is_some() => ReferenceIk::Trial,
         ReferenceIk::Auto if shared >= STRIDE_IK_MIN_MARKERS => ReferenceIk::Stride,
         ReferenceIk::Auto if placeable => ReferenceIk::Placed,
+        ReferenceIk::Auto if ik_path.is_none() && assign.len() >= STRIDE_IK_MIN_MARKERS => {
+            ReferenceIk::Segments
+        }
         ReferenceIk::Auto => ReferenceIk::Trial,
     };
     let trial_ik = || -> Result<(PathBuf, Table), EvalError> {
@@ -82,6 +90,9 @@ pub(crate) fn reference_kinematics(
     // stride's marker IK: on the model's own markers, or on the trial's markers placed on the
     // model's bodies from the trial's IK pose (coordinates by name).
     let placed_model;
+    // The frames the IK solves: all, or (from the rebuilt segments) those they cover, the
+    // longest stretch in which every marker they use is seen.
+    let mut solved: Option<Vec<usize>> = None;
     let (ik_model, how) = if source == ReferenceIk::Placed {
         let (path, table) = trial_ik()?;
         let q = poses_at(model, &table, &markers.time);
@@ -135,6 +146,41 @@ pub(crate) fn reference_kinematics(
                 seen.len()
             ),
         )
+    } else if source == ReferenceIk::Segments {
+        let mapping = registered_mapping(trial, model, opts, warnings)?;
+        let q = segment_poses(model, &mapping, &trial.motion, &markers.time);
+        let seen: Vec<usize> = (0..q.len()).filter(|&k| q[k].is_some()).collect();
+        if seen.is_empty() || assign.len() < STRIDE_IK_MIN_MARKERS {
+            return Err(EvalError::NoReferenceIk {
+                trial: spec_path.clone(),
+                model: model_name.to_string(),
+                min: STRIDE_IK_MIN_MARKERS,
+                shared: shared.max(assign.len()),
+            });
+        }
+        let mut m = model.clone();
+        m.markers = stride_msk::ik::place_markers(
+            model,
+            &assign,
+            &markers.names,
+            &seen
+                .iter()
+                .map(|&k| markers.frames[k].clone())
+                .collect::<Vec<_>>(),
+            &seen
+                .iter()
+                .filter_map(|&k| q[k].clone())
+                .collect::<Vec<_>>(),
+        );
+        placed_model = m;
+        solved = Some(seen.clone());
+        (
+            &placed_model,
+            format!(
+                "the trial's markers placed on its bodies from the pose of the segments rebuilt from the markers ({} frames)",
+                seen.len()
+            ),
+        )
     } else {
         (model, "its own markers".to_string())
     };
@@ -146,18 +192,20 @@ pub(crate) fn reference_kinematics(
             spec_path.display()
         ));
     }
-    let sol = stride_msk::ik::solve(
-        ik_model,
-        &markers.names,
-        &markers.time,
-        &markers.frames,
-        &settings,
-    )
-    .map_err(|source| EvalError::MarkerIk {
-        markers: markers_path.clone(),
-        model: model_name.to_string(),
-        source,
-    })?;
+    let (times, frames): (Vec<f64>, Vec<_>) = match &solved {
+        Some(keep) => keep
+            .iter()
+            .map(|&k| (markers.time[k], markers.frames[k].clone()))
+            .unzip(),
+        None => (markers.time.clone(), markers.frames.clone()),
+    };
+    let sol = stride_msk::ik::solve(ik_model, &markers.names, &times, &frames, &settings).map_err(
+        |source| EvalError::MarkerIk {
+            markers: markers_path.clone(),
+            model: model_name.to_string(),
+            source,
+        },
+    )?;
     let (rms, worst, worst_name) = sol.summary();
     let source = format!(
         "stride's marker IK of {} on {model_name} ({how}): {} markers, {} frames ({} held: too few markers), marker error RMS {:.1} mm, worst {:.1} mm ({worst_name})",

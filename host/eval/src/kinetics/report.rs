@@ -142,7 +142,13 @@ impl Evaluation<'_> {
                 mass_kg: self.trial.spec.subject.mass_kg,
                 stances: self.stance.len(),
                 components,
-                notes: self.trial.notes.clone(),
+                notes: self
+                    .trial
+                    .notes
+                    .iter()
+                    .chain([&self.setup.loads_source])
+                    .cloned()
+                    .collect(),
                 checks,
             },
             model: self.setup.name.clone(),

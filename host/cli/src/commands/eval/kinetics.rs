@@ -72,7 +72,8 @@ pub struct KineticsPipeline {
     /// markers, `placed` on one without), `trial` (the trial's IK .mot, coordinates by name),
     /// `stride` (stride's marker IK on the model's own markers, with the trial's [ik] weights
     /// and held coordinates) or `placed` (the same with the trial's markers first placed on
-    /// the model's bodies from the trial's IK pose).
+    /// the model's bodies from the trial's IK pose) or `segments` (placed from the pose of the
+    /// segments rebuilt from the markers, for a trial with no IK; `auto` takes it there).
     #[arg(long, value_enum, default_value_t = ReferenceIkArg::Auto)]
     pub reference_ik: ReferenceIkArg,
     /// Diagnostic: take these model coordinates (comma-separated) of the ceiling run (the
@@ -134,6 +135,7 @@ pub enum ReferenceIkArg {
     Trial,
     Stride,
     Placed,
+    Segments,
 }
 
 /// `--contact-share`.
@@ -255,6 +257,7 @@ impl KineticsPipeline {
                 ReferenceIkArg::Trial => kinetics::ReferenceIk::Trial,
                 ReferenceIkArg::Stride => kinetics::ReferenceIk::Stride,
                 ReferenceIkArg::Placed => kinetics::ReferenceIk::Placed,
+                ReferenceIkArg::Segments => kinetics::ReferenceIk::Segments,
             },
         };
         Ok((opts, choices))
