@@ -5,6 +5,7 @@ pub mod analysis_folder;
 pub mod demo;
 pub mod export;
 pub mod health;
+pub mod imu_import;
 pub mod kinetics;
 pub mod link;
 pub mod recording;

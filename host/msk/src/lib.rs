@@ -11,6 +11,7 @@ pub mod function;
 pub mod ik;
 pub mod kinematics;
 pub mod model;
+pub mod opensense;
 pub mod osim;
 pub mod recruit;
 

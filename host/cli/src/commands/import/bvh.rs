@@ -1,22 +1,11 @@
-//! `stride import`: other systems' recordings as stride recordings.
+//! `stride import bvh`: an Xsens MVN BVH export as a stride recording.
 
-use super::paths::Files;
-use super::{values, CliError};
+use super::super::paths::Files;
+use super::super::{values, CliError};
 use std::path::PathBuf;
 use stride_core::body::{BodyDimensions, HEIGHT_RANGE_M, MASS_RANGE_KG};
-use stride_core::protocol::{encode, DeviceInfo, HubMessage, MAX_WIRE, PROTOCOL_VERSION};
+use stride_core::protocol::{DeviceInfo, PROTOCOL_VERSION};
 use stride_lab::formats::bvh::{self, Bvh};
-
-#[derive(clap::Args, Debug)]
-pub struct Args {
-    #[command(subcommand)]
-    pub format: Format,
-}
-
-#[derive(clap::Subcommand, Debug)]
-pub enum Format {
-    Bvh(BvhArgs),
-}
 
 /// Import an Xsens MVN BVH export (23-segment skeleton, typically 240 Hz) as a recording of
 /// stride's 17 segment orientations, so the same convert/analyze/report apply.
@@ -55,13 +44,7 @@ pub struct BvhArgs {
     pub json: bool,
 }
 
-pub fn run(a: Args) -> Result<(), CliError> {
-    match a.format {
-        Format::Bvh(b) => run_bvh(b),
-    }
-}
-
-fn run_bvh(a: BvhArgs) -> Result<(), CliError> {
+pub fn run(a: BvhArgs) -> Result<(), CliError> {
     let unit = match a.units.as_str() {
         "m" => 1.0,
         "mm" => 1e-3,
@@ -105,15 +88,6 @@ fn run_bvh(a: BvhArgs) -> Result<(), CliError> {
         body,
         sensors_present: (1 << stride_core::body::SEGMENT_COUNT) - 1,
     };
-    let mut stream = Vec::with_capacity(imp.frames.len() * 380);
-    let mut wire = [0u8; MAX_WIRE];
-    let msgs = std::iter::once(HubMessage::DeviceInfo(info))
-        .chain(imp.frames.iter().map(|f| HubMessage::Frame(*f)));
-    for (seq, m) in msgs.enumerate() {
-        let n = encode(&m, seq as u32, &mut wire)
-            .map_err(|e| CliError::Failed(format!("encoding frame {seq}: {e}")))?;
-        stream.extend_from_slice(&wire[..n]);
-    }
     let note = format!(
         "imported from {} (Xsens MVN BVH, {} joints, {} frames at {:.2} Hz, unit {})",
         a.file.display(),
@@ -122,9 +96,7 @@ fn run_bvh(a: BvhArgs) -> Result<(), CliError> {
         imp.rate_hz,
         a.units
     );
-    let period = (1e6 / imp.rate_hz).round() as u64;
-    stride_host::recording::write_stream(&a.output, &stream, period, &note)
-        .map_err(|e| CliError::Failed(e.to_string()))?;
+    super::write_recording(&a.output, info, &imp.frames, imp.rate_hz, &note)?;
     if a.json {
         println!(
             "{}",

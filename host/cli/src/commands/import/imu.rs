@@ -1,0 +1,310 @@
+//! `stride import imu`: a real IMU recording (a folder of Xsens MT Manager exports) as a
+//! stride recording: each sensor given to a segment (an OpenSense mapping file or `--sensor`),
+//! the world's heading from a sensor axis (an OpenSense IMUPlacer file or `--heading`), the
+//! segments calibrated on the first seconds' N-pose, as the hub would
+//! ([`stride_host::imu_import`]).
+
+use super::super::paths::Files;
+use super::super::{values, CliError};
+use std::path::{Path, PathBuf};
+use stride_core::body::{BodyDimensions, Segment, HEIGHT_RANGE_M, MASS_RANGE_KG};
+use stride_core::protocol::{DeviceInfo, PROTOCOL_VERSION};
+use stride_host::imu_import::{
+    frames_from_orientations, segment_of_frame, Heading, ImportOptions, Placed,
+};
+use stride_lab::formats::imu::xsens_folder;
+use stride_msk::opensense::{Axis, PlacerSettings, XsensMappings};
+
+/// Import a real IMU recording: a folder of Xsens MT Manager text exports of one trial (one
+/// `<trial>_<sensor>.txt` per sensor, with an orientation: Quat, Mat or Euler columns).
+///
+/// Each sensor is given to a segment by an OpenSense XsensDataReaderSettings file (`--mapping`:
+/// the trial prefix and each sensor's model frame, `pelvis_imu`, `femur_r_imu`, `calcn_l_imu`…)
+/// or by `--sensor ID=SEGMENT` (a model frame or a stride segment name: pelvis, sternum,
+/// right_upper_leg, right_lower_leg, right_foot, …). A pelvis sensor is needed; segments
+/// without a sensor move with their nearest sensed parent.
+///
+/// The subject stands in an N-pose for the first --calibrate seconds; which way they face is
+/// a sensor axis: an OpenSense IMUPlacer file's base IMU and base_heading_axis (`--placer`), or
+/// `--heading SEGMENT:AXIS` (e.g. pelvis:z, pelvis:-x). Xsens' global frame is Z up.
+///
+/// Examples:
+///   stride import imu IMUData --mapping myIMUMappings.xml --placer myIMUPlacer_Setup.xml \
+///       --height 1.80 --mass 75 -o walk.rec
+///   stride import imu IMUData --sensor 00B42279=pelvis --sensor 00B4227C=right_upper_leg \
+///       --heading pelvis:z --height 1.8 -o walk.rec
+///
+/// Exit codes: 0 imported; 1 a file could not be read or written (the output exists already);
+/// 2 bad usage (a sensor or heading that cannot be used); 3 a file is not valid IMU data (the
+/// message names the file and line).
+#[derive(clap::Args, Debug)]
+#[command(verbatim_doc_comment)]
+pub struct ImuArgs {
+    /// The folder of MT Manager exports.
+    pub source: PathBuf,
+    /// The recording to write (must not exist).
+    #[arg(short, long)]
+    pub output: PathBuf,
+    /// OpenSense's XsensDataReaderSettings (myIMUMappings.xml): trial prefix and sensor frames.
+    #[arg(long)]
+    pub mapping: Option<PathBuf>,
+    /// A sensor's segment, ID=SEGMENT (repeatable; over the mapping file's).
+    #[arg(long = "sensor", value_name = "ID=SEGMENT")]
+    pub sensors: Vec<String>,
+    /// OpenSense's IMUPlacer setup: the base IMU and its heading axis.
+    #[arg(long)]
+    pub placer: Option<PathBuf>,
+    /// The sensor axis the subject faces along in the N-pose, SEGMENT:AXIS (over --placer's).
+    #[arg(long)]
+    pub heading: Option<String>,
+    /// The N-pose at the start, s.
+    #[arg(long, default_value = "1.0", value_parser = values::calibration_s)]
+    pub calibrate: f64,
+    /// The trial's file prefix, where the folder holds several (default: the mapping's).
+    #[arg(long)]
+    pub trial: Option<String>,
+    /// Body height, m (the body model's dimensions).
+    #[arg(long, value_parser = values::height_m_f32)]
+    pub height: f32,
+    /// Body mass, kg (needed for kinetics).
+    #[arg(long, value_parser = values::mass_kg_f32)]
+    pub mass: Option<f32>,
+    /// Print a JSON summary.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// The sensors' segments: the mapping file's, then `--sensor`'s.
+fn placements(
+    a: &ImuArgs,
+    mappings: Option<&XsensMappings>,
+) -> Result<Vec<(String, Segment, String)>, CliError> {
+    let mut out: Vec<(String, Segment, String)> = Vec::new();
+    let mut put = |id: String, frame: &str, from: String| -> Result<(), CliError> {
+        let segment = segment_of_frame(frame).ok_or_else(|| {
+            CliError::Usage(format!(
+                "{from}: {frame:?} is no segment stride knows (a model frame such as pelvis_imu or femur_r_imu, or one of {})",
+                Segment::ALL.map(|s| s.name()).join(", ")
+            ))
+        })?;
+        out.retain(|(i, _, _)| *i != id);
+        out.push((id, segment, from));
+        Ok(())
+    };
+    if let Some(m) = mappings {
+        for (name, frame) in &m.sensors {
+            let id = name.trim_start_matches('_').to_string();
+            put(
+                id,
+                frame,
+                format!(
+                    "--mapping {}",
+                    a.mapping.as_deref().unwrap_or(Path::new("")).display()
+                ),
+            )?;
+        }
+    }
+    for s in &a.sensors {
+        let (id, seg) = s.split_once('=').ok_or_else(|| {
+            CliError::Usage(format!("--sensor {s:?}: ID=SEGMENT, e.g. 00B42279=pelvis"))
+        })?;
+        put(id.trim().to_string(), seg, format!("--sensor {s}"))?;
+    }
+    if out.is_empty() {
+        return Err(CliError::Usage(
+            "which sensor is on which segment: give --mapping (OpenSense's myIMUMappings.xml) or --sensor ID=SEGMENT".into(),
+        ));
+    }
+    Ok(out)
+}
+
+/// The heading: `--heading`, else the placer file's base IMU and axis.
+fn heading(a: &ImuArgs, placer: Option<&PlacerSettings>) -> Result<Heading, CliError> {
+    let (segment, axis, from) = match (&a.heading, placer) {
+        (Some(h), _) => {
+            let (seg, axis) = h.split_once(':').ok_or_else(|| {
+                CliError::Usage(format!("--heading {h:?}: SEGMENT:AXIS, e.g. pelvis:z"))
+            })?;
+            (seg.to_string(), axis.to_string(), format!("--heading {h}"))
+        }
+        (None, Some(p)) if !p.base_imu.is_empty() && p.heading_axis.is_some() => {
+            let ax = p.heading_axis.unwrap_or(Axis { index: 2, sign: 1.0 });
+            let axis = format!("{}{}", if ax.sign < 0.0 { "-" } else { "" }, ["x", "y", "z"][ax.index]);
+            (p.base_imu.clone(), axis, "--placer's base_imu_label and base_heading_axis".to_string())
+        }
+        _ => {
+            return Err(CliError::Usage(
+                "which way the subject faces: give --heading SEGMENT:AXIS (the sensor axis that points forward in the N-pose, e.g. pelvis:z) or --placer with a base IMU and heading axis".into(),
+            ))
+        }
+    };
+    let segment = segment_of_frame(&segment)
+        .ok_or_else(|| CliError::Usage(format!("{from}: {segment:?} is no segment")))?;
+    let axis = Axis::parse(&axis).ok_or_else(|| {
+        CliError::Usage(format!("{from}: axis {axis:?}: one of x, -x, y, -y, z, -z"))
+    })?;
+    Ok(Heading {
+        segment,
+        axis: axis.index,
+        sign: axis.sign,
+    })
+}
+
+pub fn run(a: ImuArgs) -> Result<(), CliError> {
+    Files::new()
+        .inputs_in("the IMU folder", &a.source)
+        .input_opt("--mapping", a.mapping.as_ref())
+        .input_opt("--placer", a.placer.as_ref())
+        .output("-o", &a.output)
+        .check()?;
+    if !a.source.is_dir() {
+        return Err(CliError::Failed(format!(
+            "{}: not a folder",
+            a.source.display()
+        )));
+    }
+    let mappings = a
+        .mapping
+        .as_deref()
+        .map(XsensMappings::from_file)
+        .transpose()
+        .map_err(|e| CliError::from_error(&e))?;
+    let placer = a
+        .placer
+        .as_deref()
+        .map(PlacerSettings::from_file)
+        .transpose()
+        .map_err(|e| CliError::from_error(&e))?;
+    let places = placements(&a, mappings.as_ref())?;
+    let heading = heading(&a, placer.as_ref())?;
+    let prefix = a.trial.clone().or_else(|| {
+        mappings
+            .as_ref()
+            .map(|m| m.trial_prefix.clone())
+            .filter(|p| !p.is_empty())
+    });
+    let series =
+        xsens_folder::read(&a.source, prefix.as_deref()).map_err(|e| CliError::from_error(&e))?;
+    let mut placed = Vec::new();
+    let mut unmapped = Vec::new();
+    for s in series {
+        match places.iter().find(|(id, _, _)| *id == s.sensor) {
+            Some((_, segment, _)) => placed.push(Placed {
+                segment: *segment,
+                series: s,
+            }),
+            None => unmapped.push(s.sensor.clone()),
+        }
+    }
+    let found: Vec<&str> = placed.iter().map(|p| p.series.sensor.as_str()).collect();
+    let missing: Vec<String> = places
+        .iter()
+        .filter(|(id, _, _)| !found.contains(&id.as_str()))
+        .map(|(id, seg, from)| format!("{id} ({}, {from})", seg.name()))
+        .collect();
+    if !missing.is_empty() {
+        return Err(CliError::Usage(format!(
+            "{}: no export for sensor(s) {}; the folder has {}",
+            a.source.display(),
+            missing.join(", "),
+            if found.is_empty() && unmapped.is_empty() {
+                "none of the trial".to_string()
+            } else {
+                [
+                    found.iter().map(|s| s.to_string()).collect::<Vec<_>>(),
+                    unmapped.clone(),
+                ]
+                .concat()
+                .join(", ")
+            }
+        )));
+    }
+    let opts = ImportOptions {
+        calibrate_s: a.calibrate,
+        heading,
+        global_up: [0.0, 0.0, 1.0],
+    };
+    let imp =
+        frames_from_orientations(&placed, &opts).map_err(|e| CliError::Usage(e.to_string()))?;
+    let body = BodyDimensions {
+        height_m: a.height,
+        mass_kg: a.mass.unwrap_or(f32::NAN),
+    };
+    if a.mass.is_some() && !body.is_plausible() {
+        return Err(CliError::Usage(format!(
+            "height {} m / mass {} kg is not a human body ({}–{} m, {}–{} kg)",
+            a.height,
+            body.mass_kg,
+            HEIGHT_RANGE_M.0,
+            HEIGHT_RANGE_M.1,
+            MASS_RANGE_KG.0,
+            MASS_RANGE_KG.1
+        )));
+    }
+    let rate = imp.rate_hz.round().clamp(1.0, 65535.0) as u16;
+    let info = DeviceInfo {
+        firmware_version: heapless::String::try_from("imu import").unwrap_or_default(),
+        board: heapless::String::try_from("xsens-mt-export").unwrap_or_default(),
+        protocol_version: PROTOCOL_VERSION,
+        sample_rate_hz: rate,
+        frame_rate_hz: rate,
+        body,
+        sensors_present: imp.sensed,
+    };
+    let mut notes: Vec<String> = placed
+        .iter()
+        .flat_map(|p| {
+            p.series
+                .notes
+                .iter()
+                .map(move |n| format!("sensor {}: {n}", p.series.sensor))
+        })
+        .collect();
+    notes.extend(imp.notes.iter().cloned());
+    if !unmapped.is_empty() {
+        notes.push(format!(
+            "sensor(s) {} in the folder given no segment: left out",
+            unmapped.join(", ")
+        ));
+    }
+    let note = format!(
+        "imported from {} (Xsens MT Manager exports, {} sensors, {} frames at {:.2} Hz)",
+        a.source.display(),
+        placed.len(),
+        imp.frames.len(),
+        imp.rate_hz
+    );
+    super::write_recording(&a.output, info, &imp.frames, imp.rate_hz, &note)?;
+    if a.json {
+        println!(
+            "{}",
+            serde_json::json!({
+                "input": a.source.display().to_string(),
+                "output": a.output.display().to_string(),
+                "sensors": placed.iter().map(|p| serde_json::json!({"sensor": p.series.sensor, "segment": p.segment.name(), "samples": p.series.time_s.len(), "rate_hz": p.series.rate_hz})).collect::<Vec<_>>(),
+                "frames": imp.frames.len(),
+                "rate_hz": imp.rate_hz,
+                "height_m": a.height,
+                "mass_kg": a.mass,
+                "notes": notes,
+            })
+        );
+    } else {
+        for n in &notes {
+            println!("assumed: {n}");
+        }
+        println!(
+            "wrote {}: {} frames at {:.2} Hz from {} sensors{}",
+            a.output.display(),
+            imp.frames.len(),
+            imp.rate_hz,
+            placed.len(),
+            if a.mass.is_none() {
+                "; mass unknown (give --mass for kinetics)"
+            } else {
+                ""
+            }
+        );
+    }
+    Ok(())
+}

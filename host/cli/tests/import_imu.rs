@@ -1,0 +1,199 @@
+//! `stride import imu` on a real recording: OpenSense's example (8 Xsens MTw, standing then
+//! walking with turns; `../shared/data/real/opensense_xsens_walk`) imported with OpenSense's
+//! own mapping and placer files, analysed by `stride analyze`, and its joint angles compared
+//! with OpenSense's IMU IK of the same data on its own model (OpenSim 4.6, the dataset's
+//! `reference/IKResults_full_trial`).
+
+mod common;
+use common::{exited, scratch, stride, succeeded};
+use stride_lab::formats::storage::Table;
+
+/// ρ and RMSD (degrees) of `ours` against `reference` over `t0..t1`, `sign` bringing ours
+/// into the reference's convention.
+fn agreement(
+    ours: &Table,
+    reference: &Table,
+    column: &str,
+    sign: f64,
+    (t0, t1): (f64, f64),
+) -> (f64, f64) {
+    let (a, b) = (
+        ours.column(column).expect(column),
+        reference.column(column).expect(column),
+    );
+    let (mut x, mut y) = (Vec::new(), Vec::new());
+    for (t, row) in reference.time.iter().zip(&reference.rows) {
+        if *t < t0 || *t > t1 {
+            continue;
+        }
+        // The nearest frame: the two clocks' times differ in the last digits.
+        let k = ours
+            .time
+            .partition_point(|&s| s < *t)
+            .min(ours.time.len() - 1);
+        let k = if k > 0 && (ours.time[k - 1] - t).abs() < (ours.time[k] - t).abs() {
+            k - 1
+        } else {
+            k
+        };
+        assert!((ours.time[k] - t).abs() < 1e-6, "no frame at {t}");
+        x.push(ours.rows[k][a] * sign);
+        y.push(row[b]);
+    }
+    let n = x.len() as f64;
+    let (mx, my) = (x.iter().sum::<f64>() / n, y.iter().sum::<f64>() / n);
+    let cov: f64 = x.iter().zip(&y).map(|(a, b)| (a - mx) * (b - my)).sum();
+    let vx: f64 = x.iter().map(|a| (a - mx) * (a - mx)).sum();
+    let vy: f64 = y.iter().map(|b| (b - my) * (b - my)).sum();
+    let rmsd = (x
+        .iter()
+        .zip(&y)
+        .map(|(a, b)| (a - b) * (a - b))
+        .sum::<f64>()
+        / n)
+        .sqrt();
+    (cov / (vx * vy).sqrt(), rmsd)
+}
+
+#[test]
+fn an_xsens_walk_imports_and_its_joint_angles_follow_opensense() {
+    let Some(dir) = stride_lab::testdata::shared_data("real/opensense_xsens_walk") else {
+        return;
+    };
+    let rec = scratch("import-imu", "xsens.rec");
+    let out = scratch("import-imu", "analysis");
+    let _ = std::fs::remove_dir_all(&out);
+    let imported = succeeded(
+        &stride()
+            .args(["import", "imu"])
+            .arg(dir.join("IMUData"))
+            .arg("--mapping")
+            .arg(dir.join("myIMUMappings.xml"))
+            .arg("--placer")
+            .arg(dir.join("myIMUPlacer_Setup.xml"))
+            .args(["--height", "1.8", "--mass", "75.3", "-o"])
+            .arg(&rec)
+            .output()
+            .expect("runs"),
+    );
+    // The unequal files are cut to the span they share, and it is said.
+    assert!(
+        imported.contains("2432 frames at 100.00 Hz from 8 sensors"),
+        "{imported}"
+    );
+    assert!(
+        imported.contains("samples outside the span every sensor covers"),
+        "{imported}"
+    );
+    assert!(
+        imported.contains("no gyroscope in the source"),
+        "{imported}"
+    );
+    succeeded(
+        &stride()
+            .arg("analyze")
+            .arg(&rec)
+            .arg("--out")
+            .arg(&out)
+            .output()
+            .expect("runs"),
+    );
+    let ours = Table::read(out.join("model_coordinates.mot")).expect("coordinates");
+    let reference = Table::read(
+        dir.join("reference/IKResults_full_trial/ik_MT_012005D6_009-001_orientations.mot"),
+    )
+    .expect("OpenSense IK");
+    // The walk (5–24 s). The built-in model flexes its knee negative, Rajagopal's positive.
+    for (column, sign) in [
+        ("hip_flexion_r", 1.0),
+        ("hip_flexion_l", 1.0),
+        ("knee_angle_r", -1.0),
+        ("knee_angle_l", -1.0),
+        ("ankle_angle_r", 1.0),
+        ("ankle_angle_l", 1.0),
+    ] {
+        let (rho, rmsd) = agreement(&ours, &reference, column, sign, (5.0, 24.0));
+        assert!(
+            rho >= 0.97 && rmsd <= 4.0,
+            "{column}: ρ {rho:.3}, RMSD {rmsd:.2}°"
+        );
+    }
+}
+
+#[test]
+fn an_import_without_segments_or_heading_or_with_a_damaged_file_says_what_is_missing() {
+    let Some(dir) = stride_lab::testdata::shared_data("real/opensense_xsens_walk") else {
+        return;
+    };
+    let rec = scratch("import-imu", "refused.rec");
+    let run = |extra: &[&str]| {
+        stride()
+            .args(["import", "imu"])
+            .arg(dir.join("IMUData"))
+            .args(extra)
+            .args(["--height", "1.8", "-o"])
+            .arg(&rec)
+            .output()
+            .expect("runs")
+    };
+    let err = exited(&run(&["--heading", "pelvis:z"]), 2);
+    assert!(
+        err.contains("--mapping") && err.contains("--sensor"),
+        "{err}"
+    );
+    let mapping = dir.join("myIMUMappings.xml").display().to_string();
+    let err = exited(&run(&["--mapping", &mapping]), 2);
+    assert!(
+        err.contains("--heading") && err.contains("--placer"),
+        "{err}"
+    );
+    let err = exited(
+        &run(&["--sensor", "00B42279=wing", "--heading", "pelvis:z"]),
+        2,
+    );
+    assert!(err.contains("\"wing\""), "{err}");
+    let err = exited(
+        &run(&["--sensor", "FFFFFFFF=pelvis", "--heading", "pelvis:z"]),
+        2,
+    );
+    assert!(err.contains("FFFFFFFF"), "{err}");
+    assert!(!rec.exists());
+    // A damaged export: the file and line are named, exit 3.
+    let bad = scratch("import-imu", "bad");
+    let _ = std::fs::remove_dir_all(&bad);
+    std::fs::create_dir_all(&bad).expect("dir");
+    let good = std::fs::read_to_string(dir.join("IMUData/MT_012005D6_009-001_00B42279.txt"))
+        .expect("reads");
+    let damaged: Vec<String> = good
+        .lines()
+        .enumerate()
+        .map(|(i, l)| {
+            if i == 20 {
+                l.replace("\t9.", "\t9,")
+            } else {
+                l.to_string()
+            }
+        })
+        .collect();
+    std::fs::write(bad.join("MT_x_00B42279.txt"), damaged.join("\n")).expect("writes");
+    let out = stride()
+        .args(["import", "imu"])
+        .arg(&bad)
+        .args([
+            "--sensor",
+            "00B42279=pelvis",
+            "--heading",
+            "pelvis:z",
+            "--height",
+            "1.8",
+            "-o",
+        ])
+        .arg(&rec)
+        .output()
+        .expect("runs");
+    let err = exited(&out, 3);
+    assert!(
+        err.contains("MT_x_00B42279.txt:21") && err.contains("Acc_X"),
+        "{err}"
+    );
+}

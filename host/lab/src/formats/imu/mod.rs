@@ -1,0 +1,16 @@
+//! Real IMU recordings, as the systems that made them export them: each reader gives every
+//! sensor's raw samples ([`ImuSeries`]) on the sensor's own time base — sensors may differ in
+//! rate and length — for `stride import imu` to turn into a stride recording.
+//!
+//! - [`series`]: one sensor's samples (acc, gyro, mag, the source's own orientation);
+//! - [`xsens_mt`]: Xsens MT Manager text exports, one file per sensor;
+//! - [`xsens_folder`]: a folder of MT Manager exports of one trial, by its common prefix;
+//! - [`error`]: what is wrong with a file, and where.
+
+pub mod error;
+pub mod series;
+pub mod xsens_folder;
+pub mod xsens_mt;
+
+pub use error::ImuFileError;
+pub use series::ImuSeries;

@@ -1,0 +1,170 @@
+//! OpenSense's settings files, read for an import of the same data: the
+//! `XsensDataReaderSettings` (`myIMUMappings.xml`: the trial prefix, and each sensor's frame in
+//! the model, `pelvis_imu`) and the `IMUPlacer` (`myIMUPlacer_Setup.xml`: the base IMU and the
+//! axis of it that points the way the subject faces, and the rotation from the sensors' global
+//! frame to OpenSim's).
+
+use super::error::OsimError;
+use super::osim::xml::{child_text, line_of, parse_document, read_text};
+use std::path::Path;
+
+/// `XsensDataReaderSettings`.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct XsensMappings {
+    /// The common prefix of the trial's files.
+    pub trial_prefix: String,
+    /// (name in the experiment, e.g. `_00B42279`; the model frame, e.g. `pelvis_imu`).
+    pub sensors: Vec<(String, String)>,
+}
+
+/// An IMU axis: 0 x, 1 y, 2 z, and its sign.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Axis {
+    pub index: usize,
+    pub sign: f64,
+}
+
+impl Axis {
+    /// `x`, `-x`, `+y`, … as OpenSense writes them.
+    pub fn parse(s: &str) -> Option<Axis> {
+        let s = s.trim().to_ascii_lowercase();
+        let (sign, name) = match s.strip_prefix('-') {
+            Some(rest) => (-1.0, rest),
+            None => (1.0, s.strip_prefix('+').unwrap_or(&s)),
+        };
+        let index = match name {
+            "x" => 0,
+            "y" => 1,
+            "z" => 2,
+            _ => return None,
+        };
+        Some(Axis { index, sign })
+    }
+}
+
+/// `IMUPlacer`'s heading and frame settings.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PlacerSettings {
+    /// The base IMU's frame in the model (`pelvis_imu`); empty: no heading correction.
+    pub base_imu: String,
+    /// The base IMU's axis that points the way the subject faces.
+    pub heading_axis: Option<Axis>,
+    /// Space-fixed XYZ Euler angles from the sensors' global frame to OpenSim's, rad.
+    pub sensor_to_opensim: [f64; 3],
+}
+
+impl XsensMappings {
+    pub fn from_file(path: &Path) -> Result<XsensMappings, OsimError> {
+        let src = read_text(path)?;
+        let doc = parse_document(&src, path)?;
+        let el = doc
+            .descendants()
+            .find(|n| n.has_tag_name("XsensDataReaderSettings"))
+            .ok_or_else(|| OsimError::new(path, None, "no <XsensDataReaderSettings> element"))?;
+        let mut sensors = Vec::new();
+        for s in el
+            .descendants()
+            .filter(|n| n.has_tag_name("ExperimentalSensor"))
+        {
+            let name = s.attribute("name").unwrap_or("").trim().to_string();
+            let frame = child_text(s, "name_in_model").trim().to_string();
+            if name.is_empty() || frame.is_empty() {
+                return Err(OsimError::new(
+                    path,
+                    Some(line_of(&doc, s)),
+                    "an ExperimentalSensor needs a name and a <name_in_model>",
+                ));
+            }
+            sensors.push((name, frame));
+        }
+        if sensors.is_empty() {
+            return Err(OsimError::new(
+                path,
+                Some(line_of(&doc, el)),
+                "no <ExperimentalSensor>: no sensor is mapped",
+            ));
+        }
+        Ok(XsensMappings {
+            trial_prefix: child_text(el, "trial_prefix").trim().to_string(),
+            sensors,
+        })
+    }
+}
+
+impl PlacerSettings {
+    pub fn from_file(path: &Path) -> Result<PlacerSettings, OsimError> {
+        let src = read_text(path)?;
+        let doc = parse_document(&src, path)?;
+        let el = doc
+            .descendants()
+            .find(|n| n.has_tag_name("IMUPlacer"))
+            .ok_or_else(|| OsimError::new(path, None, "no <IMUPlacer> element"))?;
+        let line = Some(line_of(&doc, el));
+        let axis = child_text(el, "base_heading_axis").trim();
+        let heading_axis = match axis {
+            "" => None,
+            a => Some(Axis::parse(a).ok_or_else(|| {
+                OsimError::new(
+                    path,
+                    line,
+                    format!("base_heading_axis {a:?}: one of x, -x, y, -y, z, -z"),
+                )
+            })?),
+        };
+        let rot = child_text(el, "sensor_to_opensim_rotations");
+        let values: Vec<f64> = rot
+            .split_whitespace()
+            .map(|v| v.parse::<f64>())
+            .collect::<Result<_, _>>()
+            .map_err(|_| {
+                OsimError::new(path, line, format!("sensor_to_opensim_rotations {rot:?}"))
+            })?;
+        let sensor_to_opensim = match values.as_slice() {
+            [] => [0.0; 3],
+            [a, b, c] if values.iter().all(|v| v.is_finite()) => [*a, *b, *c],
+            _ => {
+                return Err(OsimError::new(
+                    path,
+                    line,
+                    format!("sensor_to_opensim_rotations {rot:?}: three angles, rad"),
+                ))
+            }
+        };
+        Ok(PlacerSettings {
+            base_imu: child_text(el, "base_imu_label").trim().to_string(),
+            heading_axis,
+            sensor_to_opensim,
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn axes_read_as_opensense_writes_them() {
+        assert_eq!(
+            Axis::parse("z"),
+            Some(Axis {
+                index: 2,
+                sign: 1.0
+            })
+        );
+        assert_eq!(
+            Axis::parse("-X"),
+            Some(Axis {
+                index: 0,
+                sign: -1.0
+            })
+        );
+        assert_eq!(
+            Axis::parse("+y"),
+            Some(Axis {
+                index: 1,
+                sign: 1.0
+            })
+        );
+        assert_eq!(Axis::parse("w"), None);
+    }
+}

@@ -1,0 +1,17 @@
+//! Real IMU recordings into stride recordings (`stride import imu`): each sensor's raw samples
+//! ([`stride_lab::formats::imu`]) given to a segment ([`sensors`]), then turned into the
+//! segment frames a hub would send ([`orientations`]: sources that bring their own
+//! orientation estimate join after the hub's fusion), so that everything that works on a hub
+//! recording works on them.
+//!
+//! - [`sensors`]: which sensor is on which segment (OpenSense's model frames, stride's names);
+//! - [`orientations`]: orientation sources → calibrated segment frames;
+//! - [`error`]: what stops an import.
+
+pub mod error;
+pub mod orientations;
+pub mod sensors;
+
+pub use error::ImportError;
+pub use orientations::{frames_from_orientations, Heading, ImportOptions, ImportedImus};
+pub use sensors::{segment_of_frame, Placed};
