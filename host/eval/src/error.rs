@@ -26,6 +26,17 @@ pub enum EvalError {
     /// A BROAD trial or its folder.
     #[error(transparent)]
     Broad(#[from] BroadError),
+    /// An IMU export.
+    #[error(transparent)]
+    ImuFile(#[from] stride_lab::formats::imu::ImuFileError),
+    /// An OpenSense folder that does not hold what `eval imu --opensense` needs.
+    #[error("{}: {message}", folder.display())]
+    OpenSense {
+        /// The folder.
+        folder: PathBuf,
+        /// What is missing or wrong.
+        message: String,
+    },
     /// The model cannot be mapped onto stride's segments (stride-host says why).
     #[error(transparent)]
     Mapping(#[from] stride_host::kinetics::mapping::MappingError),

@@ -6,6 +6,7 @@ pub mod checks;
 pub mod corpus;
 pub mod error;
 pub mod grf;
+pub mod imu;
 pub mod kinetics;
 pub mod metric;
 pub mod orientation;

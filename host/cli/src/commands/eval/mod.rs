@@ -7,9 +7,11 @@
 //! - [`kinetics`]: `eval kinetics`, IMU-driven kinetics against the optical reference (its
 //!   pipeline options shared with `eval corpus`).
 //! - [`corpus`]: `eval corpus`, `grf` and `kinetics` on every trial of a folder.
+//! - [`imu`]: `eval imu`, real IMU recordings against their references (`--opensense`).
 
 pub mod corpus;
 pub mod grf;
+pub mod imu;
 pub mod kinetics;
 pub mod orientation;
 
@@ -33,6 +35,7 @@ pub enum What {
     Grf(grf::GrfArgs),
     Kinetics(kinetics::KineticsArgs),
     Corpus(corpus::CorpusArgs),
+    Imu(imu::ImuArgs),
 }
 
 /// What `eval grf` and `eval kinetics` share: the trial, and [`Outputs`].
@@ -221,5 +224,6 @@ pub fn run(a: Args) -> Result<(), CliError> {
         What::Grf(g) => grf::run(g),
         What::Kinetics(k) => kinetics::run(k),
         What::Corpus(c) => corpus::run(c),
+        What::Imu(i) => imu::run(i),
     }
 }

@@ -1,0 +1,166 @@
+//! `stride eval imu --opensense <folder>`: stride's orientation fit against OpenSense's on an
+//! OpenSense folder ([`stride_eval::imu::opensense`]).
+
+use super::super::paths::Files;
+use super::super::CliError;
+use super::{cli_error, print_notes, write_json};
+use std::path::PathBuf;
+use stride_eval::imu::{evaluate_opensense, OpenSenseReport};
+
+/// Real IMU recordings through stride against the references they come with.
+///
+/// --opensense FOLDER: an OpenSense folder (the Xsens exports, in FOLDER or FOLDER/IMUData, and
+/// OpenSense's settings: the XsensDataReaderSettings, IMUPlacer and IMUInverseKinematicsTool
+/// .xml files). stride fits the model the placer names to the IMUs' orientations as OpenSense
+/// does (the same rotation into OpenSim's ground, heading correction and calibration on the
+/// first frame, over the IK's time range) and compares its coordinates and each IMU's
+/// orientation error with OpenSense's results in FOLDER/reference/IKResults, where present.
+///
+/// Examples:
+///   stride eval imu --opensense ../shared/data/real/opensense_xsens_walk
+///   stride eval imu --opensense OpenSenseExample --out stride_ik/ --json opensense.json
+///
+/// Exit codes: 0 done; 1 a file could not be written; 2 bad usage; 3 the folder's files are
+/// not valid (the message names the file).
+#[derive(clap::Args, Debug)]
+#[command(verbatim_doc_comment)]
+pub struct ImuArgs {
+    /// An OpenSense folder.
+    #[arg(long)]
+    pub opensense: PathBuf,
+    /// The model (default: the IMUPlacer's model_file).
+    #[arg(long)]
+    pub model: Option<PathBuf>,
+    /// Write stride's coordinates as an OpenSim .mot (degrees) into this folder.
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Write the summary as JSON to this file.
+    #[arg(long)]
+    pub json: Option<PathBuf>,
+}
+
+/// The `.mot` `--out` gets.
+const MOT: &str = "stride_orientation_fit.mot";
+
+pub fn run(a: ImuArgs) -> Result<(), CliError> {
+    Files::new()
+        .input_opt("--model", a.model.as_ref())
+        .output_opt("--json", a.json.as_ref())
+        .output_opt("--out", a.out.as_ref().map(|d| d.join(MOT)))
+        .check()?;
+    let r = evaluate_opensense(&a.opensense, a.model.as_deref()).map_err(cli_error)?;
+    print_notes(&r.notes);
+    print!("{}", table(&r));
+    if let Some(dir) = &a.out {
+        std::fs::create_dir_all(dir)
+            .map_err(|e| CliError::Failed(format!("cannot create {}: {e}", dir.display())))?;
+        let path = dir.join(MOT);
+        r.coordinates
+            .write(&path)
+            .map_err(|e| CliError::Failed(format!("cannot write {}: {e}", path.display())))?;
+        println!("wrote {}", path.display());
+    }
+    if let Some(path) = &a.json {
+        write_json(path, &to_json(&r))?;
+    }
+    Ok(())
+}
+
+/// The report as text.
+fn table(r: &OpenSenseReport) -> String {
+    let mut s = format!(
+        "OpenSense folder {}: model {}, {} frames {:.2}–{:.2} s, heading correction {:.3}° about ground Y\n",
+        r.folder.display(),
+        r.model.display(),
+        r.frames,
+        r.window.0,
+        r.window.1,
+        r.heading_deg
+    );
+    if !r.agreement.is_empty() {
+        s += "\ncoordinate                 stride − OpenSense: RMS     mean\n";
+        for c in &r.agreement {
+            let unit = if c.rotational { "°" } else { " m" };
+            s += &format!(
+                "{:<26} {:>18.3}{unit} {:>+8.3}{unit}\n",
+                c.name, c.rms, c.mean
+            );
+        }
+    }
+    s += "\nIMU orientation error, mean over the frames (°)   stride   OpenSense\n";
+    for e in &r.imu_errors {
+        s += &format!(
+            "{:<46} {:>8.2}   {}\n",
+            e.imu,
+            e.stride_deg,
+            e.opensense_deg
+                .map_or("n/a".to_string(), |v| format!("{v:8.2}"))
+        );
+    }
+    let mean = |f: &dyn Fn(&stride_eval::imu::ImuError) -> Option<f64>| {
+        let v: Vec<f64> = r.imu_errors.iter().filter_map(f).collect();
+        (v.len() == r.imu_errors.len() && !v.is_empty())
+            .then(|| v.iter().sum::<f64>() / v.len() as f64)
+    };
+    s += &format!(
+        "{:<46} {:>8.2}   {}\n",
+        "all IMUs",
+        mean(&|e| Some(e.stride_deg)).unwrap_or(f64::NAN),
+        mean(&|e| e.opensense_deg).map_or("n/a".to_string(), |v| format!("{v:8.2}"))
+    );
+    s += &format!(
+        "\nfit time: stride {:.3} s ({:.2} ms per frame, one thread){}\n",
+        r.stride_s,
+        r.stride_s / r.frames.max(1) as f64 * 1e3,
+        match r.opensense_s {
+            Some(o) => format!(
+                "; OpenSense {o:.2} s as recorded: {:.0}× faster",
+                o / r.stride_s
+            ),
+            None => String::new(),
+        }
+    );
+    s
+}
+
+/// The report as JSON: `coordinates.<name>.rms_deg` (or `rms_m`), `orientation_error_deg.<imu>`,
+/// `timing.stride_s`, `timing.opensense_s`.
+fn to_json(r: &OpenSenseReport) -> serde_json::Value {
+    let coordinates: serde_json::Map<String, serde_json::Value> = r
+        .agreement
+        .iter()
+        .map(|c| {
+            let (rms, mean) = if c.rotational {
+                ("rms_deg", "mean_deg")
+            } else {
+                ("rms_m", "mean_m")
+            };
+            (
+                c.name.clone(),
+                serde_json::json!({ rms: c.rms, mean: c.mean }),
+            )
+        })
+        .collect();
+    let errors: serde_json::Map<String, serde_json::Value> = r
+        .imu_errors
+        .iter()
+        .map(|e| (e.imu.clone(), serde_json::json!(e.stride_deg)))
+        .collect();
+    let opensense_errors: serde_json::Map<String, serde_json::Value> = r
+        .imu_errors
+        .iter()
+        .filter_map(|e| Some((e.imu.clone(), serde_json::json!(e.opensense_deg?))))
+        .collect();
+    serde_json::json!({
+        "folder": r.folder.display().to_string(),
+        "model": r.model.display().to_string(),
+        "window_s": [r.window.0, r.window.1],
+        "frames": r.frames,
+        "heading_deg": r.heading_deg,
+        "coordinates": coordinates,
+        "orientation_error_deg": errors,
+        "opensense_orientation_error_deg": opensense_errors,
+        "timing": { "stride_s": r.stride_s, "opensense_s": r.opensense_s },
+        "notes": r.notes,
+    })
+}
