@@ -1,6 +1,7 @@
 //! `stride bench analyze …`: timing figures for the musculoskeletal analysis; `stride bench
-//! qemu`: how fast the hub firmware runs under QEMU against the simulated sensor bus (not
-//! tests).
+//! qemu`: how fast the hub firmware runs under QEMU against the simulated sensor bus; `stride
+//! bench opensense` ([`super::bench_opensense`]): stride's orientation fit against OpenSense's
+//! (not tests).
 
 use super::analyze::{run_analysis, Args as AnalyzeArgs};
 use super::{values, CliError};
@@ -25,6 +26,13 @@ pub enum What {
     /// Example: stride bench qemu --firmware firmware/target/thumbv7em-none-eabihf/release/qemu
     #[cfg(feature = "sim")]
     Qemu(BenchQemu),
+    /// Time stride's orientation fit of an OpenSense folder against OpenSense's own IMU IK of
+    /// the same frames, side by side (OpenSense through OpenSim's Python bindings, where
+    /// installed).
+    ///
+    /// Example: stride bench opensense ../shared/data/real/opensense_xsens_walk --runs 3
+    #[cfg(feature = "eval")]
+    Opensense(super::bench_opensense::BenchOpenSense),
 }
 
 #[cfg(feature = "sim")]
@@ -147,6 +155,8 @@ pub fn run(a: Args) -> Result<(), CliError> {
         What::Analyze(b) => *b,
         #[cfg(feature = "sim")]
         What::Qemu(q) => return bench_qemu(&q),
+        #[cfg(feature = "eval")]
+        What::Opensense(o) => return super::bench_opensense::run(&o),
     };
     let reps = b.repeat.max(1);
     let mut best1 = None::<(f64, f64, f64, f64, usize)>;

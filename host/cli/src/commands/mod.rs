@@ -7,6 +7,8 @@
 
 pub mod analyze;
 pub mod bench;
+#[cfg(feature = "eval")]
+pub mod bench_opensense;
 pub mod convert;
 pub mod decode;
 #[cfg(feature = "sim")]

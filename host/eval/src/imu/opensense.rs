@@ -324,9 +324,11 @@ pub fn evaluate_opensense(
     // OpenSense's objective: every IMU's squared orientation error, nothing else (no pull
     // towards the previous frame, which the hub's fit keeps for coordinates sensors see
     // poorly).
+    // Converged to a millionth of a radian, as OpenSim's IK solver's default accuracy (1e-6).
     let settings = IkSettings {
         hold_subtalar: false,
         smoothness: 0.0,
+        tolerance: 1e-6,
         ..IkSettings::default()
     };
     let start = Instant::now();
