@@ -4,6 +4,7 @@
 #![deny(unsafe_code)]
 
 pub mod body;
+pub mod foot;
 pub mod fusion;
 pub mod grf;
 pub mod hub;

@@ -29,9 +29,10 @@ pub enum EvalError {
     /// An IMU export.
     #[error(transparent)]
     ImuFile(#[from] stride_lab::formats::imu::ImuFileError),
-    /// An OpenSense folder that does not hold what `eval imu --opensense` needs.
+    /// A folder or file of `eval imu` (an OpenSense folder, a stride reference) that does not
+    /// hold what the evaluation needs.
     #[error("{}: {message}", folder.display())]
-    OpenSense {
+    ImuReference {
         /// The folder.
         folder: PathBuf,
         /// What is missing or wrong.

@@ -85,7 +85,7 @@ struct Settings {
 }
 
 fn problem(folder: &Path, message: impl Into<String>) -> EvalError {
-    EvalError::OpenSense {
+    EvalError::ImuReference {
         folder: folder.to_path_buf(),
         message: message.into(),
     }

@@ -16,18 +16,35 @@ use stride_eval::imu::{evaluate_opensense, OpenSenseReport};
 /// first frame, over the IK's time range) and compares its coordinates and each IMU's
 /// orientation error with OpenSense's results in FOLDER/reference/IKResults, where present.
 ///
+/// --gaitmap FOLDER --map MAP: foot-worn sensors (gaitmap's example data layout: imu_sample.csv
+/// read through the sensor map MAP, whose sensors are left_foot and right_foot with their
+/// left_axis, against stride_events_sample.csv, position_sample.csv and orientation_sample.csv
+/// from motion capture): the hub's foot-worn gait analysis — strides found, gait events, stride
+/// length, the foot's rotation per stride.
+///
 /// Examples:
 ///   stride eval imu --opensense ../shared/data/real/opensense_xsens_walk
 ///   stride eval imu --opensense OpenSenseExample --out stride_ik/ --json opensense.json
+///   stride eval imu --gaitmap ../shared/data/real/gaitmap_foot_walk --map trials/gaitmap_foot_walk_imus.toml
 ///
 /// Exit codes: 0 done; 1 a file could not be written; 2 bad usage; 3 the folder's files are
 /// not valid (the message names the file).
 #[derive(clap::Args, Debug)]
 #[command(verbatim_doc_comment)]
+#[command(group(clap::ArgGroup::new("source").required(true).args(["opensense", "gaitmap"])))]
 pub struct ImuArgs {
     /// An OpenSense folder.
     #[arg(long)]
-    pub opensense: PathBuf,
+    pub opensense: Option<PathBuf>,
+    /// A folder of foot-worn sensor data with a stride reference (gaitmap's layout).
+    #[arg(long, requires = "map")]
+    pub gaitmap: Option<PathBuf>,
+    /// The sensor map of --gaitmap's CSV (TOML).
+    #[arg(long)]
+    pub map: Option<PathBuf>,
+    /// With --gaitmap: write every stride found as CSV (one row per stride and foot).
+    #[arg(long, requires = "gaitmap")]
+    pub strides: Option<PathBuf>,
     /// The model (default: the IMUPlacer's model_file).
     #[arg(long)]
     pub model: Option<PathBuf>,
@@ -45,10 +62,20 @@ const MOT: &str = "stride_orientation_fit.mot";
 pub fn run(a: ImuArgs) -> Result<(), CliError> {
     Files::new()
         .input_opt("--model", a.model.as_ref())
+        .input_opt("--map", a.map.as_ref())
         .output_opt("--json", a.json.as_ref())
+        .output_opt("--strides", a.strides.as_ref())
         .output_opt("--out", a.out.as_ref().map(|d| d.join(MOT)))
         .check()?;
-    let r = evaluate_opensense(&a.opensense, a.model.as_deref()).map_err(cli_error)?;
+    if let (Some(folder), Some(map)) = (&a.gaitmap, &a.map) {
+        return run_foot(folder, map, a.json.as_deref(), a.strides.as_deref());
+    }
+    let Some(folder) = &a.opensense else {
+        return Err(CliError::Usage(
+            "give --opensense FOLDER or --gaitmap FOLDER --map MAP".into(),
+        ));
+    };
+    let r = evaluate_opensense(folder, a.model.as_deref()).map_err(cli_error)?;
     print_notes(&r.notes);
     print!("{}", table(&r));
     if let Some(dir) = &a.out {
@@ -163,4 +190,81 @@ fn to_json(r: &OpenSenseReport) -> serde_json::Value {
         "timing": { "stride_s": r.stride_s, "opensense_s": r.opensense_s },
         "notes": r.notes,
     })
+}
+
+/// `--gaitmap`: the foot-worn analysis against the stride reference.
+fn run_foot(
+    folder: &std::path::Path,
+    map: &std::path::Path,
+    json: Option<&std::path::Path>,
+    strides_csv: Option<&std::path::Path>,
+) -> Result<(), CliError> {
+    let r = stride_eval::imu::evaluate_foot(folder, map).map_err(cli_error)?;
+    if let Some(path) = strides_csv {
+        let mut text = String::from("foot,start_s,end_s,toe_off_s,initial_contact_s,length_m,rise_m,turn_deg,rotation_deg,stride_time_s,stance_s,swing_s\n");
+        for (foot, strides) in &r.strides {
+            for s in strides {
+                text += &format!(
+                    "{foot},{:.4},{:.4},{:.4},{:.4},{:.4},{:.4},{:.2},{:.2},{:.4},{:.4},{:.4}\n",
+                    s.start_s,
+                    s.end_s,
+                    s.toe_off_s,
+                    s.initial_contact_s,
+                    s.length_m,
+                    s.displacement.y,
+                    s.turn_rad.to_degrees(),
+                    s.rotation_rad.to_degrees(),
+                    s.stride_time_s(),
+                    s.stance_s(),
+                    s.swing_s()
+                );
+            }
+        }
+        stride_lab::atomic::write_bytes(path, text)
+            .map_err(|e| CliError::Failed(format!("cannot write {}: {e}", path.display())))?;
+        println!("wrote {}", path.display());
+    }
+    print_notes(&r.notes);
+    let detected: usize = r.strides.values().map(Vec::len).sum();
+    println!(
+        "foot-worn strides of {}: {} of the reference's {} found ({:.1} %), {} detected ({} matching none)",
+        r.folder.display(),
+        r.found,
+        r.reference.len(),
+        100.0 * r.found_fraction(),
+        detected,
+        r.unmatched_detected
+    );
+    let row = |name: &str, e: &stride_eval::imu::Errors, unit: &str| {
+        println!(
+            "  {name:<34} mean {:+8.3} {unit}, mean |error| {:8.3} {unit}, largest {:8.3} {unit} ({} strides)",
+            e.mean, e.mean_abs, e.max_abs, e.n
+        );
+    };
+    row("initial contact", &r.initial_contact_ms, "ms");
+    row("toe-off", &r.toe_off_ms, "ms");
+    row("stride length", &r.length_m, "m");
+    row("rotation from rest to rest", &r.rotation_deg, "°");
+    if let Some(path) = json {
+        let e = |e: &stride_eval::imu::Errors| serde_json::json!({"n": e.n, "mean": e.mean, "mean_abs": e.mean_abs, "max_abs": e.max_abs});
+        write_json(
+            path,
+            &serde_json::json!({
+                "folder": r.folder.display().to_string(),
+                "strides": {
+                    "reference": r.reference.len(),
+                    "found": r.found,
+                    "found_fraction": r.found_fraction(),
+                    "detected": detected,
+                    "unmatched_detected": r.unmatched_detected,
+                    "event_error_ms": {"initial_contact": e(&r.initial_contact_ms), "toe_off": e(&r.toe_off_ms)},
+                    "length_mae_m": r.length_m.mean_abs,
+                    "length_error_m": e(&r.length_m),
+                    "orientation_change_error_deg": e(&r.rotation_deg),
+                },
+                "notes": r.notes,
+            }),
+        )?;
+    }
+    Ok(())
 }

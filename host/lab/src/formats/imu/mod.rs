@@ -5,8 +5,10 @@
 //! - [`series`]: one sensor's samples (acc, gyro, mag, the source's own orientation);
 //! - [`xsens_mt`]: Xsens MT Manager text exports, one file per sensor;
 //! - [`xsens_folder`]: a folder of MT Manager exports of one trial, by its common prefix;
+//! - [`csv_map`]: a CSV of any system, with a sensor map (TOML) naming its columns;
 //! - [`error`]: what is wrong with a file, and where.
 
+pub mod csv_map;
 pub mod error;
 pub mod series;
 pub mod xsens_folder;

@@ -27,6 +27,9 @@ pub struct ImuSeries {
     /// The source's own orientation estimate, sensor frame → its global frame, as unit
     /// quaternions (w, x, y, z).
     pub orientation: Option<Vec<[f64; 4]>>,
+    /// The sensor axis that points to the subject's left, where the source says (a foot
+    /// sensor's gait events read the rate about it).
+    pub left_axis: Option<[f64; 3]>,
     /// What was found, inferred or left out while reading, said with the import.
     pub notes: Vec<String>,
 }
@@ -43,6 +46,7 @@ impl ImuSeries {
             gyr: None,
             mag: None,
             orientation: None,
+            left_axis: None,
             notes: Vec::new(),
         }
     }
