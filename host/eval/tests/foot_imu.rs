@@ -29,7 +29,7 @@ fn foot_sensors_give_the_mocap_strides_with_their_events_lengths_and_turns() {
     );
     assert!(r.toe_off_ms.mean_abs <= 20.0, "{:?}", r.toe_off_ms);
     assert!(r.rotation_deg.mean_abs <= 3.0, "{:?}", r.rotation_deg);
-    // The stride length's goal (≤ 3 cm mean absolute error) is not met yet: 4.5 cm. Held here
+    // The stride length's goal (≤ 3 cm mean absolute error) is not met yet: 4.1 cm. Held here
     // against getting worse.
     assert!(
         r.length_m.mean_abs <= 0.05 && r.length_m.mean.abs() <= 0.03,

@@ -2,11 +2,13 @@
 //!
 //! - **Orientation**: the gyroscope integrated (strapdown), levelled on gravity while the foot
 //!   rests; set from gravity at the first rest (the heading is the sensor's own).
-//! - **Zero-velocity updates**: at each rest ([`super::rest`]) the velocity is known to be zero;
-//!   between rests the specific force, turned into the world and less gravity, is integrated
-//!   twice. The velocity the integration has drifted to by the next rest is taken out linearly
-//!   over the motion — for a displacement that needs no buffer, `d = ∫v dt − v_end·T/2` — as the
-//!   foot-mounted pedestrian dead reckoning literature does (Foxlin, *IEEE CG&A* 25(6), 2005).
+//! - **Zero-velocity updates**: at each rest's still instant (its smallest angular rate,
+//!   [`super::rest`]) the velocity is known to be zero; the specific force, turned into the
+//!   world and less gravity, is integrated twice throughout, and the velocity the integration
+//!   shows at the next still instant is drift, taken out linearly over the stride — for a
+//!   displacement that needs no buffer, `d = ∫v dt − v_end·T/2` — as the foot-mounted
+//!   pedestrian dead reckoning literature does (Foxlin, *IEEE CG&A* 25(6), 2005). A second
+//!   integrator, restarted at each new stillest sample of a rest, carries the next stride.
 //! - **Gait events** from the rate about the foot's mediolateral axis (plantarflexion positive):
 //!   toe-off at its peak before the swing (the foot rotates fastest as it leaves the floor),
 //!   initial contact where it crosses zero upwards after the swing (the dorsiflexed foot
@@ -97,12 +99,14 @@ pub struct FootTracker {
     /// Sensor → world, once a rest has set it.
     q: Option<Quat>,
     at_rest: bool,
-    /// Since the last rest: velocity and position (not yet corrected), and when it began.
+    /// Since the last rest's still instant: velocity and position (not yet corrected).
     v: Vec3,
     p: Vec3,
-    motion_start_s: f32,
-    /// At the first quiet sample of the current quiet run: time, velocity, position.
-    quiet_from: (f32, Vec3, Vec3),
+    /// Since the current rest's stillest sample so far.
+    v_next: Vec3,
+    p_next: Vec3,
+    /// At the current rest's stillest sample: time, and `v`, `p` there.
+    at_still: (f32, Vec3, Vec3),
     /// The current rest's stillest sample: its rate, time and orientation.
     still: (f32, f32, Quat),
     /// The previous rest's still instant and orientation.
@@ -128,8 +132,9 @@ impl FootTracker {
             at_rest: false,
             v: Vec3::ZERO,
             p: Vec3::ZERO,
-            motion_start_s: 0.0,
-            quiet_from: (0.0, Vec3::ZERO, Vec3::ZERO),
+            v_next: Vec3::ZERO,
+            p_next: Vec3::ZERO,
+            at_still: (0.0, Vec3::ZERO, Vec3::ZERO),
             still: (f32::INFINITY, 0.0, Quat::IDENTITY),
             previous_rest: None,
             closed: None,
@@ -173,12 +178,27 @@ impl FootTracker {
         // put 2.5 m/s² into the wrong axis).
         let q_mid = q * Quat::from_rotation_vector(rate.scale(0.5 * dt));
         let mut q = (q * Quat::from_rotation_vector(rate.scale(dt))).renormalized();
+        // Integrated throughout, rests included: from the last still instant, and from the
+        // current rest's stillest sample so far (where the next stride will start).
+        let a = q_mid.rotate(acc) - Vec3::new(0.0, STANDARD_GRAVITY, 0.0);
+        for (v, p) in [
+            (&mut self.v, &mut self.p),
+            (&mut self.v_next, &mut self.p_next),
+        ] {
+            let before = *v;
+            *v += a.scale(dt);
+            *p += (before + *v).scale(0.5 * dt);
+        }
         let mut out = None;
         if self.at_rest {
             if quiet_s > 0.0 {
                 q = levelled(q, acc, LEVEL_GAIN * dt);
                 if gyr.norm() < self.still.0 {
+                    // The stillest sample yet: the stride ends here, the next one starts here.
                     self.still = (gyr.norm(), self.t, q);
+                    self.at_still = (self.t, self.v, self.p);
+                    self.v_next = Vec3::ZERO;
+                    self.p_next = Vec3::ZERO;
                 }
                 self.q = Some(q);
                 return None;
@@ -187,35 +207,23 @@ impl FootTracker {
             out = self.whole_stride();
             self.previous_rest = Some((self.still.1, self.still.2));
             self.at_rest = false;
-            self.v = Vec3::ZERO;
-            self.p = Vec3::ZERO;
-            self.motion_start_s = self.t - dt;
+            self.v = self.v_next;
+            self.p = self.p_next;
             self.phase = Phase::PreSwing;
             self.peak = (f32::NEG_INFINITY, f32::NAN);
             self.toe_off_s = f32::NAN;
             self.initial_contact_s = f32::NAN;
             self.last_rate = (f32::NAN, f32::NAN);
         }
-        // Moving: integrate, follow the events.
-        let a = q_mid.rotate(acc) - Vec3::new(0.0, STANDARD_GRAVITY, 0.0);
-        let v_before = self.v;
-        self.v += a.scale(dt);
-        self.p += (v_before + self.v).scale(0.5 * dt);
         self.events(rate.dot(self.left));
-        if quiet_s > 0.0 && quiet_s <= dt * 1.5 {
-            self.quiet_from = (self.t, self.v, self.p);
-        }
         self.q = Some(q);
         if self.rest.at_rest() {
-            // The rest began at the first quiet sample: the velocity there is the drift.
-            let (t_rest, v_end, p_end) = self.quiet_from;
-            let motion = crate::math::max(t_rest - self.motion_start_s, dt);
             self.closed = Some(Closed {
-                displacement: p_end - v_end.scale(0.5 * motion),
+                displacement: Vec3::ZERO,
                 toe_off_s: self.toe_off_s,
                 initial_contact_s: self.initial_contact_s,
                 previous_contact_s: self.last_contact_s,
-                motion_s: motion,
+                motion_s: 0.0,
             });
             if self.initial_contact_s.is_finite() {
                 self.last_contact_s = self.initial_contact_s;
@@ -246,6 +254,15 @@ impl FootTracker {
             return None;
         }
         let (start_t, start_q) = self.previous_rest?;
+        // At the still instant the velocity is zero: what the integration shows there is
+        // drift, taken out linearly over the stride.
+        let (t_end, v_end, p_end) = self.at_still;
+        let span = crate::math::max(t_end - start_t, 1e-3);
+        let c = Closed {
+            displacement: p_end - v_end.scale(0.5 * span),
+            motion_s: span,
+            ..c
+        };
         let r = still_q * start_q.conj();
         Some(Stride {
             start_s: start_t,
@@ -265,7 +282,9 @@ impl FootTracker {
 
     fn begin_rest(&mut self) {
         self.at_rest = true;
-        self.v = Vec3::ZERO;
+        self.v_next = Vec3::ZERO;
+        self.p_next = Vec3::ZERO;
+        self.at_still = (self.t, self.v, self.p);
         self.still = (f32::INFINITY, self.t, self.q.unwrap_or(Quat::IDENTITY));
     }
 
