@@ -22,7 +22,7 @@ pub struct Target {
 }
 
 /// Every target.
-pub const TARGETS: [Target; 8] = [
+pub const TARGETS: [Target; 9] = [
     Target {
         name: "stream_decoder",
         seeds: &["bin"],
@@ -62,6 +62,11 @@ pub const TARGETS: [Target; 8] = [
         name: "c3d",
         seeds: &["c3d"],
         run: c3d,
+    },
+    Target {
+        name: "xsens_mt",
+        seeds: &["txt"],
+        run: xsens_mt,
     },
 ];
 
@@ -122,4 +127,26 @@ pub fn c3d(data: &[u8]) {
         data,
         stride_lab::formats::c3d::PlateOptions::default(),
     );
+}
+
+/// An Xsens MT Manager text export, and the import of its sensor as a pelvis with its own
+/// heading (the segment frames a recording would hold).
+pub fn xsens_mt(data: &[u8]) {
+    let text = String::from_utf8_lossy(data);
+    if let Ok(series) = stride_lab::formats::imu::xsens_mt::parse(Path::new(PATH), &text) {
+        let placed = [stride_host::imu_import::Placed {
+            segment: stride_core::body::Segment::Pelvis,
+            series,
+        }];
+        let opts = stride_host::imu_import::ImportOptions {
+            calibrate_s: 1.0,
+            heading: stride_host::imu_import::Heading {
+                segment: stride_core::body::Segment::Pelvis,
+                axis: 0,
+                sign: 1.0,
+            },
+            global_up: [0.0, 0.0, 1.0],
+        };
+        let _ = stride_host::imu_import::frames_from_orientations(&placed, &opts);
+    }
 }

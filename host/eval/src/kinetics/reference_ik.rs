@@ -104,21 +104,7 @@ pub(crate) fn reference_kinematics(
                 model: model_name.to_string(),
             });
         }
-        let mut m = model.clone();
-        m.markers = stride_msk::ik::place_markers(
-            model,
-            &assign,
-            &markers.names,
-            &seen
-                .iter()
-                .map(|&k| markers.frames[k].clone())
-                .collect::<Vec<_>>(),
-            &seen
-                .iter()
-                .filter_map(|&k| q[k].clone())
-                .collect::<Vec<_>>(),
-        );
-        placed_model = m;
+        placed_model = with_placed_markers(model, &assign, markers, &seen, &q);
         let cols: Vec<Option<usize>> = model
             .coordinates
             .iter()
@@ -158,21 +144,7 @@ pub(crate) fn reference_kinematics(
                 shared: shared.max(assign.len()),
             });
         }
-        let mut m = model.clone();
-        m.markers = stride_msk::ik::place_markers(
-            model,
-            &assign,
-            &markers.names,
-            &seen
-                .iter()
-                .map(|&k| markers.frames[k].clone())
-                .collect::<Vec<_>>(),
-            &seen
-                .iter()
-                .filter_map(|&k| q[k].clone())
-                .collect::<Vec<_>>(),
-        );
-        placed_model = m;
+        placed_model = with_placed_markers(model, &assign, markers, &seen, &q);
         solved = Some(seen.clone());
         (
             &placed_model,
@@ -222,6 +194,32 @@ pub(crate) fn reference_kinematics(
         own: true,
         source,
     })
+}
+
+/// `model` with the trial's markers `assign` names placed on its bodies from the poses `q`
+/// of the marker frames `seen` ([`stride_msk::ik::place_markers`]).
+fn with_placed_markers(
+    model: &Model,
+    assign: &[(String, usize)],
+    markers: &stride_lab::formats::trc::Markers,
+    seen: &[usize],
+    q: &[Option<Vec<f64>>],
+) -> Model {
+    let mut m = model.clone();
+    m.markers = stride_msk::ik::place_markers(
+        model,
+        assign,
+        &markers.names,
+        &seen
+            .iter()
+            .map(|&k| markers.frames[k].clone())
+            .collect::<Vec<_>>(),
+        &seen
+            .iter()
+            .filter_map(|&k| q[k].clone())
+            .collect::<Vec<_>>(),
+    );
+    m
 }
 
 /// The trial's markers of the pelvis, trunk, thighs, shanks and feet (its `[segments]`) with
