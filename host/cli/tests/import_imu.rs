@@ -197,3 +197,53 @@ fn an_import_without_segments_or_heading_or_with_a_damaged_file_says_what_is_mis
         "{err}"
     );
 }
+
+#[test]
+fn opensenses_orientations_file_imports_to_the_same_segments_as_the_exports() {
+    // The dataset's reference/…_orientations.sto is what OpenSim's XsensDataReader made of the
+    // same exports (cut to 2432 rows): imported with the placer's rotation (its Z up), its
+    // segments must stand as the exports' import stands them, to the quaternions' rounding.
+    let Some(dir) = stride_lab::testdata::shared_data("real/opensense_xsens_walk") else {
+        return;
+    };
+    let import =
+        |source: std::path::PathBuf, options: &[(&str, std::path::PathBuf)], name: &str| {
+            let rec = scratch("import-imu", name);
+            let mut cmd = stride();
+            cmd.args(["import", "imu"]).arg(source);
+            for (flag, path) in options {
+                cmd.arg(flag).arg(path);
+            }
+            succeeded(
+                &cmd.args(["--height", "1.8", "-o"])
+                    .arg(&rec)
+                    .output()
+                    .expect("runs"),
+            );
+            stride_host::recording::Recording::open(&rec).expect("reads")
+        };
+    let placer = ("--placer", dir.join("myIMUPlacer_Setup.xml"));
+    let mapping = ("--mapping", dir.join("myIMUMappings.xml"));
+    let exports = import(
+        dir.join("IMUData"),
+        &[mapping, placer.clone()],
+        "exports.rec",
+    );
+    let sto = import(
+        dir.join("reference/MT_012005D6_009-001_orientations.sto"),
+        &[placer],
+        "sto.rec",
+    );
+    let (a, b) = (&exports.decoded.frames, &sto.decoded.frames);
+    assert_eq!(a.len(), b.len());
+    let mut worst = 0.0f32;
+    for (fa, fb) in a.iter().zip(b) {
+        for s in [0usize, 11, 12, 13, 14, 15, 16, 1] {
+            let d = fa.segments[s]
+                .orientation
+                .angle_to(fb.segments[s].orientation);
+            worst = worst.max(d);
+        }
+    }
+    assert!(worst < 2e-3, "segments differ by up to {worst} rad");
+}

@@ -53,6 +53,23 @@ pub struct PlacerSettings {
     pub sensor_to_opensim: [f64; 3],
 }
 
+impl PlacerSettings {
+    /// The rotation from the sensors' global frame to OpenSim's ground:
+    /// `sensor_to_opensim_rotations` as space-fixed XYZ angles, `R = Rz·Ry·Rx`.
+    pub fn to_opensim(&self) -> nalgebra::UnitQuaternion<f64> {
+        let [a, b, c] = self.sensor_to_opensim;
+        nalgebra::UnitQuaternion::from_axis_angle(&nalgebra::Vector3::z_axis(), c)
+            * nalgebra::UnitQuaternion::from_axis_angle(&nalgebra::Vector3::y_axis(), b)
+            * nalgebra::UnitQuaternion::from_axis_angle(&nalgebra::Vector3::x_axis(), a)
+    }
+
+    /// Up in the sensors' global frame: what [`Self::to_opensim`] turns onto OpenSim's +Y.
+    pub fn global_up(&self) -> [f64; 3] {
+        let up = self.to_opensim().inverse() * nalgebra::Vector3::y();
+        [up.x, up.y, up.z]
+    }
+}
+
 impl XsensMappings {
     pub fn from_file(path: &Path) -> Result<XsensMappings, OsimError> {
         let src = read_text(path)?;
@@ -141,6 +158,20 @@ impl PlacerSettings {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn opensenses_xsens_rotation_takes_z_up_onto_y() {
+        let p = PlacerSettings {
+            base_imu: String::new(),
+            heading_axis: None,
+            sensor_to_opensim: [-std::f64::consts::FRAC_PI_2, 0.0, 0.0],
+        };
+        let up = p.global_up();
+        assert!(
+            up[0].abs() < 1e-12 && up[1].abs() < 1e-12 && (up[2] - 1.0).abs() < 1e-12,
+            "{up:?}"
+        );
+    }
 
     #[test]
     fn axes_read_as_opensense_writes_them() {

@@ -255,10 +255,7 @@ pub fn evaluate_opensense(
         ));
     }
     // Into ground: sensor_to_opensim (space-fixed XYZ: Rz·Ry·Rx), then the heading.
-    let [a, b, c] = s.placer.sensor_to_opensim;
-    let to_opensim = UnitQuaternion::from_axis_angle(&Vector3::z_axis(), c)
-        * UnitQuaternion::from_axis_angle(&Vector3::y_axis(), b)
-        * UnitQuaternion::from_axis_angle(&Vector3::x_axis(), a);
+    let to_opensim = s.placer.to_opensim();
     // OpenSense's heading correction: the angle between the base body's X axis in ground
     // (default pose) and the base IMU's heading axis in the calibration frame, from their dot
     // product, signed by their cross product's Y (OpenSenseUtilities::computeHeadingCorrection;

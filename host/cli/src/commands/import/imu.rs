@@ -12,11 +12,13 @@ use stride_core::protocol::{DeviceInfo, PROTOCOL_VERSION};
 use stride_host::imu_import::{
     frames_from_orientations, segment_of_frame, Heading, ImportOptions, Placed,
 };
-use stride_lab::formats::imu::xsens_folder;
+use stride_lab::formats::imu::{opensense_sto, xsens_folder};
 use stride_msk::opensense::{Axis, PlacerSettings, XsensMappings};
 
 /// Import a real IMU recording: a folder of Xsens MT Manager text exports of one trial (one
-/// `<trial>_<sensor>.txt` per sensor, with an orientation: Quat, Mat or Euler columns).
+/// `<trial>_<sensor>.txt` per sensor, with an orientation: Quat, Mat or Euler columns), or an
+/// OpenSense orientations file (`*_orientations.sto`, one IMU frame per column; orientations
+/// only, so the segments' accelerations are left zero).
 ///
 /// Each sensor is given to a segment by an OpenSense XsensDataReaderSettings file (`--mapping`:
 /// the trial prefix and each sensor's model frame, `pelvis_imu`, `femur_r_imu`, `calcn_l_imu`…)
@@ -26,7 +28,9 @@ use stride_msk::opensense::{Axis, PlacerSettings, XsensMappings};
 ///
 /// The subject stands in an N-pose for the first --calibrate seconds; which way they face is
 /// a sensor axis: an OpenSense IMUPlacer file's base IMU and base_heading_axis (`--placer`), or
-/// `--heading SEGMENT:AXIS` (e.g. pelvis:z, pelvis:-x). Xsens' global frame is Z up.
+/// `--heading SEGMENT:AXIS` (e.g. pelvis:z, pelvis:-x). Up in the sources' global frame:
+/// what the placer's sensor_to_opensim_rotations turn onto OpenSim's Y, else --up (Xsens'
+/// global frame, the default, is Z up).
 ///
 /// Examples:
 ///   stride import imu IMUData --mapping myIMUMappings.xml --placer myIMUPlacer_Setup.xml \
@@ -40,7 +44,7 @@ use stride_msk::opensense::{Axis, PlacerSettings, XsensMappings};
 #[derive(clap::Args, Debug)]
 #[command(verbatim_doc_comment)]
 pub struct ImuArgs {
-    /// The folder of MT Manager exports.
+    /// The folder of MT Manager exports, or an OpenSense orientations .sto.
     pub source: PathBuf,
     /// The recording to write (must not exist).
     #[arg(short, long)]
@@ -57,6 +61,9 @@ pub struct ImuArgs {
     /// The sensor axis the subject faces along in the N-pose, SEGMENT:AXIS (over --placer's).
     #[arg(long)]
     pub heading: Option<String>,
+    /// Up in the sources' global frame, where no --placer says it: x, y, z (or -x …).
+    #[arg(long, default_value = "z")]
+    pub up: String,
     /// The N-pose at the start, s.
     #[arg(long, default_value = "1.0", value_parser = values::calibration_s)]
     pub calibrate: f64,
@@ -110,12 +117,20 @@ fn placements(
         })?;
         put(id.trim().to_string(), seg, format!("--sensor {s}"))?;
     }
-    if out.is_empty() {
-        return Err(CliError::Usage(
-            "which sensor is on which segment: give --mapping (OpenSense's myIMUMappings.xml) or --sensor ID=SEGMENT".into(),
-        ));
-    }
     Ok(out)
+}
+
+/// Up in the sources' global frame: the placer's sensor_to_opensim_rotations (space-fixed XYZ,
+/// `R = Rz·Ry·Rx`) turn it onto OpenSim's +Y; else `--up`.
+fn global_up(a: &ImuArgs, placer: Option<&PlacerSettings>) -> Result<[f64; 3], CliError> {
+    if let Some(p) = placer {
+        return Ok(p.global_up());
+    }
+    let axis = Axis::parse(&a.up)
+        .ok_or_else(|| CliError::Usage(format!("--up {:?}: one of x, -x, y, -y, z, -z", a.up)))?;
+    let mut up = [0.0; 3];
+    up[axis.index] = axis.sign;
+    Ok(up)
 }
 
 /// The heading: `--heading`, else the placer file's base IMU and axis.
@@ -151,15 +166,23 @@ fn heading(a: &ImuArgs, placer: Option<&PlacerSettings>) -> Result<Heading, CliE
 }
 
 pub fn run(a: ImuArgs) -> Result<(), CliError> {
-    Files::new()
-        .inputs_in("the IMU folder", &a.source)
+    let sto = a
+        .source
+        .extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("sto"));
+    let files = if sto {
+        Files::new().input("the orientations file", &a.source)
+    } else {
+        Files::new().inputs_in("the IMU folder", &a.source)
+    };
+    files
         .input_opt("--mapping", a.mapping.as_ref())
         .input_opt("--placer", a.placer.as_ref())
         .output("-o", &a.output)
         .check()?;
-    if !a.source.is_dir() {
+    if !sto && !a.source.is_dir() {
         return Err(CliError::Failed(format!(
-            "{}: not a folder",
+            "{}: not a folder (of MT Manager exports) nor an orientations .sto",
             a.source.display()
         )));
     }
@@ -175,16 +198,39 @@ pub fn run(a: ImuArgs) -> Result<(), CliError> {
         .map(PlacerSettings::from_file)
         .transpose()
         .map_err(|e| CliError::from_error(&e))?;
-    let places = placements(&a, mappings.as_ref())?;
+    let mut places = placements(&a, mappings.as_ref())?;
     let heading = heading(&a, placer.as_ref())?;
-    let prefix = a.trial.clone().or_else(|| {
-        mappings
-            .as_ref()
-            .map(|m| m.trial_prefix.clone())
-            .filter(|p| !p.is_empty())
-    });
-    let series =
-        xsens_folder::read(&a.source, prefix.as_deref()).map_err(|e| CliError::from_error(&e))?;
+    let series = if sto {
+        let series = opensense_sto::read(&a.source).map_err(|e| CliError::from_error(&e))?;
+        // Its columns are named by their model frames: each is its own mapping.
+        if places.is_empty() {
+            for s in &series {
+                let segment = segment_of_frame(&s.sensor).ok_or_else(|| {
+                    CliError::Usage(format!(
+                        "{}: column {:?} is no segment stride knows; give --sensor {}=SEGMENT",
+                        a.source.display(),
+                        s.sensor,
+                        s.sensor
+                    ))
+                })?;
+                places.push((s.sensor.clone(), segment, "its column label".into()));
+            }
+        }
+        series
+    } else {
+        let prefix = a.trial.clone().or_else(|| {
+            mappings
+                .as_ref()
+                .map(|m| m.trial_prefix.clone())
+                .filter(|p| !p.is_empty())
+        });
+        xsens_folder::read(&a.source, prefix.as_deref()).map_err(|e| CliError::from_error(&e))?
+    };
+    if places.is_empty() {
+        return Err(CliError::Usage(
+            "which sensor is on which segment: give --mapping (OpenSense's myIMUMappings.xml) or --sensor ID=SEGMENT".into(),
+        ));
+    }
     let mut placed = Vec::new();
     let mut unmapped = Vec::new();
     for s in series {
@@ -222,7 +268,7 @@ pub fn run(a: ImuArgs) -> Result<(), CliError> {
     let opts = ImportOptions {
         calibrate_s: a.calibrate,
         heading,
-        global_up: [0.0, 0.0, 1.0],
+        global_up: global_up(&a, placer.as_ref())?,
     };
     let imp =
         frames_from_orientations(&placed, &opts).map_err(|e| CliError::Usage(e.to_string()))?;
@@ -244,7 +290,12 @@ pub fn run(a: ImuArgs) -> Result<(), CliError> {
     let rate = imp.rate_hz.round().clamp(1.0, 65535.0) as u16;
     let info = DeviceInfo {
         firmware_version: heapless::String::try_from("imu import").unwrap_or_default(),
-        board: heapless::String::try_from("xsens-mt-export").unwrap_or_default(),
+        board: heapless::String::try_from(if sto {
+            "opensense-sto"
+        } else {
+            "xsens-mt-export"
+        })
+        .unwrap_or_default(),
         protocol_version: PROTOCOL_VERSION,
         sample_rate_hz: rate,
         frame_rate_hz: rate,
@@ -268,8 +319,13 @@ pub fn run(a: ImuArgs) -> Result<(), CliError> {
         ));
     }
     let note = format!(
-        "imported from {} (Xsens MT Manager exports, {} sensors, {} frames at {:.2} Hz)",
+        "imported from {} ({}, {} sensors, {} frames at {:.2} Hz)",
         a.source.display(),
+        if sto {
+            "an OpenSense orientations file"
+        } else {
+            "Xsens MT Manager exports"
+        },
         placed.len(),
         imp.frames.len(),
         imp.rate_hz

@@ -6,10 +6,12 @@
 //! - [`xsens_mt`]: Xsens MT Manager text exports, one file per sensor;
 //! - [`xsens_folder`]: a folder of MT Manager exports of one trial, by its common prefix;
 //! - [`csv_map`]: a CSV of any system, with a sensor map (TOML) naming its columns;
+//! - [`opensense_sto`]: OpenSense orientation files (`*_orientations.sto`), orientation only;
 //! - [`error`]: what is wrong with a file, and where.
 
 pub mod csv_map;
 pub mod error;
+pub mod opensense_sto;
 pub mod series;
 pub mod xsens_folder;
 pub mod xsens_mt;
