@@ -216,18 +216,7 @@ pub fn solve(
         let (rms, worst, name) = errors(model, &seen, &q, &mut poses);
         rms_m.push(rms);
         max_m.push((worst, model.markers[name].name.clone()));
-        rows.push(
-            q.iter()
-                .zip(&model.coordinates)
-                .map(|(v, c)| {
-                    if c.motion == MotionType::Rotational {
-                        v.to_degrees()
-                    } else {
-                        *v
-                    }
-                })
-                .collect(),
-        );
+        rows.push(model.in_file_units(&q));
     }
     Ok(MarkerIkSolution {
         table: Table {

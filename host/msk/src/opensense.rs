@@ -27,17 +27,7 @@ pub struct Axis {
 impl Axis {
     /// `x`, `-x`, `+y`, … as OpenSense writes them.
     pub fn parse(s: &str) -> Option<Axis> {
-        let s = s.trim().to_ascii_lowercase();
-        let (sign, name) = match s.strip_prefix('-') {
-            Some(rest) => (-1.0, rest),
-            None => (1.0, s.strip_prefix('+').unwrap_or(&s)),
-        };
-        let index = match name {
-            "x" => 0,
-            "y" => 1,
-            "z" => 2,
-            _ => return None,
-        };
+        let (index, sign) = stride_lab::formats::imu::axis::parse_axis(s)?;
         Some(Axis { index, sign })
     }
 }
@@ -51,6 +41,39 @@ pub struct PlacerSettings {
     pub heading_axis: Option<Axis>,
     /// Space-fixed XYZ Euler angles from the sensors' global frame to OpenSim's, rad.
     pub sensor_to_opensim: [f64; 3],
+    /// The model to calibrate (`<model_file>`, relative to the placer's file), if named.
+    pub model_file: Option<std::path::PathBuf>,
+}
+
+/// `IMUInverseKinematicsTool`'s time range.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ImuIkSettings {
+    /// `<time_range>`, s; None where it is absent or not two increasing times.
+    pub time_range: Option<(f64, f64)>,
+}
+
+impl ImuIkSettings {
+    pub fn from_file(path: &Path) -> Result<ImuIkSettings, OsimError> {
+        ImuIkSettings::parse(&read_text(path)?, path)
+    }
+
+    /// The setup's text, `path` naming it in errors.
+    pub fn parse(src: &str, path: &Path) -> Result<ImuIkSettings, OsimError> {
+        let doc = parse_document(src, path)?;
+        let el = doc
+            .descendants()
+            .find(|n| n.has_tag_name("IMUInverseKinematicsTool"))
+            .ok_or_else(|| OsimError::new(path, None, "no <IMUInverseKinematicsTool> element"))?;
+        let v: Vec<f64> = child_text(el, "time_range")
+            .split_whitespace()
+            .filter_map(|x| x.parse().ok())
+            .collect();
+        let time_range = match v.as_slice() {
+            [t0, t1] if t0.is_finite() && t1 > t0 => Some((*t0, *t1)),
+            _ => None,
+        };
+        Ok(ImuIkSettings { time_range })
+    }
 }
 
 impl PlacerSettings {
@@ -147,10 +170,13 @@ impl PlacerSettings {
                 ))
             }
         };
+        let model = child_text(el, "model_file").trim();
         Ok(PlacerSettings {
             base_imu: child_text(el, "base_imu_label").trim().to_string(),
             heading_axis,
             sensor_to_opensim,
+            model_file: (!model.is_empty())
+                .then(|| path.parent().unwrap_or(Path::new(".")).join(model)),
         })
     }
 }
@@ -165,12 +191,32 @@ mod tests {
             base_imu: String::new(),
             heading_axis: None,
             sensor_to_opensim: [-std::f64::consts::FRAC_PI_2, 0.0, 0.0],
+            model_file: None,
         };
         let up = p.global_up();
         assert!(
             up[0].abs() < 1e-12 && up[1].abs() < 1e-12 && (up[2] - 1.0).abs() < 1e-12,
             "{up:?}"
         );
+    }
+
+    #[test]
+    fn an_ik_setups_time_range_is_read() {
+        let p = Path::new("ik.xml");
+        let range = |text: &str| {
+            ImuIkSettings::parse(
+                &format!("<OpenSimDocument><IMUInverseKinematicsTool>{text}</IMUInverseKinematicsTool></OpenSimDocument>"),
+                p,
+            )
+            .expect("parses")
+            .time_range
+        };
+        assert_eq!(
+            range("<time_range>7.25 15</time_range>"),
+            Some((7.25, 15.0))
+        );
+        assert_eq!(range("<time_range>3</time_range>"), None);
+        assert_eq!(range("<time_range>5 2</time_range>"), None);
     }
 
     #[test]

@@ -26,7 +26,7 @@ use stride_host::kinetics::orientation_ik::{IkSettings, OrientationIk};
 use stride_lab::formats::imu::{xsens_folder, ImuSeries};
 use stride_lab::formats::storage::Table;
 use stride_msk::model::{Model, MotionType};
-use stride_msk::opensense::{PlacerSettings, XsensMappings};
+use stride_msk::opensense::{ImuIkSettings, PlacerSettings, XsensMappings};
 
 /// One coordinate of stride's fit against OpenSense's.
 #[derive(Clone, Debug, PartialEq)]
@@ -79,7 +79,6 @@ pub struct OpenSenseReport {
 struct Settings {
     mappings: XsensMappings,
     placer: PlacerSettings,
-    placer_path: PathBuf,
     /// The IK tool's time range.
     window: Option<(f64, f64)>,
 }
@@ -112,47 +111,16 @@ fn settings(folder: &Path) -> Result<Settings, EvalError> {
             .ok_or_else(|| problem(folder, format!("no .xml holding <{tag}>")))
     };
     let mappings = XsensMappings::from_file(&find("XsensDataReaderSettings")?)?;
-    let placer_path = find("IMUPlacer")?;
-    let placer = PlacerSettings::from_file(&placer_path)?;
+    let placer = PlacerSettings::from_file(&find("IMUPlacer")?)?;
     let window = match xml.iter().find(|p| holds(p, "IMUInverseKinematicsTool")) {
-        Some(p) => {
-            let text = std::fs::read_to_string(p).map_err(|source| EvalError::Io {
-                path: p.clone(),
-                source,
-            })?;
-            time_range(&text)
-        }
+        Some(p) => ImuIkSettings::from_file(p)?.time_range,
         None => None,
     };
     Ok(Settings {
         mappings,
         placer,
-        placer_path,
         window,
     })
-}
-
-/// `<time_range>a b</time_range>` of an IK setup.
-fn time_range(text: &str) -> Option<(f64, f64)> {
-    let a = text.find("<time_range>")? + "<time_range>".len();
-    let b = a + text[a..].find("</time_range>")?;
-    let v: Vec<f64> = text[a..b]
-        .split_whitespace()
-        .filter_map(|x| x.parse().ok())
-        .collect();
-    match v.as_slice() {
-        [t0, t1] if t0.is_finite() && t1 > t0 => Some((*t0, *t1)),
-        _ => None,
-    }
-}
-
-/// `<model_file>` of the placer, relative to its file.
-fn model_file(placer: &Path) -> Option<PathBuf> {
-    let text = std::fs::read_to_string(placer).ok()?;
-    let a = text.find("<model_file>")? + "<model_file>".len();
-    let b = a + text[a..].find("</model_file>")?;
-    let name = text[a..b].trim();
-    (!name.is_empty()).then(|| placer.parent().unwrap_or(Path::new(".")).join(name))
 }
 
 fn quat(q: [f64; 4]) -> UnitQuaternion<f64> {
@@ -165,11 +133,13 @@ pub fn evaluate_opensense(
     model: Option<&Path>,
 ) -> Result<OpenSenseReport, EvalError> {
     let s = settings(folder)?;
-    let model_path = match model {
-        Some(m) => m.to_path_buf(),
-        None => model_file(&s.placer_path)
-            .ok_or_else(|| problem(folder, "the IMUPlacer names no <model_file>; give --model"))?,
-    };
+    let model_path =
+        match model {
+            Some(m) => m.to_path_buf(),
+            None => s.placer.model_file.clone().ok_or_else(|| {
+                problem(folder, "the IMUPlacer names no <model_file>; give --model")
+            })?,
+        };
     let model = Model::from_file(&model_path)?;
     let data_dir = [folder.join("IMUData"), folder.to_path_buf()]
         .into_iter()
@@ -355,21 +325,7 @@ pub fn evaluate_opensense(
         in_degrees: true,
         labels: model.coordinates.iter().map(|c| c.name.clone()).collect(),
         time: window.iter().map(|&k| k as f64 / rate).collect(),
-        rows: rows_out
-            .iter()
-            .map(|q| {
-                q.iter()
-                    .zip(&model.coordinates)
-                    .map(|(v, c)| {
-                        if c.motion == MotionType::Rotational {
-                            v.to_degrees()
-                        } else {
-                            *v
-                        }
-                    })
-                    .collect()
-            })
-            .collect(),
+        rows: rows_out.iter().map(|q| model.in_file_units(q)).collect(),
     };
     let stride_errors: Vec<f64> = errors
         .iter()
@@ -510,19 +466,4 @@ fn opensense_timing(path: &Path) -> Option<f64> {
     let text = std::fs::read_to_string(path).ok()?;
     let v: serde_json::Value = serde_json::from_str(&text).ok()?;
     v.get("ik_example_window")?.get("wall_s_min")?.as_f64()
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn an_ik_setups_time_range_is_read() {
-        assert_eq!(
-            time_range("<x><time_range>7.25 15</time_range></x>"),
-            Some((7.25, 15.0))
-        );
-        assert_eq!(time_range("<time_range>3</time_range>"), None);
-        assert_eq!(time_range("<time_range>5 2</time_range>"), None);
-    }
 }

@@ -47,6 +47,20 @@ impl Model {
             .flat_map(|&j| self.joints[j].coords.iter().copied())
             .collect()
     }
+    /// Coordinates `q` as OpenSim's `.mot` files write them: rotations in degrees,
+    /// translations in metres.
+    pub fn in_file_units(&self, q: &[f64]) -> Vec<f64> {
+        q.iter()
+            .zip(&self.coordinates)
+            .map(|(v, c)| {
+                if c.motion == super::MotionType::Rotational {
+                    v.to_degrees()
+                } else {
+                    *v
+                }
+            })
+            .collect()
+    }
     pub fn default_q(&self) -> Vec<f64> {
         self.coordinates.iter().map(|c| c.default_value).collect()
     }

@@ -217,7 +217,7 @@ pub fn read(csv: &Path, map: &Path) -> Result<Vec<ImuSeries>, ImuFileError> {
         s.gaps_counted();
         let spec = &m.sensors[name];
         if let Some(a) = &spec.left_axis {
-            s.left_axis = Some(axis(a).ok_or_else(|| {
+            s.left_axis = Some(super::axis::unit_axis(a).ok_or_else(|| {
                 bad_map(format!(
                     "sensors.{name}.left_axis {a:?}: x, -x, y, -y, z or -z"
                 ))
@@ -270,19 +270,6 @@ pub fn read(csv: &Path, map: &Path) -> Result<Vec<ImuSeries>, ImuFileError> {
         }
     }
     Ok(out)
-}
-
-/// `x`, `-y`, `+z`… as a unit vector.
-fn axis(s: &str) -> Option<[f64; 3]> {
-    let s = s.trim().to_ascii_lowercase();
-    let (sign, name) = match s.strip_prefix('-') {
-        Some(r) => (-1.0, r),
-        None => (1.0, s.strip_prefix('+').unwrap_or(&s)),
-    };
-    let i = ["x", "y", "z"].iter().position(|a| *a == name)?;
-    let mut v = [0.0; 3];
-    v[i] = sign;
-    Some(v)
 }
 
 fn csv_error(path: &Path, e: csv::Error) -> ImuFileError {

@@ -7,8 +7,10 @@
 //! - [`xsens_folder`]: a folder of MT Manager exports of one trial, by its common prefix;
 //! - [`csv_map`]: a CSV of any system, with a sensor map (TOML) naming its columns;
 //! - [`opensense_sto`]: OpenSense orientation files (`*_orientations.sto`), orientation only;
+//! - [`axis`]: a sensor axis as settings files write it (`x`, `-y`, `+z`);
 //! - [`error`]: what is wrong with a file, and where.
 
+pub mod axis;
 pub mod csv_map;
 pub mod error;
 pub mod opensense_sto;
