@@ -10,9 +10,9 @@ use std::path::{Path, PathBuf};
 use stride_core::body::{BodyDimensions, Segment, HEIGHT_RANGE_M, MASS_RANGE_KG};
 use stride_core::protocol::{DeviceInfo, PROTOCOL_VERSION};
 use stride_host::imu_import::{
-    frames_from_orientations, segment_of_frame, Heading, ImportOptions, Placed,
+    frames_from_orientations, fuse, segment_of_frame, Heading, ImportOptions, Placed,
 };
-use stride_lab::formats::imu::{opensense_sto, xsens_folder};
+use stride_lab::formats::imu::{c3d_imu, csv_map, opensense_sto, xsens_folder};
 use stride_msk::opensense::{Axis, PlacerSettings, XsensMappings};
 
 /// Import a real IMU recording: a folder of Xsens MT Manager text exports of one trial (one
@@ -44,8 +44,16 @@ use stride_msk::opensense::{Axis, PlacerSettings, XsensMappings};
 #[derive(clap::Args, Debug)]
 #[command(verbatim_doc_comment)]
 pub struct ImuArgs {
-    /// The folder of MT Manager exports, or an OpenSense orientations .sto.
+    /// The folder of MT Manager exports, an OpenSense orientations .sto, a C3D with IMU
+    /// channels, or a CSV (with --map).
     pub source: PathBuf,
+    /// The sensor map of a CSV source (TOML: each sensor's columns and units).
+    #[arg(long)]
+    pub map: Option<PathBuf>,
+    /// Fuse the raw acc/gyro(/mag) samples with the hub's filter even where the source brings
+    /// its own orientation (sources without one are always fused so).
+    #[arg(long)]
+    pub fuse: bool,
     /// The recording to write (must not exist).
     #[arg(short, long)]
     pub output: PathBuf,
@@ -165,24 +173,69 @@ fn heading(a: &ImuArgs, placer: Option<&PlacerSettings>) -> Result<Heading, CliE
     })
 }
 
+/// What kind of recording the source is.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Source {
+    /// A folder of Xsens MT Manager exports.
+    XsensFolder,
+    /// An OpenSense orientations file.
+    Sto,
+    /// IMU channels among a C3D file's analog channels.
+    C3d,
+    /// A CSV with a sensor map.
+    Csv,
+}
+
+impl Source {
+    fn of(path: &Path) -> Source {
+        let ext = path
+            .extension()
+            .and_then(|e| e.to_str())
+            .map(str::to_ascii_lowercase);
+        match ext.as_deref() {
+            Some("sto") => Source::Sto,
+            Some("c3d") => Source::C3d,
+            Some("csv") => Source::Csv,
+            _ => Source::XsensFolder,
+        }
+    }
+
+    /// How the recording names it, and how the notes do.
+    fn board(self) -> &'static str {
+        match self {
+            Source::XsensFolder => "xsens-mt-export",
+            Source::Sto => "opensense-sto",
+            Source::C3d => "c3d-imu",
+            Source::Csv => "csv-imu",
+        }
+    }
+    fn described(self) -> &'static str {
+        match self {
+            Source::XsensFolder => "Xsens MT Manager exports",
+            Source::Sto => "an OpenSense orientations file",
+            Source::C3d => "a C3D's IMU channels",
+            Source::Csv => "a CSV with a sensor map",
+        }
+    }
+}
+
 pub fn run(a: ImuArgs) -> Result<(), CliError> {
-    let sto = a
-        .source
-        .extension()
-        .is_some_and(|e| e.eq_ignore_ascii_case("sto"));
-    let files = if sto {
-        Files::new().input("the orientations file", &a.source)
-    } else {
-        Files::new().inputs_in("the IMU folder", &a.source)
+    let source = Source::of(&a.source);
+    let files = match source {
+        Source::XsensFolder => Files::new().inputs_in("the IMU folder", &a.source),
+        Source::Sto => Files::new().input("the orientations file", &a.source),
+        Source::C3d => Files::new().input("the C3D file", &a.source),
+        Source::Csv => Files::new().input("the CSV file", &a.source),
     };
     files
         .input_opt("--mapping", a.mapping.as_ref())
         .input_opt("--placer", a.placer.as_ref())
+        .input_opt("--map", a.map.as_ref())
         .output("-o", &a.output)
         .check()?;
-    if !sto && !a.source.is_dir() {
+    if source == Source::XsensFolder && !a.source.is_dir() {
         return Err(CliError::Failed(format!(
-            "{}: not a folder (of MT Manager exports) nor an orientations .sto",
+            "{}: not a folder (of MT Manager exports), an orientations .sto, a .c3d nor a .csv",
             a.source.display()
         )));
     }
@@ -200,32 +253,47 @@ pub fn run(a: ImuArgs) -> Result<(), CliError> {
         .map_err(|e| CliError::from_error(&e))?;
     let mut places = placements(&a, mappings.as_ref())?;
     let heading = heading(&a, placer.as_ref())?;
-    let series = if sto {
-        let series = opensense_sto::read(&a.source).map_err(|e| CliError::from_error(&e))?;
-        // Its columns are named by their model frames: each is its own mapping.
-        if places.is_empty() {
-            for s in &series {
-                let segment = segment_of_frame(&s.sensor).ok_or_else(|| {
-                    CliError::Usage(format!(
-                        "{}: column {:?} is no segment stride knows; give --sensor {}=SEGMENT",
+    let read_error = |e: stride_lab::formats::imu::ImuFileError| CliError::from_error(&e);
+    let series = match source {
+        Source::Sto => opensense_sto::read(&a.source).map_err(read_error)?,
+        Source::C3d => c3d_imu::read(&a.source).map_err(read_error)?,
+        Source::Csv => {
+            let map = a.map.as_deref().ok_or_else(|| {
+                CliError::Usage(format!(
+                    "{}: a CSV needs --map (the sensor map: each sensor's columns and units)",
+                    a.source.display()
+                ))
+            })?;
+            csv_map::read(&a.source, map).map_err(read_error)?
+        }
+        Source::XsensFolder => {
+            let prefix = a.trial.clone().or_else(|| {
+                mappings
+                    .as_ref()
+                    .map(|m| m.trial_prefix.clone())
+                    .filter(|p| !p.is_empty())
+            });
+            xsens_folder::read(&a.source, prefix.as_deref()).map_err(read_error)?
+        }
+    };
+    // Sensors named by model frames or segments (an OpenSense file's columns, a sensor map's
+    // names) are their own mapping.
+    if places.is_empty() {
+        for s in &series {
+            match segment_of_frame(&s.sensor) {
+                Some(segment) => places.push((s.sensor.clone(), segment, "its name".into())),
+                None if source == Source::Sto || source == Source::Csv => {
+                    return Err(CliError::Usage(format!(
+                        "{}: sensor {:?} is no segment stride knows; give --sensor {}=SEGMENT",
                         a.source.display(),
                         s.sensor,
                         s.sensor
-                    ))
-                })?;
-                places.push((s.sensor.clone(), segment, "its column label".into()));
+                    )))
+                }
+                None => {}
             }
         }
-        series
-    } else {
-        let prefix = a.trial.clone().or_else(|| {
-            mappings
-                .as_ref()
-                .map(|m| m.trial_prefix.clone())
-                .filter(|p| !p.is_empty())
-        });
-        xsens_folder::read(&a.source, prefix.as_deref()).map_err(|e| CliError::from_error(&e))?
-    };
+    }
     if places.is_empty() {
         return Err(CliError::Usage(
             "which sensor is on which segment: give --mapping (OpenSense's myIMUMappings.xml) or --sensor ID=SEGMENT".into(),
@@ -265,10 +333,28 @@ pub fn run(a: ImuArgs) -> Result<(), CliError> {
             }
         )));
     }
+    // Sources without an orientation of their own (or all, with --fuse) through the hub's
+    // filter: their orientations are then in the fusion's earth frame, z up.
+    let fused = a.fuse || placed.iter().any(|p| p.series.orientation.is_none());
+    let mut fusion_notes = Vec::new();
+    let global_up = if fused {
+        let raw: Vec<_> = placed.iter().map(|p| p.series.clone()).collect();
+        let f = fuse(&raw).map_err(|e| CliError::Usage(format!("{}: {e}", a.source.display())))?;
+        for (p, s) in placed.iter_mut().zip(f.series) {
+            p.series = s;
+        }
+        fusion_notes = f.notes;
+        if a.placer.is_some() || a.up != "z" {
+            fusion_notes.push("--up / the placer's rotations are for the source's own orientations: the hub's fusion has z up".into());
+        }
+        [0.0, 0.0, 1.0]
+    } else {
+        global_up(&a, placer.as_ref())?
+    };
     let opts = ImportOptions {
         calibrate_s: a.calibrate,
         heading,
-        global_up: global_up(&a, placer.as_ref())?,
+        global_up,
     };
     let imp =
         frames_from_orientations(&placed, &opts).map_err(|e| CliError::Usage(e.to_string()))?;
@@ -290,12 +376,7 @@ pub fn run(a: ImuArgs) -> Result<(), CliError> {
     let rate = imp.rate_hz.round().clamp(1.0, 65535.0) as u16;
     let info = DeviceInfo {
         firmware_version: heapless::String::try_from("imu import").unwrap_or_default(),
-        board: heapless::String::try_from(if sto {
-            "opensense-sto"
-        } else {
-            "xsens-mt-export"
-        })
-        .unwrap_or_default(),
+        board: heapless::String::try_from(source.board()).unwrap_or_default(),
         protocol_version: PROTOCOL_VERSION,
         sample_rate_hz: rate,
         frame_rate_hz: rate,
@@ -311,6 +392,7 @@ pub fn run(a: ImuArgs) -> Result<(), CliError> {
                 .map(move |n| format!("sensor {}: {n}", p.series.sensor))
         })
         .collect();
+    notes.extend(fusion_notes);
     notes.extend(imp.notes.iter().cloned());
     if !unmapped.is_empty() {
         notes.push(format!(
@@ -321,11 +403,7 @@ pub fn run(a: ImuArgs) -> Result<(), CliError> {
     let note = format!(
         "imported from {} ({}, {} sensors, {} frames at {:.2} Hz)",
         a.source.display(),
-        if sto {
-            "an OpenSense orientations file"
-        } else {
-            "Xsens MT Manager exports"
-        },
+        source.described(),
         placed.len(),
         imp.frames.len(),
         imp.rate_hz

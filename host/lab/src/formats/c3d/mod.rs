@@ -8,11 +8,13 @@
 //! - [`analog`]: analog channels in physical units, on the markers' clock;
 //! - [`plates`]: force plates (TYPE 1–4): ground reaction, centre of pressure and free moment
 //!   in the lab; [`offsets`]: their unloaded offsets;
+//! - [`angles`]: the joint angles a lab's own model stored as points (POINT:ANGLES);
 //! - [`events`]: the EVENT group (foot strikes, foot offs);
 //! - [`subject`]: subject name, marker set, mass, height, software;
 //! - [`error`]: what can be wrong, and where.
 
 pub mod analog;
+pub mod angles;
 pub mod error;
 pub mod events;
 mod file;
@@ -23,6 +25,7 @@ mod records;
 pub mod subject;
 
 pub use analog::AnalogChannels;
+pub use angles::ModelAngles;
 pub use error::C3dError;
 pub use events::GaitEvent;
 pub use plates::{ForcePlate, PlateOptions, PlateType, COP_MIN_FORCE_N};
@@ -40,6 +43,8 @@ pub struct C3dRecording {
     /// In time order.
     pub events: Vec<GaitEvent>,
     pub subject: SubjectParameters,
+    /// The lab's own model's joint angles, where the file stores them.
+    pub angles: ModelAngles,
     pub path: PathBuf,
 }
 
@@ -72,7 +77,9 @@ fn from_file(file: file::C3dFile, options: PlateOptions) -> Result<C3dRecording,
     let plates = plates::plates(path, c3d, records, &analog, length_m, options)?;
     let events = events::events(path, c3d, records)?;
     let subject = subject::subject(c3d);
+    let angles = angles::angles(c3d, records);
     Ok(C3dRecording {
+        angles,
         markers,
         analog,
         plates,

@@ -24,10 +24,6 @@ use crate::formats::number::parse_f64;
 use std::collections::BTreeMap;
 use std::path::Path;
 
-/// A peak angular rate above this can only be in degrees per second, rad/s (40 rad/s is
-/// 2300 °/s; a foot's swing peaks near 15 rad/s).
-const PEAK_RAD_S: f64 = 40.0;
-
 #[derive(Debug, serde::Deserialize)]
 #[serde(deny_unknown_fields)]
 struct SensorMap {
@@ -229,7 +225,7 @@ pub fn read(csv: &Path, map: &Path) -> Result<Vec<ImuSeries>, ImuFileError> {
             Some("g") => {
                 if let Some(a) = &mut s.acc {
                     for v in a.iter_mut() {
-                        *v = v.map(|x| x * 9.80665);
+                        *v = v.map(|x| x * super::series::G);
                     }
                 }
             }
@@ -245,22 +241,8 @@ pub fn read(csv: &Path, map: &Path) -> Result<Vec<ImuSeries>, ImuFileError> {
                 )))
             }
             None => {
-                let peak = s
-                    .gyr
-                    .iter()
-                    .flatten()
-                    .flat_map(|g| g.iter().map(|v| v.abs()))
-                    .fold(0.0, f64::max);
-                if peak > PEAK_RAD_S {
-                    s.notes.push(format!(
-                        "angular rates in °/s (peak {peak:.0}: beyond any body's in rad/s), scaled to rad/s"
-                    ));
-                    deg
-                } else {
-                    s.notes
-                        .push(format!("angular rates in rad/s (peak {peak:.1})"));
-                    1.0
-                }
+                s.gyr_units_from_peak();
+                1.0
             }
         };
         if let Some(g) = &mut s.gyr {

@@ -33,4 +33,10 @@ pub enum ImuFileError {
     /// A folder without the files a reader looks for.
     #[error("{}: {message}", path.display())]
     Folder { path: PathBuf, message: String },
+    /// Channels of a recording that do not make up the sensors they name.
+    #[error("{}: {message}", path.display())]
+    Channels { path: PathBuf, message: String },
+    /// A C3D file that cannot be read.
+    #[error(transparent)]
+    C3d(#[from] crate::formats::c3d::C3dError),
 }

@@ -3,6 +3,7 @@
 //! rate and length — for `stride import imu` to turn into a stride recording.
 //!
 //! - [`series`]: one sensor's samples (acc, gyro, mag, the source's own orientation);
+//! - [`c3d_imu`]: IMU channels among a C3D file's analog channels (Delsys Trigno in Vicon Nexus);
 //! - [`xsens_mt`]: Xsens MT Manager text exports, one file per sensor;
 //! - [`xsens_folder`]: a folder of MT Manager exports of one trial, by its common prefix;
 //! - [`csv_map`]: a CSV of any system, with a sensor map (TOML) naming its columns;
@@ -11,6 +12,7 @@
 //! - [`error`]: what is wrong with a file, and where.
 
 pub mod axis;
+pub mod c3d_imu;
 pub mod csv_map;
 pub mod error;
 pub mod opensense_sto;

@@ -5,7 +5,11 @@ use super::error::ImuFileError;
 use std::path::{Path, PathBuf};
 
 /// Standard gravity, m/s² (the unit "g" of an accelerometer's export).
-const G: f64 = 9.80665;
+pub(crate) const G: f64 = 9.80665;
+
+/// A peak angular rate above this can only be in degrees per second, rad/s (40 rad/s is
+/// 2300 °/s; a foot's swing peaks near 15 rad/s, a sprinter's shank near 25).
+pub const RAD_S_PEAK_MAX: f64 = 40.0;
 
 /// One sensor's samples. Each present channel has one value per time.
 #[derive(Clone, Debug, PartialEq)]
@@ -113,5 +117,30 @@ impl ImuSeries {
             });
         }
         Ok(())
+    }
+
+    /// The gyroscope's unit where the file names none, from its peak rate: beyond
+    /// [`RAD_S_PEAK_MAX`] it is degrees per second (scaled to rad/s), else rad/s; the notes say
+    /// which.
+    pub(crate) fn gyr_units_from_peak(&mut self) {
+        let Some(gyr) = &mut self.gyr else {
+            return;
+        };
+        let peak = gyr
+            .iter()
+            .flat_map(|g| g.iter().map(|v| v.abs()))
+            .fold(0.0, f64::max);
+        if peak > RAD_S_PEAK_MAX {
+            let k = std::f64::consts::PI / 180.0;
+            for w in gyr.iter_mut() {
+                *w = w.map(|v| v * k);
+            }
+            self.notes.push(format!(
+                "angular rates in °/s (peak {peak:.0}: beyond any body's in rad/s), scaled to rad/s"
+            ));
+        } else {
+            self.notes
+                .push(format!("angular rates in rad/s (peak {peak:.1})"));
+        }
     }
 }
