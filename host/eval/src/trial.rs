@@ -43,6 +43,8 @@ pub struct LoadedTrial {
     pub left_out: Vec<LeftOut>,
     /// What was detected or assumed, said with the results.
     pub notes: Vec<String>,
+    /// The C3D as read (analog channels, the lab's model outputs), for a trial given as one.
+    pub c3d: Option<C3dRecording>,
 }
 
 impl LoadedTrial {
@@ -169,6 +171,7 @@ impl LoadedTrial {
             plates,
             left_out,
             notes,
+            c3d,
         };
         if let Some((kg, n)) = trial.impulse_mass_kg() {
             trial.notes.push(format!(

@@ -152,6 +152,21 @@ pub struct Files {
     pub external_loads: Option<PathBuf>,
 }
 
+/// The trial's real IMUs: where their samples are and, optionally, which sensor is on which
+/// segment (absent: found from the markers, by which segment each sensor's rotation matches).
+#[derive(Clone, Debug, Default, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct Imus {
+    /// The recording: a C3D with IMU channels, a folder of Xsens exports, or a CSV with `map`;
+    /// absent: the trial's `c3d`.
+    pub source: Option<PathBuf>,
+    /// A CSV source's sensor map.
+    pub map: Option<PathBuf>,
+    /// Sensor name → segment (`"Sensor 1" = "left_shank"`): checked against the markers.
+    #[serde(default)]
+    pub sensors: BTreeMap<String, String>,
+}
+
 #[derive(Clone, Debug, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct Feet {
@@ -204,6 +219,8 @@ pub struct TrialSpec {
     pub lab: Lab,
     #[serde(default)]
     pub ik: IkSetup,
+    /// Real IMUs recorded with the trial (`stride eval imu --trial`).
+    pub imus: Option<Imus>,
     /// Folder of the `trial.toml`; file paths are relative to it.
     #[serde(skip)]
     pub dir: PathBuf,
@@ -331,6 +348,13 @@ impl TrialSpec {
             floor_m: self.lab.floor_m,
         })
     }
+    /// The IMU recording's path, where the trial has IMUs.
+    pub fn imu_source_path(&self) -> Option<PathBuf> {
+        let imus = self.imus.as_ref()?;
+        let source = imus.source.as_ref().or(self.files.c3d.as_ref())?;
+        Some(self.dir.join(source))
+    }
+
     pub fn ik_path(&self) -> Option<PathBuf> {
         self.files.ik.as_ref().map(|p| self.dir.join(p))
     }

@@ -7,15 +7,19 @@
 //! - [`sensors`]: which sensor is on which segment (OpenSense's model frames, stride's names);
 //! - [`replay`]: raw acc/gyro(/mag) samples through the hub's own fusion (stride-core's
 //!   pipeline) at the recording's rate, giving an orientation source;
+//! - [`functional`]: sensor-to-segment calibration from the motion (a leg's flexion axes,
+//!   their signs, sagittal inclinations and the knee) where the placement is not known;
 //! - [`orientations`]: orientation sources → calibrated segment frames;
 //! - [`error`]: what stops an import.
 
 pub mod error;
+pub mod functional;
 pub mod orientations;
 pub mod replay;
 pub mod sensors;
 
 pub use error::ImportError;
+pub use functional::{calibrate_leg, FunctionalError, Leg, SagittalAxis};
 pub use orientations::{frames_from_orientations, Heading, ImportOptions, ImportedImus};
 pub use replay::{fuse, Fused, ReplayError};
 pub use sensors::{segment_of_frame, Placed};

@@ -22,6 +22,13 @@ use stride_core::imu::{ImuScale, RawImuSample, SampleSet, STANDARD_GRAVITY_F64};
 use stride_core::pipeline::{Pipeline, PipelineConfig};
 use stride_lab::formats::imu::ImuSeries;
 
+/// The fusion's settling time, s: a recording that starts in motion starts the filter from one
+/// sample's specific force, and its gravity estimate is the running mean of the samples since
+/// (stride-core's start-up) — tens of degrees off for the first tenth of a second of walking
+/// (140° on one of kineticstoolkit's shank sensors), within the filter's steady error after
+/// about 0.1 s. Analyses that compare orientations leave out this much at the start.
+pub const SETTLE_S: f64 = 0.2;
+
 /// The field a magnetometer of unknown unit is scaled to, µT.
 const FIELD_UT: f64 = 50.0;
 /// The hub's filter correction rate, Hz ([`PipelineConfig::correction_every`] at 240 Hz).

@@ -22,7 +22,16 @@ use stride_eval::imu::{evaluate_opensense, OpenSenseReport};
 /// from motion capture): the hub's foot-worn gait analysis — strides found, gait events, stride
 /// length, the foot's rotation per stride.
 ///
+/// --trial TRIAL: a trial file whose [imus] section names the IMU recording (a C3D's IMU
+/// channels — by default the trial's own C3D —, Xsens exports or a CSV with its map) and
+/// optionally each sensor's segment. Every sensor is fused by the hub's filter at the
+/// recording's rate; its segment and the IMUs' time offset are found from the markers (a
+/// given segment is checked); each leg's thigh and shank sensors are calibrated from the
+/// walking itself; their sagittal inclinations and knee flexion are compared with the markers'
+/// segments and the lab's own model's knee angles (CGM / Plug-in Gait, in the C3D).
+///
 /// Examples:
+///   stride eval imu --trial trials/kineticstoolkit_walk.toml
 ///   stride eval imu --opensense ../shared/data/real/opensense_xsens_walk
 ///   stride eval imu --opensense OpenSenseExample --out stride_ik/ --json opensense.json
 ///   stride eval imu --gaitmap ../shared/data/real/gaitmap_foot_walk --map trials/gaitmap_foot_walk_imus.toml
@@ -31,8 +40,12 @@ use stride_eval::imu::{evaluate_opensense, OpenSenseReport};
 /// not valid (the message names the file).
 #[derive(clap::Args, Debug)]
 #[command(verbatim_doc_comment)]
-#[command(group(clap::ArgGroup::new("source").required(true).args(["opensense", "gaitmap"])))]
+#[command(group(clap::ArgGroup::new("source").required(true).args(["opensense", "gaitmap", "trial"])))]
 pub struct ImuArgs {
+    /// A trial file with an [imus] section (the IMU recording, optionally each sensor's
+    /// segment).
+    #[arg(long)]
+    pub trial: Option<PathBuf>,
     /// An OpenSense folder.
     #[arg(long)]
     pub opensense: Option<PathBuf>,
@@ -67,12 +80,16 @@ pub fn run(a: ImuArgs) -> Result<(), CliError> {
         .output_opt("--strides", a.strides.as_ref())
         .output_opt("--out", a.out.as_ref().map(|d| d.join(MOT)))
         .check()?;
+    if let Some(trial) = &a.trial {
+        Files::new().input("--trial", trial).check()?;
+        return super::imu_trial::run(trial, a.json.as_deref());
+    }
     if let (Some(folder), Some(map)) = (&a.gaitmap, &a.map) {
         return run_foot(folder, map, a.json.as_deref(), a.strides.as_deref());
     }
     let Some(folder) = &a.opensense else {
         return Err(CliError::Usage(
-            "give --opensense FOLDER or --gaitmap FOLDER --map MAP".into(),
+            "give --opensense FOLDER, --gaitmap FOLDER --map MAP or --trial TRIAL".into(),
         ));
     };
     let r = evaluate_opensense(folder, a.model.as_deref()).map_err(cli_error)?;

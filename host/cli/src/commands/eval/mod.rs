@@ -12,6 +12,7 @@
 pub mod corpus;
 pub mod grf;
 pub mod imu;
+mod imu_trial;
 pub mod kinetics;
 pub mod orientation;
 
