@@ -247,3 +247,133 @@ fn opensenses_orientations_file_imports_to_the_same_segments_as_the_exports() {
     }
     assert!(worst < 2e-3, "segments differ by up to {worst} rad");
 }
+
+/// OpenSense's walk as a system that exports raw samples would give it: each sensor's
+/// accelerometer (real) and a gyroscope made from the Xsens orientations' sample-to-sample
+/// rotation (the exports have none), in one CSV with a sensor map — imported through the hub's
+/// own fusion (6D, no magnetometer) instead of Xsens' orientations.
+#[test]
+fn raw_samples_import_through_the_hubs_fusion_and_follow_opensense() {
+    let Some(dir) = stride_lab::testdata::shared_data("real/opensense_xsens_walk") else {
+        return;
+    };
+    let series = stride_lab::formats::imu::xsens_folder::read(&dir.join("IMUData"), None)
+        .expect("reads the exports");
+    let mappings = stride_msk::opensense::XsensMappings::from_file(&dir.join("myIMUMappings.xml"))
+        .expect("mapping");
+    let frame_of = |id: &str| {
+        mappings
+            .sensors
+            .iter()
+            .find(|(name, _)| name.trim_start_matches('_') == id)
+            .map(|(_, f)| f.clone())
+            .unwrap_or_else(|| panic!("no frame for {id}"))
+    };
+    // One time base: the span every file covers, at 100 Hz.
+    let t0 = series.iter().map(|s| s.time_s[0]).fold(f64::MIN, f64::max);
+    let t1 = series
+        .iter()
+        .map(|s| s.time_s[s.time_s.len() - 1])
+        .fold(f64::MAX, f64::min);
+    let n = ((t1 - t0) * 100.0).floor() as usize;
+    let mut header = vec!["time".to_string()];
+    let mut columns: Vec<Vec<f64>> = vec![(0..n).map(|k| t0 + k as f64 / 100.0).collect()];
+    let mut map = String::from("time = \"time\"\ntime_unit = \"s\"\n");
+    for s in &series {
+        let frame = frame_of(&s.sensor);
+        let k0 = s.time_s.partition_point(|t| *t < t0 - 1e-6);
+        let q = s.orientation.as_ref().expect("orientations");
+        let acc = s.acc.as_ref().expect("acc");
+        let rot = |k: usize| {
+            nalgebra::UnitQuaternion::from_quaternion(nalgebra::Quaternion::new(
+                q[k][0], q[k][1], q[k][2], q[k][3],
+            ))
+        };
+        let mut cols: Vec<Vec<f64>> = vec![Vec::new(); 6];
+        for k in k0..k0 + n {
+            let (a, b) = (k.saturating_sub(1).max(k0), (k + 1).min(k0 + n - 1));
+            let w = (rot(a).inverse() * rot(b)).scaled_axis() / ((b - a) as f64 / 100.0);
+            for i in 0..3 {
+                cols[i].push(acc[k][i]);
+                cols[3 + i].push(w[i]);
+            }
+        }
+        for (c, name) in cols
+            .into_iter()
+            .zip(["acc_x", "acc_y", "acc_z", "gyr_x", "gyr_y", "gyr_z"])
+        {
+            header.push(format!("{frame}/{name}"));
+            columns.push(c);
+        }
+        map += &format!(
+            "[sensors.{frame}]\nacc = [\"{frame}/acc_x\", \"{frame}/acc_y\", \"{frame}/acc_z\"]\nacc_unit = \"m/s2\"\ngyr = [\"{frame}/gyr_x\", \"{frame}/gyr_y\", \"{frame}/gyr_z\"]\ngyr_unit = \"rad/s\"\n"
+        );
+    }
+    let mut csv = header.join(",") + "\n";
+    for k in 0..n {
+        let row: Vec<String> = columns.iter().map(|c| format!("{:.6}", c[k])).collect();
+        csv += &(row.join(",") + "\n");
+    }
+    let csv_path = scratch("import-imu", "raw.csv");
+    let map_path = scratch("import-imu", "raw_map.toml");
+    std::fs::write(&csv_path, csv).expect("writes the CSV");
+    std::fs::write(&map_path, map).expect("writes the map");
+    let rec = scratch("import-imu", "raw.rec");
+    let out = scratch("import-imu", "raw-analysis");
+    let _ = std::fs::remove_file(&rec);
+    let _ = std::fs::remove_dir_all(&out);
+    let imported = succeeded(
+        &stride()
+            .args(["import", "imu"])
+            .arg(&csv_path)
+            .arg("--map")
+            .arg(&map_path)
+            .arg("--placer")
+            .arg(dir.join("myIMUPlacer_Setup.xml"))
+            .args(["--height", "1.8", "--mass", "75.3", "-o"])
+            .arg(&rec)
+            .output()
+            .expect("runs"),
+    );
+    assert!(
+        imported.contains("fused by the hub's filter")
+            && imported.contains("0 of 8 sensors with a magnetometer"),
+        "{imported}"
+    );
+    // Without a magnetometer each sensor's heading comes from the gait, every one of them.
+    assert_eq!(
+        imported.matches("heading from the gait").count(),
+        7,
+        "{imported}"
+    );
+    succeeded(
+        &stride()
+            .arg("analyze")
+            .arg(&rec)
+            .arg("--out")
+            .arg(&out)
+            .output()
+            .expect("runs"),
+    );
+    let ours = Table::read(out.join("model_coordinates.mot")).expect("coordinates");
+    let reference = Table::read(
+        dir.join("reference/IKResults_full_trial/ik_MT_012005D6_009-001_orientations.mot"),
+    )
+    .expect("OpenSense IK");
+    for (column, sign) in [
+        ("hip_flexion_r", 1.0),
+        ("hip_flexion_l", 1.0),
+        ("knee_angle_r", -1.0),
+        ("knee_angle_l", -1.0),
+        ("ankle_angle_r", 1.0),
+        ("ankle_angle_l", 1.0),
+    ] {
+        // Measured (session 15): ρ 0.970–0.990, RMSD 1.6–3.6° — as close to OpenSense as the
+        // import of Xsens' own orientations.
+        let (rho, rmsd) = agreement(&ours, &reference, column, sign, (5.0, 24.0));
+        assert!(
+            rho >= 0.97 && rmsd <= 4.0,
+            "{column}: ρ {rho:.3}, RMSD {rmsd:.2}°"
+        );
+    }
+}

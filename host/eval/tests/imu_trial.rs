@@ -32,7 +32,10 @@ fn delsys_sensors_are_placed_synchronised_and_give_the_cgm_knee() {
         .iter()
         .map(|p| (p.sensor.as_str(), p.segment))
         .collect();
-    assert_eq!(placed, PLACEMENT, "each sensor on the segment its README finds");
+    assert_eq!(
+        placed, PLACEMENT,
+        "each sensor on the segment its README finds"
+    );
     assert!(r.warnings.is_empty(), "{:?}", r.warnings);
     // The README's offset, from an independent reading of the same file: about 150 ms.
     assert!(
@@ -58,7 +61,13 @@ fn delsys_sensors_are_placed_synchronised_and_give_the_cgm_knee() {
     let knee = r.components["knee_flexion"];
     assert!(knee.rho >= 0.95 && knee.rmsd <= 5.0, "{knee:?}");
     for i in &r.inclinations {
-        assert!(i.rho >= 0.85, "{} on {}: ρ {}", i.sensor, i.segment.name(), i.rho);
+        assert!(
+            i.rho >= 0.85,
+            "{} on {}: ρ {}",
+            i.sensor,
+            i.segment.name(),
+            i.rho
+        );
     }
 }
 

@@ -146,6 +146,8 @@ pub fn xsens_mt(data: &[u8]) {
                 sign: 1.0,
             },
             global_up: [0.0, 0.0, 1.0],
+            common_heading: true,
+            origin_s: None,
         };
         let _ = stride_host::imu_import::frames_from_orientations(&placed, &opts);
     }

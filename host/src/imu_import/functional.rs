@@ -92,7 +92,8 @@ fn ups(s: &ImuSeries) -> Result<Vec<V>, FunctionalError> {
         .ok_or_else(|| FunctionalError::NoOrientation(s.sensor.clone()))?;
     Ok(q.iter()
         .map(|q| {
-            let r = UnitQuaternion::from_quaternion(nalgebra::Quaternion::new(q[0], q[1], q[2], q[3]));
+            let r =
+                UnitQuaternion::from_quaternion(nalgebra::Quaternion::new(q[0], q[1], q[2], q[3]));
             r.inverse() * V::z()
         })
         .collect())
@@ -131,8 +132,9 @@ pub fn sagittal_rate(s: &ImuSeries, axis: [f64; 3]) -> Vec<f64> {
 }
 
 /// The extreme of the cross-correlation of `a` and `b` over shifts within `max_shift`
-/// samples (the one of larger magnitude, with its sign).
-fn coupling(a: &[f64], b: &[f64], max_shift: usize) -> f64 {
+/// samples (the one of larger magnitude, with its sign): how two segments of a leg swing
+/// together.
+pub fn coupling(a: &[f64], b: &[f64], max_shift: usize) -> f64 {
     let n = a.len().min(b.len());
     let mut extreme = 0.0f64;
     for shift in 0..=2 * max_shift {
@@ -259,7 +261,11 @@ pub fn calibrate_leg(thigh: &ImuSeries, shank: &ImuSeries) -> Result<Leg, Functi
     if skew < 0.0 {
         j_t = -j_t;
         j_s = -j_s;
-        for x in th_t.iter_mut().chain(th_s.iter_mut()).chain(knee.iter_mut()) {
+        for x in th_t
+            .iter_mut()
+            .chain(th_s.iter_mut())
+            .chain(knee.iter_mut())
+        {
             *x = -*x;
         }
     }
@@ -308,19 +314,30 @@ mod tests {
     /// A leg walking in the sagittal plane (world x forward, z up, y left): thigh and shank
     /// inclinations (proximal end forward positive) as gait-like curves, sensors mounted at
     /// arbitrary angles, optionally after a standing second.
-    fn walk(stand_s: f64, mount_t: UnitQuaternion<f64>, mount_s: UnitQuaternion<f64>) -> (ImuSeries, ImuSeries, Vec<f64>) {
+    fn walk(
+        stand_s: f64,
+        mount_t: UnitQuaternion<f64>,
+        mount_s: UnitQuaternion<f64>,
+    ) -> (ImuSeries, ImuSeries, Vec<f64>) {
         let rate = 100.0;
         let n = ((stand_s + 4.0) * rate) as usize;
         let time: Vec<f64> = (0..n).map(|k| k as f64 / rate).collect();
         let phase = |t: f64| 2.0 * std::f64::consts::PI * (t - stand_s).max(0.0) / 1.1;
         // Thigh: ±20° sinusoid; shank: lags it, plus a sharp swing peak (positive knee skew).
-        let thigh = |t: f64| if t < stand_s { 0.0 } else { -20.0 * phase(t).sin() };
+        let thigh = |t: f64| {
+            if t < stand_s {
+                0.0
+            } else {
+                -20.0 * phase(t).sin()
+            }
+        };
         let knee = |t: f64| {
             if t < stand_s {
                 0.0
             } else {
                 let p = phase(t).rem_euclid(2.0 * std::f64::consts::PI);
-                5.0 + 55.0 * (-((p - 4.2) / 0.6).powi(2)).exp() + 12.0 * (-((p - 1.0) / 0.5).powi(2)).exp()
+                5.0 + 55.0 * (-((p - 4.2) / 0.6).powi(2)).exp()
+                    + 12.0 * (-((p - 1.0) / 0.5).powi(2)).exp()
             }
         };
         let make = |name: &str, incl: &dyn Fn(f64) -> f64, mount: UnitQuaternion<f64>| {
@@ -337,7 +354,8 @@ mod tests {
                     .map(|k| {
                         let (a, b) = (q[k.saturating_sub(1)], q[(k + 1).min(n - 1)]);
                         let d = a.inverse() * b;
-                        let w = d.scaled_axis() / (time[(k + 1).min(n - 1)] - time[k.saturating_sub(1)]);
+                        let w = d.scaled_axis()
+                            / (time[(k + 1).min(n - 1)] - time[k.saturating_sub(1)]);
                         [w.x, w.y, w.z]
                     })
                     .collect(),
@@ -346,7 +364,11 @@ mod tests {
         };
         let shank_incl = move |t: f64| thigh(t) + knee(t);
         let truth: Vec<f64> = time.iter().map(|&t| knee(t)).collect();
-        (make("thigh", &thigh, mount_t), make("shank", &shank_incl, mount_s), truth)
+        (
+            make("thigh", &thigh, mount_t),
+            make("shank", &shank_incl, mount_s),
+            truth,
+        )
     }
 
     #[test]
@@ -385,9 +407,15 @@ mod tests {
                 .zip(&truth)
                 .map(|(a, b)| (a - b).abs())
                 .fold(0.0, f64::max);
-            assert!(err < 0.5, "mount {i}: standing calibration, knee off by {err}°");
+            assert!(
+                err < 0.5,
+                "mount {i}: standing calibration, knee off by {err}°"
+            );
             let thigh_peak = leg.thigh_deg.iter().fold(f64::MIN, |a, b| a.max(*b));
-            assert!((thigh_peak - 20.0).abs() < 0.5, "mount {i}: thigh peak {thigh_peak}");
+            assert!(
+                (thigh_peak - 20.0).abs() < 0.5,
+                "mount {i}: thigh peak {thigh_peak}"
+            );
         }
     }
 
@@ -395,13 +423,19 @@ mod tests {
     fn what_the_calibration_needs_is_said() {
         let (t, mut s, _) = walk(0.0, UnitQuaternion::identity(), UnitQuaternion::identity());
         s.time_s[3] += 1e-3;
-        assert!(matches!(calibrate_leg(&t, &s), Err(FunctionalError::Clocks(..))));
+        assert!(matches!(
+            calibrate_leg(&t, &s),
+            Err(FunctionalError::Clocks(..))
+        ));
         let (t, mut s, _) = walk(0.0, UnitQuaternion::identity(), UnitQuaternion::identity());
         s.orientation = None;
         let e = calibrate_leg(&t, &s).unwrap_err().to_string();
         assert!(e.contains("shank") && e.contains("no orientation"), "{e}");
         let (mut t, s, _) = walk(0.0, UnitQuaternion::identity(), UnitQuaternion::identity());
         t.gyr = Some(vec![[0.0; 3]; t.time_s.len()]);
-        assert!(matches!(calibrate_leg(&t, &s), Err(FunctionalError::Still(_))));
+        assert!(matches!(
+            calibrate_leg(&t, &s),
+            Err(FunctionalError::Still(_))
+        ));
     }
 }

@@ -9,11 +9,13 @@
 //!   pipeline) at the recording's rate, giving an orientation source;
 //! - [`functional`]: sensor-to-segment calibration from the motion (a leg's flexion axes,
 //!   their signs, sagittal inclinations and the knee) where the placement is not known;
+//! - [`heading`]: the heading between sensors fused without a magnetometer, from the gait;
 //! - [`orientations`]: orientation sources → calibrated segment frames;
 //! - [`error`]: what stops an import.
 
 pub mod error;
 pub mod functional;
+pub mod heading;
 pub mod orientations;
 pub mod replay;
 pub mod sensors;

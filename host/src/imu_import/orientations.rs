@@ -27,6 +27,7 @@ use stride_core::imu::STANDARD_GRAVITY_F64;
 use stride_core::math::{Quat, Rotation, Vector};
 use stride_core::protocol::{FootLoad, FrameFlags, SegmentFrame, SegmentState, SensorStatus};
 use stride_core::time::Instant;
+use stride_lab::formats::imu::ImuSeries;
 
 /// The sensor axis that points the way the subject faces in the calibration pose.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -45,6 +46,13 @@ pub struct ImportOptions {
     pub heading: Heading,
     /// Up in the sources' global frame (Xsens: +Z).
     pub global_up: [f64; 3],
+    /// The source time that is the recording's zero (default: the first sample every sensor
+    /// has). A fused source's frames start after the fusion's start-up, on its clock.
+    pub origin_s: Option<f64>,
+    /// Whether the sensors share one global heading (a magnetometer's north: Xsens, 9D
+    /// fusion), or each has its own (6D fusion), to be found from the gait
+    /// ([`super::heading`]).
+    pub common_heading: bool,
 }
 
 /// The import's frames.
@@ -95,7 +103,7 @@ fn resample(p: &Placed, times: &[f64]) -> Result<Resampled, ImportError> {
             sensor: s.sensor.clone(),
             segment: p.segment.name(),
             message: format!(
-                "{}: no orientation columns; a source of raw acc and gyro alone goes through the hub's fusion, which the import does not run yet",
+                "{}: no orientation columns (a source of raw acc and gyro goes through the hub's fusion first: imu_import::replay)",
                 s.path.display()
             ),
         });
@@ -126,6 +134,201 @@ fn resample(p: &Placed, times: &[f64]) -> Result<Resampled, ImportError> {
         acc: s.acc.as_ref().map(lin),
         gyr: s.gyr.as_ref().map(lin),
     })
+}
+
+/// The acceleration fit's quality (0–1) from which it gives a sensor's heading; below it a leg
+/// sensor's flexion axis does. On OpenSense's walk (6D fusion of its accelerometers, headings
+/// checked against Xsens' magnetic ones): trunk 0.93 and thighs 0.69–0.80, within 2–11°;
+/// shanks 0.13–0.21 and feet 0.40–0.57, 60–180° off, where the flexion axis is within 9–11°.
+const ACC_FIT_MIN: f64 = 0.6;
+
+/// Segments from the root: 0 for the pelvis.
+fn depth(s: Segment) -> usize {
+    std::iter::successors(Some(s), |s| s.parent()).count() - 1
+}
+
+/// A thigh, shank or foot: a segment that swings about a lateral flexion axis in walking.
+fn is_leg(s: Segment) -> bool {
+    use Segment::*;
+    matches!(
+        s,
+        RightUpperLeg | RightLowerLeg | RightFoot | LeftUpperLeg | LeftLowerLeg | LeftFoot
+    )
+}
+
+/// Each sensor's turn about up onto the heading sensor's global frame, found from the gait
+/// ([`super::heading`]), with what was found.
+#[allow(clippy::too_many_arguments)]
+fn gait_headings(
+    placed: &[Placed],
+    sampled: &[Resampled],
+    h: usize,
+    cal: &[usize],
+    n: usize,
+    rate: f64,
+    world_from_global: Q,
+    opts: &ImportOptions,
+) -> Result<(Vec<Q>, Vec<String>), ImportError> {
+    use super::heading::{flexion_heading, relative_heading};
+    let up = Vector3::from(opts.global_up).normalize();
+    let motion = cal.last().map_or(0, |k| k + 1)..n;
+    let about_up = |psi: f64| Q::from_axis_angle(&nalgebra::Unit::new_normalize(up), psi);
+    let name = |i: usize| {
+        format!(
+            "sensor {} ({})",
+            placed[i].series.sensor,
+            placed[i].segment.name()
+        )
+    };
+    let acc_of = |i: usize| -> Result<&Vec<Vector3<f64>>, ImportError> {
+        sampled[i].acc.as_ref().ok_or_else(|| {
+            ImportError::Heading(format!(
+                "{} has no heading in common with the others and no accelerometer to find it from the gait",
+                name(i)
+            ))
+        })
+    };
+    let mut turns: Vec<Option<Q>> = vec![None; sampled.len()];
+    turns[h] = Some(Q::identity());
+    let mut notes = Vec::new();
+    // The world's right in the heading sensor's global frame.
+    let lateral = world_from_global.inverse() * Vector3::z();
+    let cal_mean = |i: usize| {
+        mean(
+            &cal.iter()
+                .map(|&k| sampled[i].orientation[k])
+                .collect::<Vec<_>>(),
+        )
+    };
+    // A segment's lateral rate in the world under a turn.
+    let lateral_rate = |i: usize, turn: &Q| -> Option<Vec<f64>> {
+        let g = sampled[i].gyr.as_ref()?;
+        Some(
+            motion
+                .clone()
+                .map(|k| (world_from_global * turn * sampled[i].orientation[k] * g[k]).z)
+                .collect(),
+        )
+    };
+    // Parents first: the pelvis' children, then theirs.
+    let mut order: Vec<usize> = (0..placed.len()).filter(|&i| i != h).collect();
+    order.sort_by_key(|&i| depth(placed[i].segment));
+    for i in order {
+        let acc_fit = relative_heading(
+            (&sampled[i].orientation, acc_of(i)?),
+            (&sampled[h].orientation, acc_of(h)?),
+            opts.global_up,
+            motion.clone(),
+            rate,
+        );
+        let seg = placed[i].segment;
+        let leg = is_leg(seg);
+        let series = ImuSeries {
+            orientation: Some(
+                sampled[i]
+                    .orientation
+                    .iter()
+                    .map(|q| [q.w, q.i, q.j, q.k])
+                    .collect(),
+            ),
+            gyr: sampled[i]
+                .gyr
+                .as_ref()
+                .map(|g| g.iter().map(|w| [w.x, w.y, w.z]).collect()),
+            ..ImuSeries::new(&placed[i].series.path, placed[i].series.sensor.clone())
+        };
+        let flex = leg
+            .then(|| super::functional::flexion_axis_of(&series).ok())
+            .flatten()
+            .and_then(|j| flexion_heading(j, &cal_mean(i), lateral, opts.global_up));
+        // The leg parent already turned, if any.
+        let parent = seg
+            .parent()
+            .and_then(|p| placed.iter().position(|q| q.segment == p))
+            .filter(|&p| p != h && turns[p].is_some());
+        // The acceleration fit where it holds (the trunk, the thighs), else the flexion axis.
+        let by_acc = |(a, f): (f64, f64)| {
+            (
+                a,
+                format!(
+                    "its horizontal acceleration onto the {}'s (fit {f:.2})",
+                    opts.heading.segment.name()
+                ),
+            )
+        };
+        let (psi, how) = match (acc_fit, flex) {
+            (Some(fit), None) => by_acc(fit),
+            (Some(fit), Some(_)) if fit.1 >= ACC_FIT_MIN => by_acc(fit),
+            (fit, Some(two)) => {
+                let by_parent = parent.and_then(|p| {
+                    let pr = lateral_rate(p, turns[p].as_ref()?)?;
+                    let shift = (super::functional::COUPLING_LAG_S * rate).round() as usize;
+                    let rhos: Vec<f64> = two
+                        .iter()
+                        .map(|&psi| {
+                            lateral_rate(i, &about_up(psi)).map_or(f64::NAN, |r| {
+                                super::functional::coupling(&pr, &r, shift)
+                            })
+                        })
+                        .collect();
+                    let k = usize::from(rhos[1] > rhos[0]);
+                    rhos[k].is_finite().then(|| {
+                        (
+                            two[k],
+                            format!(
+                                "its flexion axis lateral, the half turn that swings with the {} (ρ {:.2})",
+                                placed[p].segment.name(),
+                                rhos[k]
+                            ),
+                        )
+                    })
+                });
+                match (by_parent, fit) {
+                    (Some(found), _) => found,
+                    (None, Some((a, f))) => {
+                        let near = |x: f64| {
+                            (x - a + std::f64::consts::PI).rem_euclid(2.0 * std::f64::consts::PI)
+                                - std::f64::consts::PI
+                        };
+                        let k = usize::from(near(two[1]).abs() < near(two[0]).abs());
+                        (
+                            two[k],
+                            format!(
+                                "its flexion axis lateral, the half turn nearest the acceleration fit ({:+.0}°, fit {f:.2})",
+                                a.to_degrees()
+                            ),
+                        )
+                    }
+                    (None, None) => {
+                        return Err(ImportError::Heading(format!(
+                            "{}: its flexion axis gives its heading only up to a half turn, and nothing tells which",
+                            name(i)
+                        )))
+                    }
+                }
+            }
+            (None, None) => {
+                return Err(ImportError::Heading(format!(
+                    "{}: no horizontal motion after the calibration to find its heading from",
+                    name(i)
+                )))
+            }
+        };
+        turns[i] = Some(about_up(psi));
+        notes.push(format!(
+            "{}: heading from the gait, {:+.1}° from the {} sensor's: {how}",
+            name(i),
+            psi.to_degrees(),
+            opts.heading.segment.name()
+        ));
+    }
+    Ok((
+        turns
+            .into_iter()
+            .map(|t| t.unwrap_or_else(Q::identity))
+            .collect(),
+        notes,
+    ))
 }
 
 /// The frames of the sensors `placed` (one per segment at most).
@@ -221,6 +424,7 @@ pub fn frames_from_orientations(
     let cal: Vec<usize> = (0..n)
         .filter(|&k| times[k] - first <= opts.calibrate_s)
         .collect();
+    let origin = opts.origin_s.filter(|o| *o <= first).unwrap_or(first);
 
     // World from the sources' global frame: heading from the heading sensor, levelled.
     let up = Vector3::from(opts.global_up).normalize();
@@ -244,13 +448,23 @@ pub fn frames_from_orientations(
     let world_from_global = Q::from_rotation_matrix(&nalgebra::Rotation3::from_matrix_unchecked(
         Matrix3::from_rows(&[forward.transpose(), up.transpose(), right.transpose()]),
     ));
+    // Sensors without a common heading: each turned onto the heading sensor's by the gait.
+    let turns = if opts.common_heading {
+        vec![Q::identity(); sampled.len()]
+    } else {
+        let (turns, found) =
+            gait_headings(placed, &sampled, h, &cal, n, rate, world_from_global, opts)?;
+        notes.extend(found);
+        turns
+    };
     // Each sensor's mount: the segment stands aligned with the world in the calibration pose.
     let world: Vec<Vec<Q>> = sampled
         .iter()
-        .map(|r| {
+        .zip(&turns)
+        .map(|(r, turn)| {
             r.orientation
                 .iter()
-                .map(|q| world_from_global * q)
+                .map(|q| world_from_global * turn * q)
                 .collect()
         })
         .collect();
@@ -296,7 +510,7 @@ pub fn frames_from_orientations(
     let mut frames = Vec::with_capacity(n);
     for k in 0..n {
         let mut f = SegmentFrame {
-            t: Instant::from_micros(((times[k] - first) * 1e6).round() as u64),
+            t: Instant::from_micros(((times[k] - origin) * 1e6).round() as u64),
             flags: FrameFlags(FrameFlags::CALIBRATED),
             feet: [FootLoad::default(); 2],
             pelvis_position: Vector::new(f32::NAN, f32::NAN, f32::NAN),
@@ -393,6 +607,8 @@ mod tests {
                 sign: 1.0,
             },
             global_up: [0.0, 0.0, 1.0],
+            common_heading: true,
+            origin_s: None,
         };
         let imp = frames_from_orientations(&placed, &opts).expect("imports");
         assert_eq!(imp.frames.len(), 500);
@@ -431,6 +647,8 @@ mod tests {
                 sign: 1.0,
             },
             global_up: [0.0, 0.0, 1.0],
+            common_heading: true,
+            origin_s: None,
         };
         let thigh = [sensor("t", Segment::RightUpperLeg, Q::identity(), 0.0)];
         let e = frames_from_orientations(&thigh, &opts).expect_err("no pelvis");

@@ -12,6 +12,9 @@
 //!   beyond them sits at the rail and is flagged saturated, as on the hub, and counted.
 //!   Magnetometer samples in a source's own unit are scaled to a 50 µT field (the filter uses
 //!   their direction and relative magnitude only).
+//! - **Start.** A filter starts at its first orientation (one sample's gravity and field; a 6D
+//!   one waits 20 samples for a magnetometer that may come later): frames before every sensor
+//!   has one carry none and are left out, and counted.
 //! - **Orientation.** The filter's estimate, sensor → the fusion's earth frame (ENU, z up):
 //!   with a magnetometer the heading is magnetic, without it each sensor has a heading of its
 //!   own (the calibration pose relates them).
@@ -20,14 +23,8 @@ use std::fmt::Write as _;
 use stride_core::body::SEGMENT_COUNT;
 use stride_core::imu::{ImuScale, RawImuSample, SampleSet, STANDARD_GRAVITY_F64};
 use stride_core::pipeline::{Pipeline, PipelineConfig};
+use stride_core::protocol::SensorStatus;
 use stride_lab::formats::imu::ImuSeries;
-
-/// The fusion's settling time, s: a recording that starts in motion starts the filter from one
-/// sample's specific force, and its gravity estimate is the running mean of the samples since
-/// (stride-core's start-up) — tens of degrees off for the first tenth of a second of walking
-/// (140° on one of kineticstoolkit's shank sensors), within the filter's steady error after
-/// about 0.1 s. Analyses that compare orientations leave out this much at the start.
-pub const SETTLE_S: f64 = 0.2;
 
 /// The field a magnetometer of unknown unit is scaled to, µT.
 const FIELD_UT: f64 = 50.0;
@@ -45,13 +42,17 @@ pub enum ReplayError {
     #[error("{0} sensors: the hub fuses at most {SEGMENT_COUNT}")]
     TooMany(usize),
     /// A sensor without accelerometer or gyroscope samples.
-    #[error("sensor {sensor}: no {missing} samples: the hub's fusion needs accelerometer and gyroscope")]
+    #[error(
+        "sensor {sensor}: no {missing} samples: the hub's fusion needs accelerometer and gyroscope"
+    )]
     Channels {
         sensor: String,
         missing: &'static str,
     },
     /// A sensor slower than the fusion takes.
-    #[error("sensor {sensor}: {rate_hz:.1} Hz is below the {MIN_RATE_HZ} Hz the hub's fusion takes")]
+    #[error(
+        "sensor {sensor}: {rate_hz:.1} Hz is below the {MIN_RATE_HZ} Hz the hub's fusion takes"
+    )]
     Rate { sensor: String, rate_hz: f64 },
     /// The sensors do not overlap in time.
     #[error("the sensors' recordings do not overlap in time")]
@@ -207,6 +208,7 @@ pub fn fuse(series: &[ImuSeries]) -> Result<Fused, ReplayError> {
         })
         .collect();
     let mut saturated = 0usize;
+    let (mut started, mut skipped) = ([false; SEGMENT_COUNT], 0usize);
     let mut set = SampleSet {
         t_us: 0,
         present: 0,
@@ -241,6 +243,15 @@ pub fn fuse(series: &[ImuSeries]) -> Result<Fused, ReplayError> {
         let Some(frame) = pipeline.push(&set) else {
             continue;
         };
+        // A filter starts once it has its first orientation (a 6D one waits 20 samples for a
+        // magnetometer that may come late); until every sensor has one the frame carries none.
+        if !(0..series.len()).all(|i| frame.sensors[i].has(SensorStatus::FRESH) || started[i]) {
+            skipped += 1;
+            continue;
+        }
+        for (i, s) in started.iter_mut().enumerate().take(series.len()) {
+            *s |= frame.sensors[i].has(SensorStatus::FRESH);
+        }
         // Before calibration the frame carries each sensor as it is: orientation sensor →
         // earth, the frame's mean bias-corrected rate in the sensor frame, the free
         // acceleration in the earth frame.
@@ -286,6 +297,11 @@ pub fn fuse(series: &[ImuSeries]) -> Result<Fused, ReplayError> {
         series.len()
     );
     notes.push(how);
+    if skipped > 0 {
+        notes.push(format!(
+            "{skipped} frame(s) before every filter had its first orientation left out"
+        ));
+    }
     if saturated > 0 {
         notes.push(format!(
             "{saturated} sample(s) beyond the hub's ±16 g / ±2000 °/s: at the rail, flagged saturated"
@@ -340,7 +356,10 @@ mod tests {
             let k0 = s.time_s.partition_point(|t| *t < 4.0 + 0.1);
             let turned = at(k0).inverse() * at(k);
             let expected = 1.0 * (s.time_s[k] - s.time_s[k0]);
-            let axis = turned.axis().map(|a| a.into_inner()).unwrap_or(Vector3::z());
+            let axis = turned
+                .axis()
+                .map(|a| a.into_inner())
+                .unwrap_or(Vector3::z());
             assert!(
                 (turned.angle() - expected).abs() < 0.01 && axis.z > 0.999,
                 "{rate} Hz: turned {} about {axis:?}, expected {expected}",

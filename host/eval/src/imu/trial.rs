@@ -26,7 +26,6 @@ use std::collections::BTreeMap;
 use std::path::Path;
 use stride_core::body::{Segment, Side};
 use stride_host::imu_import::functional::{flexion_axis_of, sagittal_rate};
-use stride_host::imu_import::replay::SETTLE_S;
 use stride_host::imu_import::{calibrate_leg, fuse, segment_of_frame, Leg};
 use stride_lab::formats::imu::{c3d_imu, csv_map, xsens_folder, ImuSeries};
 use stride_lab::metrics::{agreement, pearson, Agreement};
@@ -133,10 +132,12 @@ fn read_imus(trial: &LoadedTrial) -> Result<Vec<ImuSeries>, EvalError> {
         folder: trial.path.clone(),
         message: "the trial has no [imus] section (the IMU recording: source = \"…\")".into(),
     })?;
-    let source = spec.imu_source_path().ok_or_else(|| EvalError::ImuReference {
-        folder: trial.path.clone(),
-        message: "[imus] names no source and the trial has no c3d".into(),
-    })?;
+    let source = spec
+        .imu_source_path()
+        .ok_or_else(|| EvalError::ImuReference {
+            folder: trial.path.clone(),
+            message: "[imus] names no source and the trial has no c3d".into(),
+        })?;
     let ext = source
         .extension()
         .and_then(|e| e.to_str())
@@ -150,7 +151,10 @@ fn read_imus(trial: &LoadedTrial) -> Result<Vec<ImuSeries>, EvalError> {
         Some("csv") => {
             let map = imus.map.as_ref().ok_or_else(|| EvalError::ImuReference {
                 folder: trial.path.clone(),
-                message: format!("[imus] source {} is a CSV: give map = \"…\" (its sensor map)", source.display()),
+                message: format!(
+                    "[imus] source {} is a CSV: give map = \"…\" (its sensor map)",
+                    source.display()
+                ),
             })?;
             csv_map::read(&source, &spec.dir.join(map))?
         }
@@ -213,25 +217,11 @@ fn paired(
 pub fn evaluate_trial_imus(path: &Path) -> Result<TrialImuReport, EvalError> {
     let trial = LoadedTrial::load(path)?;
     let raw = read_imus(&trial)?;
-    let mut fused = fuse(&raw).map_err(|e| EvalError::ImuReference {
+    let fused = fuse(&raw).map_err(|e| EvalError::ImuReference {
         folder: trial.path.clone(),
         message: e.to_string(),
     })?;
     let mut notes = fused.notes.clone();
-    // The fusion's start-up is no measurement of the segments.
-    for s in &mut fused.series {
-        let from = s.time_s.partition_point(|t| *t < s.time_s[0] + SETTLE_S);
-        s.time_s.drain(..from);
-        for v in [&mut s.acc, &mut s.gyr, &mut s.mag].into_iter().flatten() {
-            v.drain(..from.min(v.len()));
-        }
-        if let Some(v) = &mut s.orientation {
-            v.drain(..from.min(v.len()));
-        }
-    }
-    notes.push(format!(
-        "the fusion's first {SETTLE_S} s (its start-up in motion) left out"
-    ));
     let mut warnings = Vec::new();
     let (t0, t1) = trial.motion.recording_span();
     let t_ref: Vec<f64> = trial
@@ -243,7 +233,15 @@ pub fn evaluate_trial_imus(path: &Path) -> Result<TrialImuReport, EvalError> {
         .collect();
     let reference: BTreeMap<Segment, Vec<(f64, f64)>> = LEG_SEGMENTS
         .iter()
-        .map(|&s| (s, t_ref.iter().map(|&t| marker_segment(&trial, s, t)).collect()))
+        .map(|&s| {
+            (
+                s,
+                t_ref
+                    .iter()
+                    .map(|&t| marker_segment(&trial, s, t))
+                    .collect(),
+            )
+        })
         .collect();
     // 2. Placement and lag, by angular speed.
     let given: BTreeMap<String, Segment> = match &trial.spec.imus {
@@ -286,8 +284,15 @@ pub fn evaluate_trial_imus(path: &Path) -> Result<TrialImuReport, EvalError> {
         .collect();
     let rho = |i: usize, seg: Segment, lag: f64| -> Option<f64> {
         let s = &fused.series[i];
-        correlation_at(&t_ref, &r_rates[&seg], &s.time_s, &rates[i], lag, min_samples)
-            .map(|r| r.0.abs())
+        correlation_at(
+            &t_ref,
+            &r_rates[&seg],
+            &s.time_s,
+            &rates[i],
+            lag,
+            min_samples,
+        )
+        .map(|r| r.0.abs())
     };
     let score = |lag: f64| -> Option<f64> {
         let mut total = 0.0;
@@ -312,16 +317,25 @@ pub fn evaluate_trial_imus(path: &Path) -> Result<TrialImuReport, EvalError> {
         .iter()
         .enumerate()
         .filter(|(_, g)| g.1.is_some())
-        .max_by(|a, b| a.1 .1.unwrap_or(f64::MIN).total_cmp(&b.1 .1.unwrap_or(f64::MIN)))
+        .max_by(|a, b| {
+            a.1 .1
+                .unwrap_or(f64::MIN)
+                .total_cmp(&b.1 .1.unwrap_or(f64::MIN))
+        })
         .ok_or_else(|| EvalError::ImuReference {
             folder: trial.path.clone(),
-            message: format!("the IMUs' recording does not overlap the markers' within ±{MAX_LAG_S} s"),
+            message: format!(
+                "the IMUs' recording does not overlap the markers' within ±{MAX_LAG_S} s"
+            ),
         })?
     else {
         unreachable!("filtered to scored lags")
     };
     let neighbour = |k: Option<usize>| k.and_then(|k| grid.get(k)).and_then(|g| g.1);
-    let time_offset_s = match (neighbour(k_best.checked_sub(1)), neighbour(Some(k_best + 1))) {
+    let time_offset_s = match (
+        neighbour(k_best.checked_sub(1)),
+        neighbour(Some(k_best + 1)),
+    ) {
         (Some(l), Some(r)) => lag_best + parabola_peak(l, score_best, r, LAG_STEP_S),
         _ => lag_best,
     };
@@ -334,12 +348,18 @@ pub fn evaluate_trial_imus(path: &Path) -> Result<TrialImuReport, EvalError> {
         let Some(&(best_seg, best_rho)) = fits.iter().max_by(|a, b| a.1.total_cmp(&b.1)) else {
             return Err(EvalError::ImuReference {
                 folder: trial.path.clone(),
-                message: format!("sensor {}: its recording does not overlap the markers'", s.sensor),
+                message: format!(
+                    "sensor {}: its recording does not overlap the markers'",
+                    s.sensor
+                ),
             });
         };
         let g = given.get(&s.sensor).copied();
         let segment = g.unwrap_or(best_seg);
-        let at_segment = fits.iter().find(|f| f.0 == segment).map_or(f64::NAN, |f| f.1);
+        let at_segment = fits
+            .iter()
+            .find(|f| f.0 == segment)
+            .map_or(f64::NAN, |f| f.1);
         if g.is_some_and(|g| g != best_seg) {
             warnings.push(format!(
                 "sensor {} is given to {} but turns most like {} (sagittal rate |ρ| {:.2} there, {:.2} on {}): check the placement",
@@ -355,7 +375,17 @@ pub fn evaluate_trial_imus(path: &Path) -> Result<TrialImuReport, EvalError> {
         let flipped: Vec<f64> = rates[i].iter().map(|x| -x).collect();
         let own = [&rates[i], &flipped]
             .into_iter()
-            .filter_map(|r| best_lag(&t_ref, &r_rates[&segment], &s.time_s, r, (-MAX_LAG_S, MAX_LAG_S), LAG_STEP_S, min_samples))
+            .filter_map(|r| {
+                best_lag(
+                    &t_ref,
+                    &r_rates[&segment],
+                    &s.time_s,
+                    r,
+                    (-MAX_LAG_S, MAX_LAG_S),
+                    LAG_STEP_S,
+                    min_samples,
+                )
+            })
             .max_by(|a, b| a.rho.total_cmp(&b.rho));
         placements.push(SensorPlacement {
             sensor: s.sensor.clone(),
@@ -366,10 +396,16 @@ pub fn evaluate_trial_imus(path: &Path) -> Result<TrialImuReport, EvalError> {
             segment,
         });
     }
-    let lags: Vec<f64> = placements.iter().map(|p| p.lag_s).filter(|l| l.is_finite()).collect();
+    let lags: Vec<f64> = placements
+        .iter()
+        .map(|p| p.lag_s)
+        .filter(|l| l.is_finite())
+        .collect();
     let (lo, hi) = lags
         .iter()
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), x| (l.min(*x), h.max(*x)));
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), x| {
+            (l.min(*x), h.max(*x))
+        });
     notes.push(format!(
         "IMU clock {:.1} ms behind the markers' (the lag at which the sensors' sagittal rates fit their segments' best together; each sensor alone: {:.0}–{:.0} ms): applied",
         time_offset_s * 1e3,
@@ -425,12 +461,16 @@ pub fn evaluate_trial_imus(path: &Path) -> Result<TrialImuReport, EvalError> {
     // Each sensor's inclination, from the first leg it is in.
     let mut incl_of: BTreeMap<String, (Segment, &[f64], &[f64])> = BTreeMap::new();
     for (side, leg) in &legs {
-        incl_of
-            .entry(leg.thigh_sensor.clone())
-            .or_insert((side.thigh(), &leg.time_s, &leg.thigh_deg));
-        incl_of
-            .entry(leg.shank_sensor.clone())
-            .or_insert((side.shank(), &leg.time_s, &leg.shank_deg));
+        incl_of.entry(leg.thigh_sensor.clone()).or_insert((
+            side.thigh(),
+            &leg.time_s,
+            &leg.thigh_deg,
+        ));
+        incl_of.entry(leg.shank_sensor.clone()).or_insert((
+            side.shank(),
+            &leg.time_s,
+            &leg.shank_deg,
+        ));
     }
     let mut inclinations = Vec::new();
     let mut by_kind: BTreeMap<&str, Vec<(Vec<f64>, Vec<f64>)>> = BTreeMap::new();
@@ -493,7 +533,8 @@ pub fn evaluate_trial_imus(path: &Path) -> Result<TrialImuReport, EvalError> {
     };
     let has_model = Side::BOTH.iter().all(|s| model_knee(*s).is_some());
     let knee_reference = if has_model {
-        "the lab's own model's knee angles in the C3D (LKneeAngles / RKneeAngles, flexion)".to_string()
+        "the lab's own model's knee angles in the C3D (LKneeAngles / RKneeAngles, flexion)"
+            .to_string()
     } else {
         "the knee flexion of the markers' segments (shank − thigh sagittal inclination)".to_string()
     };

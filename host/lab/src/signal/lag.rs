@@ -123,8 +123,8 @@ mod tests {
         let reference: Vec<f64> = t_ref.iter().map(|&t| f(t)).collect();
         let t_sig: Vec<f64> = (0..400).map(|k| 1.4 + k as f64 / 148.0).collect();
         let signal: Vec<f64> = t_sig.iter().map(|&t| f(t - 0.153)).collect();
-        let lag = best_lag(&t_ref, &reference, &t_sig, &signal, (-0.3, 0.3), 0.01, 50)
-            .expect("a lag");
+        let lag =
+            best_lag(&t_ref, &reference, &t_sig, &signal, (-0.3, 0.3), 0.01, 50).expect("a lag");
         assert!((lag.lag_s - 0.153).abs() < 0.002, "{lag:?}");
         assert!(lag.rho > 0.99, "{lag:?}");
         // A constant has no lag.
@@ -135,7 +135,15 @@ mod tests {
         );
         // Too few samples overlap.
         assert_eq!(
-            best_lag(&t_ref, &reference, &t_sig[..20], &signal[..20], (0.0, 0.1), 0.01, 50),
+            best_lag(
+                &t_ref,
+                &reference,
+                &t_sig[..20],
+                &signal[..20],
+                (0.0, 0.1),
+                0.01,
+                50
+            ),
             None
         );
     }

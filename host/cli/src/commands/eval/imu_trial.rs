@@ -14,13 +14,16 @@ pub fn run(trial: &Path, json: Option<&Path>) -> Result<(), CliError> {
         eprintln!("warning: {}: {w}", r.trial);
     }
     println!("real IMUs of {} (through the hub's fusion):", r.trial);
-    println!("  sensor        placed on (given)                  fits best          |ρ| rate lag ms");
+    println!(
+        "  sensor        placed on (given)                  fits best          |ρ| rate lag ms"
+    );
     for p in &r.placements {
         println!(
             "  {:<13} {:<18} {:<15} {:<18} {:6.3} {:8.1}",
             p.sensor,
             p.segment.name(),
-            p.given.map_or("(from markers)".to_string(), |g| format!("({})", g.name())),
+            p.given
+                .map_or("(from markers)".to_string(), |g| format!("({})", g.name())),
             p.best.name(),
             p.rho,
             p.lag_s * 1e3
@@ -34,7 +37,11 @@ pub fn run(trial: &Path, json: Option<&Path>) -> Result<(), CliError> {
             l * 1e3
         ))
     );
-    let rel = if r.absolute { "" } else { ", mean difference out" };
+    let rel = if r.absolute {
+        ""
+    } else {
+        ", mean difference out"
+    };
     println!("  segment inclination (sagittal) against the markers' segment{rel}:");
     for i in &r.inclinations {
         println!(

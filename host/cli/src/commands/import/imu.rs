@@ -337,8 +337,15 @@ pub fn run(a: ImuArgs) -> Result<(), CliError> {
     // filter: their orientations are then in the fusion's earth frame, z up.
     let fused = a.fuse || placed.iter().any(|p| p.series.orientation.is_none());
     let mut fusion_notes = Vec::new();
+    let mut origin_s = None;
     let global_up = if fused {
         let raw: Vec<_> = placed.iter().map(|p| p.series.clone()).collect();
+        // The recording's clock stays the source's: zero at the first sample all share.
+        origin_s = Some(
+            raw.iter()
+                .map(|s| s.time_s.first().copied().unwrap_or(f64::NAN))
+                .fold(f64::NEG_INFINITY, f64::max),
+        );
         let f = fuse(&raw).map_err(|e| CliError::Usage(format!("{}: {e}", a.source.display())))?;
         for (p, s) in placed.iter_mut().zip(f.series) {
             p.series = s;
@@ -351,10 +358,15 @@ pub fn run(a: ImuArgs) -> Result<(), CliError> {
     } else {
         global_up(&a, placer.as_ref())?
     };
+    // The hub's fusion gives a common (magnetic) heading only where every sensor has a
+    // magnetometer.
+    let common_heading = !fused || placed.iter().all(|p| p.series.mag.is_some());
     let opts = ImportOptions {
         calibrate_s: a.calibrate,
         heading,
         global_up,
+        common_heading,
+        origin_s,
     };
     let imp =
         frames_from_orientations(&placed, &opts).map_err(|e| CliError::Usage(e.to_string()))?;

@@ -257,10 +257,7 @@ pub fn imus_in(path: &Path, analog: &AnalogChannels) -> Result<Vec<ImuSeries>, I
 }
 
 fn list(ns: &[u32]) -> String {
-    ns.iter()
-        .map(u32::to_string)
-        .collect::<Vec<_>>()
-        .join(", ")
+    ns.iter().map(u32::to_string).collect::<Vec<_>>().join(", ")
 }
 
 /// The rate of the knots of a piecewise-linear channel (a slower sensor interpolated to the
@@ -442,10 +439,7 @@ mod tests {
         )
         .unwrap_err()
         .to_string();
-        assert!(
-            e.contains("Sensor 5") && e.contains("no z channel"),
-            "{e}"
-        );
+        assert!(e.contains("Sensor 5") && e.contains("no z channel"), "{e}");
         let e = imus_in(
             Path::new("t.c3d"),
             &channels(&["Force.Fz1"], &["N"], vec![vec![1.0; n]]),
