@@ -122,11 +122,17 @@ pub fn trial(data: &[u8]) {
 
 /// A C3D file: points, analog channels, force plates, events, subject parameters.
 pub fn c3d(data: &[u8]) {
-    let _ = stride_lab::formats::c3d::parse_c3d(
+    let Ok(rec) = stride_lab::formats::c3d::parse_c3d(
         Path::new(PATH),
         data,
         stride_lab::formats::c3d::PlateOptions::default(),
-    );
+    ) else {
+        return;
+    };
+    // The IMU channels among its analog channels, and through the hub's fusion.
+    if let Ok(imus) = stride_lab::formats::imu::c3d_imu::imus(&rec) {
+        let _ = stride_host::imu_import::fuse(&imus);
+    }
 }
 
 /// An Xsens MT Manager text export, and the import of its sensor as a pelvis with its own

@@ -54,6 +54,9 @@ pub enum ReplayError {
         "sensor {sensor}: {rate_hz:.1} Hz is below the {MIN_RATE_HZ} Hz the hub's fusion takes"
     )]
     Rate { sensor: String, rate_hz: f64 },
+    /// A sensor whose channels do not have one sample per time.
+    #[error("sensor {sensor}: its channels do not have one sample for each of its {times} times")]
+    Lengths { sensor: String, times: usize },
     /// The sensors do not overlap in time.
     #[error("the sensors' recordings do not overlap in time")]
     NoOverlap,
@@ -133,6 +136,18 @@ pub fn fuse(series: &[ImuSeries]) -> Result<Fused, ReplayError> {
             return Err(ReplayError::Channels {
                 sensor: s.sensor.clone(),
                 missing,
+            });
+        }
+        let n = s.time_s.len();
+        let lengths = [
+            s.acc.as_ref().map(Vec::len),
+            s.gyr.as_ref().map(Vec::len),
+            s.mag.as_ref().map(Vec::len),
+        ];
+        if lengths.iter().flatten().any(|&l| l != n) {
+            return Err(ReplayError::Lengths {
+                sensor: s.sensor.clone(),
+                times: n,
             });
         }
         let rate = s.measured_rate();
