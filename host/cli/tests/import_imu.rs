@@ -377,3 +377,115 @@ fn raw_samples_import_through_the_hubs_fusion_and_follow_opensense() {
         );
     }
 }
+
+/// OpenSense's walk written as an Xsens MVN export (`.mvnx`: each sensor's orientation and free
+/// acceleration per frame, the sensors named by their segments, MVN's calibration poses first)
+/// imports through the MVNX reader to the same joint angles as the MT Manager exports.
+#[test]
+fn an_mvnx_export_of_the_walk_imports_and_follows_opensense() {
+    let Some(dir) = stride_lab::testdata::shared_data("real/opensense_xsens_walk") else {
+        return;
+    };
+    let series = stride_lab::formats::imu::xsens_folder::read(&dir.join("IMUData"), None)
+        .expect("reads the exports");
+    let mappings =
+        stride_msk::opensense::XsensMappings::from_file(&dir.join("myIMUMappings.xml"))
+            .expect("mapping");
+    let mvn_label = |id: &str| {
+        let frame = &mappings
+            .sensors
+            .iter()
+            .find(|(name, _)| name.trim_start_matches('_') == id)
+            .expect("mapped")
+            .1;
+        match frame.as_str() {
+            "pelvis_imu" => "Pelvis",
+            "torso_imu" => "T8",
+            "femur_r_imu" => "RightUpperLeg",
+            "tibia_r_imu" => "RightLowerLeg",
+            "calcn_r_imu" => "RightFoot",
+            "femur_l_imu" => "LeftUpperLeg",
+            "tibia_l_imu" => "LeftLowerLeg",
+            "calcn_l_imu" => "LeftFoot",
+            other => panic!("{other}"),
+        }
+    };
+    let t0 = series.iter().map(|s| s.time_s[0]).fold(f64::MIN, f64::max);
+    let t1 = series
+        .iter()
+        .map(|s| s.time_s[s.time_s.len() - 1])
+        .fold(f64::MAX, f64::min);
+    let n = ((t1 - t0) * 100.0).floor() as usize;
+    let mut xml = String::from(
+        "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<mvnx version=\"4\">\n<subject label=\"opensense\" frameRate=\"100\">\n<sensors>\n",
+    );
+    for s in &series {
+        xml += &format!("<sensor label=\"{}\"/>\n", mvn_label(&s.sensor));
+    }
+    xml += "</sensors>\n<frames>\n<frame time=\"0\" index=\"\" type=\"identity\"></frame>\n";
+    for k in 0..n {
+        let (mut q, mut a) = (String::new(), String::new());
+        for s in &series {
+            let j = s.time_s.partition_point(|t| *t < t0 - 1e-6) + k;
+            let o = s.orientation.as_ref().expect("orientation")[j];
+            let r = nalgebra::UnitQuaternion::from_quaternion(nalgebra::Quaternion::new(
+                o[0], o[1], o[2], o[3],
+            ));
+            let f = s.acc.as_ref().expect("acc")[j];
+            let free = r * nalgebra::Vector3::new(f[0], f[1], f[2])
+                - nalgebra::Vector3::new(0.0, 0.0, 9.80665);
+            q += &format!("{} {} {} {} ", o[0], o[1], o[2], o[3]);
+            a += &format!("{} {} {} ", free.x, free.y, free.z);
+        }
+        xml += &format!(
+            "<frame time=\"{}\" index=\"{k}\" type=\"normal\">\n<sensorFreeAcceleration>{a}</sensorFreeAcceleration>\n<sensorOrientation>{q}</sensorOrientation>\n</frame>\n",
+            k * 10
+        );
+    }
+    xml += "</frames>\n</subject>\n</mvnx>\n";
+    let path = scratch("import-imu", "walk.mvnx");
+    std::fs::write(&path, xml).expect("writes the MVNX");
+    let rec = scratch("import-imu", "mvnx.rec");
+    let out = scratch("import-imu", "mvnx-analysis");
+    let _ = std::fs::remove_file(&rec);
+    let _ = std::fs::remove_dir_all(&out);
+    let imported = succeeded(
+        &stride()
+            .args(["import", "imu"])
+            .arg(&path)
+            .arg("--placer")
+            .arg(dir.join("myIMUPlacer_Setup.xml"))
+            .args(["--height", "1.8", "--mass", "75.3", "-o"])
+            .arg(&rec)
+            .output()
+            .expect("runs"),
+    );
+    assert!(imported.contains("from 8 sensors"), "{imported}");
+    assert!(!imported.contains("fused by the hub"), "{imported}");
+    succeeded(
+        &stride()
+            .arg("analyze")
+            .arg(&rec)
+            .arg("--out")
+            .arg(&out)
+            .output()
+            .expect("runs"),
+    );
+    let ours = Table::read(out.join("model_coordinates.mot")).expect("coordinates");
+    let reference = Table::read(
+        dir.join("reference/IKResults_full_trial/ik_MT_012005D6_009-001_orientations.mot"),
+    )
+    .expect("OpenSense IK");
+    for (column, sign) in [
+        ("hip_flexion_r", 1.0),
+        ("knee_angle_r", -1.0),
+        ("knee_angle_l", -1.0),
+        ("ankle_angle_l", 1.0),
+    ] {
+        let (rho, rmsd) = agreement(&ours, &reference, column, sign, (5.0, 24.0));
+        assert!(
+            rho >= 0.97 && rmsd <= 4.0,
+            "{column}: ρ {rho:.3}, RMSD {rmsd:.2}°"
+        );
+    }
+}

@@ -22,7 +22,7 @@ pub struct Target {
 }
 
 /// Every target.
-pub const TARGETS: [Target; 9] = [
+pub const TARGETS: [Target; 10] = [
     Target {
         name: "stream_decoder",
         seeds: &["bin"],
@@ -67,6 +67,11 @@ pub const TARGETS: [Target; 9] = [
         name: "xsens_mt",
         seeds: &["txt"],
         run: xsens_mt,
+    },
+    Target {
+        name: "mvnx",
+        seeds: &["mvnx"],
+        run: mvnx,
     },
 ];
 
@@ -133,6 +138,11 @@ pub fn c3d(data: &[u8]) {
     if let Ok(imus) = stride_lab::formats::imu::c3d_imu::imus(&rec) {
         let _ = stride_host::imu_import::fuse(&imus);
     }
+}
+
+/// An Xsens MVN export (a streaming XML reader).
+pub fn mvnx(data: &[u8]) {
+    let _ = stride_lab::formats::imu::mvnx::parse(Path::new(PATH), data);
 }
 
 /// An Xsens MT Manager text export, and the import of its sensor as a pelvis with its own

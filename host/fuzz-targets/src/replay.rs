@@ -77,6 +77,7 @@ fn made(name: &str) -> Vec<(String, Vec<u8>)> {
             .map(|(k, b)| (format!("simulated recording {k}"), b))
             .collect(),
         "bvh" => vec![("two joints".into(), TWO_JOINTS.as_bytes().to_vec())],
+        "mvnx" => vec![("two sensors, three frames".into(), MVNX.as_bytes().to_vec())],
         _ => Vec::new(),
     }
 }
@@ -113,6 +114,8 @@ fn sim_stream() -> Vec<u8> {
 }
 
 const TWO_JOINTS: &str = "HIERARCHY\nROOT Hips\n{\n  OFFSET 0 0 0\n  CHANNELS 6 Xposition Yposition Zposition Zrotation Xrotation Yrotation\n  JOINT RightHip\n  {\n    OFFSET -10 0 0\n    CHANNELS 3 Zrotation Xrotation Yrotation\n    End Site\n    {\n      OFFSET 0 -40 0\n    }\n  }\n}\nMOTION\nFrames: 2\nFrame Time: 0.0166667\n0 90 0 0 0 0 10 20 30\n1 90 0 5 0 0 15 25 35\n";
+
+const MVNX: &str = "<?xml version=\"1.0\"?>\n<mvnx version=\"4\"><subject frameRate=\"100\"><segments><segment label=\"Pelvis\"/></segments><sensors><sensor label=\"Pelvis\"/><sensor label=\"T8\"/></sensors><frames><frame type=\"tpose\"><orientation>1 0 0 0</orientation></frame><frame time=\"0\" index=\"0\" type=\"normal\"><orientation>1 0 0 0</orientation><sensorFreeAcceleration>0 0 0 1 0 0</sensorFreeAcceleration><sensorMagneticField>0.3 0 -0.4 0 0.3 -0.4</sensorMagneticField><sensorOrientation>1 0 0 0 0.7071 0 0 0.7071</sensorOrientation></frame><frame time=\"10\" index=\"1\" type=\"normal\"><orientation>1 0 0 0</orientation><sensorFreeAcceleration>0 0 0 1 0 0</sensorFreeAcceleration><sensorMagneticField>0.3 0 -0.4 0 0.3 -0.4</sensorMagneticField><sensorOrientation>1 0 0 0 0.7071 0 0 0.7071</sensorOrientation></frame></frames></subject></mvnx>\n";
 
 /// A small, fast, deterministic generator (xorshift64*).
 pub struct Rng(u64);

@@ -13,11 +13,28 @@ pub struct Placed {
     pub series: ImuSeries,
 }
 
-/// The segment a model frame (`pelvis_imu`, `calcn_r_imu`) or a stride segment name stands for.
+/// The segment a model frame (`pelvis_imu`, `calcn_r_imu`), a stride segment name
+/// (`right_upper_leg`) or an Xsens MVN segment label (`RightUpperLeg`, `T8`) stands for.
 pub fn segment_of_frame(frame: &str) -> Option<Segment> {
     let name = frame.trim();
     if let Some(s) = Segment::ALL.into_iter().find(|s| s.name() == name) {
         return Some(s);
+    }
+    // MVN's labels are stride's names in CamelCase; its sensor on the sternum rides T8.
+    if name == "T8" {
+        return Some(Segment::Sternum);
+    }
+    if name.starts_with(|c: char| c.is_ascii_uppercase()) && !name.contains('_') {
+        let mut snake = String::new();
+        for (i, c) in name.chars().enumerate() {
+            if c.is_ascii_uppercase() && i > 0 {
+                snake.push('_');
+            }
+            snake.push(c.to_ascii_lowercase());
+        }
+        if let Some(s) = Segment::ALL.into_iter().find(|s| s.name() == snake) {
+            return Some(s);
+        }
     }
     let body = name.strip_suffix("_imu").unwrap_or(name);
     use Segment::*;
@@ -57,5 +74,9 @@ mod tests {
             Some(Segment::RightLowerLeg)
         );
         assert_eq!(segment_of_frame("wing_imu"), None);
+        assert_eq!(segment_of_frame("RightUpperLeg"), Some(Segment::RightUpperLeg));
+        assert_eq!(segment_of_frame("T8"), Some(Segment::Sternum));
+        assert_eq!(segment_of_frame("Pelvis"), Some(Segment::Pelvis));
+        assert_eq!(segment_of_frame("RightToe"), None);
     }
 }

@@ -1,7 +1,8 @@
 //! `stride bench analyze …`: timing figures for the musculoskeletal analysis; `stride bench
 //! qemu`: how fast the hub firmware runs under QEMU against the simulated sensor bus; `stride
-//! bench opensense` ([`super::bench_opensense`]): stride's orientation fit against OpenSense's
-//! (not tests).
+//! bench opensense` ([`super::bench_opensense`]): stride's orientation fit against OpenSense's;
+//! `stride bench replay` ([`super::bench_replay`]): raw samples through the hub's fusion (not
+//! tests).
 
 use super::analyze::{run_analysis, Args as AnalyzeArgs};
 use super::{values, CliError};
@@ -33,6 +34,11 @@ pub enum What {
     /// Example: stride bench opensense ../shared/data/real/opensense_xsens_walk --runs 3
     #[cfg(feature = "eval")]
     Opensense(super::bench_opensense::BenchOpenSense),
+    /// Time the replay of raw IMU samples through the hub's fusion in process (what `stride
+    /// import imu` and `stride eval imu` run), against real time.
+    ///
+    /// Example: stride bench replay --sensors 17 --rate 1000 --seconds 60
+    Replay(super::bench_replay::BenchReplay),
 }
 
 #[cfg(feature = "sim")]
@@ -157,6 +163,7 @@ pub fn run(a: Args) -> Result<(), CliError> {
         What::Qemu(q) => return bench_qemu(&q),
         #[cfg(feature = "eval")]
         What::Opensense(o) => return super::bench_opensense::run(&o),
+        What::Replay(r) => return super::bench_replay::run(&r),
     };
     let reps = b.repeat.max(1);
     let mut best1 = None::<(f64, f64, f64, f64, usize)>;

@@ -9,6 +9,7 @@ pub mod analyze;
 pub mod bench;
 #[cfg(feature = "eval")]
 pub mod bench_opensense;
+pub mod bench_replay;
 pub mod convert;
 pub mod decode;
 #[cfg(feature = "sim")]

@@ -12,18 +12,25 @@ use stride_core::protocol::{DeviceInfo, PROTOCOL_VERSION};
 use stride_host::imu_import::{
     frames_from_orientations, fuse, segment_of_frame, Heading, ImportOptions, Placed,
 };
-use stride_lab::formats::imu::{c3d_imu, csv_map, opensense_sto, xsens_folder};
+use stride_lab::formats::imu::{c3d_imu, csv_map, mvnx, opensense_sto, xsens_folder};
 use stride_msk::opensense::{Axis, PlacerSettings, XsensMappings};
 
 /// Import a real IMU recording: a folder of Xsens MT Manager text exports of one trial (one
-/// `<trial>_<sensor>.txt` per sensor, with an orientation: Quat, Mat or Euler columns), or an
-/// OpenSense orientations file (`*_orientations.sto`, one IMU frame per column; orientations
-/// only, so the segments' accelerations are left zero).
+/// `<trial>_<sensor>.txt` per sensor), an OpenSense orientations file (`*_orientations.sto`,
+/// one IMU frame per column; orientations only, so the segments' accelerations are left zero),
+/// the IMU channels of a C3D (`Sensor 3 Acc.ACCX3`, `Sensor 3 Gyro.GYROX3`…, as Vicon Nexus
+/// stores Delsys Trigno sensors), a CSV with a sensor map (--map: each sensor's columns and
+/// units), or an Xsens MVN export (.mvnx: each sensor's orientation, free acceleration and
+/// field; its sensors named by their segments).
+///
+/// A source without an orientation of its own (or any, with --fuse) goes through the hub's own
+/// fusion at its own rate; without a magnetometer each sensor's heading is found from the gait.
 ///
 /// Each sensor is given to a segment by an OpenSense XsensDataReaderSettings file (`--mapping`:
 /// the trial prefix and each sensor's model frame, `pelvis_imu`, `femur_r_imu`, `calcn_l_imu`…)
 /// or by `--sensor ID=SEGMENT` (a model frame or a stride segment name: pelvis, sternum,
-/// right_upper_leg, right_lower_leg, right_foot, …). A pelvis sensor is needed; segments
+/// right_upper_leg, right_lower_leg, right_foot, …); sensors named so (an OpenSense file's
+/// columns, a sensor map's or an MVNX's names) need neither. A pelvis sensor is needed; segments
 /// without a sensor move with their nearest sensed parent.
 ///
 /// The subject stands in an N-pose for the first --calibrate seconds; which way they face is
@@ -37,6 +44,8 @@ use stride_msk::opensense::{Axis, PlacerSettings, XsensMappings};
 ///       --height 1.80 --mass 75 -o walk.rec
 ///   stride import imu IMUData --sensor 00B42279=pelvis --sensor 00B4227C=right_upper_leg \
 ///       --heading pelvis:z --height 1.8 -o walk.rec
+///   stride import imu walk.csv --map walk_map.toml --heading pelvis:-z --height 1.7 -o walk.rec
+///   stride import imu walk.mvnx --heading pelvis:x --height 1.7 -o walk.rec
 ///
 /// Exit codes: 0 imported; 1 a file could not be read or written (the output exists already);
 /// 2 bad usage (a sensor or heading that cannot be used); 3 a file is not valid IMU data (the
@@ -45,7 +54,7 @@ use stride_msk::opensense::{Axis, PlacerSettings, XsensMappings};
 #[command(verbatim_doc_comment)]
 pub struct ImuArgs {
     /// The folder of MT Manager exports, an OpenSense orientations .sto, a C3D with IMU
-    /// channels, or a CSV (with --map).
+    /// channels, a CSV (with --map), or an Xsens MVN export (.mvnx).
     pub source: PathBuf,
     /// The sensor map of a CSV source (TOML: each sensor's columns and units).
     #[arg(long)]
@@ -184,6 +193,8 @@ enum Source {
     C3d,
     /// A CSV with a sensor map.
     Csv,
+    /// An Xsens MVN export.
+    Mvnx,
 }
 
 impl Source {
@@ -196,6 +207,7 @@ impl Source {
             Some("sto") => Source::Sto,
             Some("c3d") => Source::C3d,
             Some("csv") => Source::Csv,
+            Some("mvnx") => Source::Mvnx,
             _ => Source::XsensFolder,
         }
     }
@@ -207,6 +219,7 @@ impl Source {
             Source::Sto => "opensense-sto",
             Source::C3d => "c3d-imu",
             Source::Csv => "csv-imu",
+            Source::Mvnx => "xsens-mvnx",
         }
     }
     fn described(self) -> &'static str {
@@ -215,6 +228,7 @@ impl Source {
             Source::Sto => "an OpenSense orientations file",
             Source::C3d => "a C3D's IMU channels",
             Source::Csv => "a CSV with a sensor map",
+            Source::Mvnx => "an Xsens MVN export",
         }
     }
 }
@@ -226,6 +240,7 @@ pub fn run(a: ImuArgs) -> Result<(), CliError> {
         Source::Sto => Files::new().input("the orientations file", &a.source),
         Source::C3d => Files::new().input("the C3D file", &a.source),
         Source::Csv => Files::new().input("the CSV file", &a.source),
+        Source::Mvnx => Files::new().input("the MVNX file", &a.source),
     };
     files
         .input_opt("--mapping", a.mapping.as_ref())
@@ -235,7 +250,7 @@ pub fn run(a: ImuArgs) -> Result<(), CliError> {
         .check()?;
     if source == Source::XsensFolder && !a.source.is_dir() {
         return Err(CliError::Failed(format!(
-            "{}: not a folder (of MT Manager exports), an orientations .sto, a .c3d nor a .csv",
+            "{}: not a folder (of MT Manager exports), an orientations .sto, a .c3d, a .csv nor a .mvnx",
             a.source.display()
         )));
     }
@@ -257,6 +272,7 @@ pub fn run(a: ImuArgs) -> Result<(), CliError> {
     let series = match source {
         Source::Sto => opensense_sto::read(&a.source).map_err(read_error)?,
         Source::C3d => c3d_imu::read(&a.source).map_err(read_error)?,
+        Source::Mvnx => mvnx::read(&a.source).map_err(read_error)?.sensors,
         Source::Csv => {
             let map = a.map.as_deref().ok_or_else(|| {
                 CliError::Usage(format!(
@@ -282,7 +298,7 @@ pub fn run(a: ImuArgs) -> Result<(), CliError> {
         for s in &series {
             match segment_of_frame(&s.sensor) {
                 Some(segment) => places.push((s.sensor.clone(), segment, "its name".into())),
-                None if source == Source::Sto || source == Source::Csv => {
+                None if matches!(source, Source::Sto | Source::Csv | Source::Mvnx) => {
                     return Err(CliError::Usage(format!(
                         "{}: sensor {:?} is no segment stride knows; give --sensor {}=SEGMENT",
                         a.source.display(),

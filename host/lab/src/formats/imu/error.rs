@@ -36,6 +36,13 @@ pub enum ImuFileError {
     /// Channels of a recording that do not make up the sensors they name.
     #[error("{}: {message}", path.display())]
     Channels { path: PathBuf, message: String },
+    /// An XML file (an MVNX export) that is not what it should be, at a byte offset.
+    #[error("{} (byte {offset}): {message}", path.display())]
+    Xml {
+        path: PathBuf,
+        offset: u64,
+        message: String,
+    },
     /// A C3D file that cannot be read.
     #[error(transparent)]
     C3d(#[from] crate::formats::c3d::C3dError),

@@ -4,6 +4,8 @@
 //!
 //! - [`series`]: one sensor's samples (acc, gyro, mag, the source's own orientation);
 //! - [`c3d_imu`]: IMU channels among a C3D file's analog channels (Delsys Trigno in Vicon Nexus);
+//! - [`mvnx`]: Xsens MVN exports (sensor orientation, free acceleration, field; segment
+//!   orientations as a reference), read as a stream;
 //! - [`xsens_mt`]: Xsens MT Manager text exports, one file per sensor;
 //! - [`xsens_folder`]: a folder of MT Manager exports of one trial, by its common prefix;
 //! - [`csv_map`]: a CSV of any system, with a sensor map (TOML) naming its columns;
@@ -15,6 +17,7 @@ pub mod axis;
 pub mod c3d_imu;
 pub mod csv_map;
 pub mod error;
+pub mod mvnx;
 pub mod opensense_sto;
 pub mod series;
 pub mod xsens_folder;
