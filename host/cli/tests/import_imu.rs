@@ -290,11 +290,11 @@ fn raw_samples_import_through_the_hubs_fusion_and_follow_opensense() {
             ))
         };
         let mut cols: Vec<Vec<f64>> = vec![Vec::new(); 6];
-        for k in k0..k0 + n {
+        for (k, f) in acc.iter().enumerate().skip(k0).take(n) {
             let (a, b) = (k.saturating_sub(1).max(k0), (k + 1).min(k0 + n - 1));
             let w = (rot(a).inverse() * rot(b)).scaled_axis() / ((b - a) as f64 / 100.0);
             for i in 0..3 {
-                cols[i].push(acc[k][i]);
+                cols[i].push(f[i]);
                 cols[3 + i].push(w[i]);
             }
         }
@@ -388,9 +388,8 @@ fn an_mvnx_export_of_the_walk_imports_and_follows_opensense() {
     };
     let series = stride_lab::formats::imu::xsens_folder::read(&dir.join("IMUData"), None)
         .expect("reads the exports");
-    let mappings =
-        stride_msk::opensense::XsensMappings::from_file(&dir.join("myIMUMappings.xml"))
-            .expect("mapping");
+    let mappings = stride_msk::opensense::XsensMappings::from_file(&dir.join("myIMUMappings.xml"))
+        .expect("mapping");
     let mvn_label = |id: &str| {
         let frame = &mappings
             .sensors

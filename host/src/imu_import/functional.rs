@@ -172,7 +172,8 @@ fn flexion_axis(s: &ImuSeries, up: &[V]) -> Result<V, FunctionalError> {
     let mean_up = up.iter().sum::<V>().normalize();
     let j: V = eig.eigenvectors.column(i).into_owned();
     let j = j - mean_up * j.dot(&mean_up);
-    if !(j.norm() > 1e-6) || !(eig.eigenvalues[i] > 1e-9) {
+    let turns = j.norm() > 1e-6 && eig.eigenvalues[i] > 1e-9;
+    if !turns {
         return Err(FunctionalError::Still(s.sensor.clone()));
     }
     Ok(j.normalize())

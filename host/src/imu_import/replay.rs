@@ -152,7 +152,8 @@ pub fn fuse(series: &[ImuSeries]) -> Result<Fused, ReplayError> {
         }
         let rate = s.measured_rate();
         // A rounding of the time stamps is no slower rate.
-        if !(rate >= MIN_RATE_HZ * (1.0 - 1e-6)) {
+        let fast_enough = rate >= MIN_RATE_HZ * (1.0 - 1e-6);
+        if !fast_enough {
             return Err(ReplayError::Rate {
                 sensor: s.sensor.clone(),
                 rate_hz: rate,
@@ -169,7 +170,8 @@ pub fn fuse(series: &[ImuSeries]) -> Result<Fused, ReplayError> {
         .iter()
         .map(|s| s.time_s[s.time_s.len() - 1])
         .fold(f64::INFINITY, f64::min);
-    if series.is_empty() || !(end > start) {
+    let overlap = end > start;
+    if series.is_empty() || !overlap {
         return Err(ReplayError::NoOverlap);
     }
     let fastest = series
@@ -233,8 +235,7 @@ pub fn fuse(series: &[ImuSeries]) -> Result<Fused, ReplayError> {
         // Hub time from the first tick, µs (the hub's clock starts at its own zero).
         set.t_us = ((t - ticks[0]) * 1e6).round() as u64;
         set.present = 0;
-        let mut physical: Vec<([f64; 3], [f64; 3], Option<[f64; 3]>)> =
-            Vec::with_capacity(series.len());
+        let mut mags: Vec<Option<[f64; 3]>> = Vec::with_capacity(series.len());
         for (i, s) in series.iter().enumerate() {
             let acc = at(&s.time_s, s.acc.as_deref().unwrap_or_default(), t);
             let gyr = at(&s.time_s, s.gyr.as_deref().unwrap_or_default(), t);
@@ -253,7 +254,7 @@ pub fn fuse(series: &[ImuSeries]) -> Result<Fused, ReplayError> {
             };
             saturated += usize::from(sat);
             set.present |= 1 << i;
-            physical.push((acc, gyr, mag));
+            mags.push(mag);
         }
         let Some(frame) = pipeline.push(&set) else {
             continue;
@@ -295,7 +296,7 @@ pub fn fuse(series: &[ImuSeries]) -> Result<Fused, ReplayError> {
             if let Some(v) = o.gyr.as_mut() {
                 v.push([w.x, w.y, w.z].map(f64::from));
             }
-            if let (Some(v), Some(m)) = (o.mag.as_mut(), physical[i].2) {
+            if let (Some(v), Some(m)) = (o.mag.as_mut(), mags[i]) {
                 v.push(m);
             }
         }

@@ -74,7 +74,10 @@ mod tests {
             Some(Segment::RightLowerLeg)
         );
         assert_eq!(segment_of_frame("wing_imu"), None);
-        assert_eq!(segment_of_frame("RightUpperLeg"), Some(Segment::RightUpperLeg));
+        assert_eq!(
+            segment_of_frame("RightUpperLeg"),
+            Some(Segment::RightUpperLeg)
+        );
         assert_eq!(segment_of_frame("T8"), Some(Segment::Sternum));
         assert_eq!(segment_of_frame("Pelvis"), Some(Segment::Pelvis));
         assert_eq!(segment_of_frame("RightToe"), None);

@@ -110,6 +110,9 @@ pub struct TrialImuReport {
     pub warnings: Vec<String>,
 }
 
+/// A reference curve and the IMUs' estimate of it, on the reference's times.
+type CurvePair = (Vec<f64>, Vec<f64>);
+
 /// A segment from a trial file's name for it: the trial's segment keys (`left_shank`), stride's
 /// names (`left_lower_leg`) or a model frame (`tibia_l_imu`).
 pub fn segment_named(name: &str) -> Option<Segment> {
@@ -313,24 +316,17 @@ pub fn evaluate_trial_imus(path: &Path) -> Result<TrialImuReport, EvalError> {
             (lag, score(lag))
         })
         .collect();
-    let (k_best, &(lag_best, Some(score_best))) = grid
+    let (k_best, lag_best, score_best) = grid
         .iter()
         .enumerate()
-        .filter(|(_, g)| g.1.is_some())
-        .max_by(|a, b| {
-            a.1 .1
-                .unwrap_or(f64::MIN)
-                .total_cmp(&b.1 .1.unwrap_or(f64::MIN))
-        })
+        .filter_map(|(k, (lag, score))| score.map(|v| (k, *lag, v)))
+        .max_by(|a, b| a.2.total_cmp(&b.2))
         .ok_or_else(|| EvalError::ImuReference {
             folder: trial.path.clone(),
             message: format!(
                 "the IMUs' recording does not overlap the markers' within ±{MAX_LAG_S} s"
             ),
-        })?
-    else {
-        unreachable!("filtered to scored lags")
-    };
+        })?;
     let neighbour = |k: Option<usize>| k.and_then(|k| grid.get(k)).and_then(|g| g.1);
     let time_offset_s = match (
         neighbour(k_best.checked_sub(1)),
@@ -473,7 +469,7 @@ pub fn evaluate_trial_imus(path: &Path) -> Result<TrialImuReport, EvalError> {
         ));
     }
     let mut inclinations = Vec::new();
-    let mut by_kind: BTreeMap<&str, Vec<(Vec<f64>, Vec<f64>)>> = BTreeMap::new();
+    let mut by_kind: BTreeMap<&str, Vec<CurvePair>> = BTreeMap::new();
     for (sensor, (seg, t, incl)) in &incl_of {
         let r: Vec<Option<f64>> = reference[seg].iter().map(|x| Some(x.0)).collect();
         let (m, e, offset) = paired(&t_ref, &r, t, incl, relative);

@@ -87,17 +87,11 @@ pub fn best_lag(
             (lag, rho_at(lag))
         })
         .collect();
-    let (best, &(lag, Some((rho, samples)))) = grid
+    let (best, lag, rho, samples) = grid
         .iter()
         .enumerate()
-        .filter(|(_, (_, r))| r.is_some())
-        .max_by(|a, b| {
-            let r = |x: &(usize, &(f64, Option<(f64, usize)>))| x.1 .1.map_or(f64::MIN, |v| v.0);
-            r(a).total_cmp(&r(b))
-        })?
-    else {
-        return None;
-    };
+        .filter_map(|(i, (lag, r))| r.map(|(rho, n)| (i, *lag, rho, n)))
+        .max_by(|a, b| a.2.total_cmp(&b.2))?;
     // A parabola through the neighbours puts the peak between grid points.
     let neighbour = |i: Option<usize>| i.and_then(|i| grid.get(i)).and_then(|g| g.1).map(|v| v.0);
     let lag_s = match (neighbour(best.checked_sub(1)), neighbour(Some(best + 1))) {

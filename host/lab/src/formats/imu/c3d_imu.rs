@@ -66,7 +66,7 @@ fn parse_label(label: &str) -> Option<(u32, Quantity, usize)> {
     .filter_map(|(k, q)| up.rfind(k).map(|at| (at + k.len(), q)))
     .max_by_key(|(end, _)| *end)?;
     let (end, quantity) = found;
-    let rest = up[end..].trim_start_matches(|c: char| c == ' ' || c == '_' || c == '.');
+    let rest = up[end..].trim_start_matches([' ', '_', '.']);
     let axis = match rest.chars().next()? {
         'X' => 0,
         'Y' => 1,
