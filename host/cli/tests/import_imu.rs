@@ -55,6 +55,41 @@ fn agreement(
     (cov / (vx * vy).sqrt(), rmsd)
 }
 
+/// `stride analyze` on the recording `rec` (into `out`), and its hip, knee and ankle flexion
+/// against OpenSense's IMU IK of the same walk (5–24 s): ρ ≥ 0.97 and RMSD ≤ 4° each. The
+/// built-in model flexes its knee negative, Rajagopal's positive.
+fn analysis_follows_opensense(dir: &std::path::Path, rec: &std::path::Path, out: &std::path::Path) {
+    succeeded(
+        &stride()
+            .arg("analyze")
+            .arg(rec)
+            .arg("--out")
+            .arg(out)
+            .output()
+            .expect("runs"),
+    );
+    let ours = Table::read(out.join("model_coordinates.mot")).expect("coordinates");
+    let reference = Table::read(
+        dir.join("reference/IKResults_full_trial/ik_MT_012005D6_009-001_orientations.mot"),
+    )
+    .expect("OpenSense IK");
+    for (column, sign) in [
+        ("hip_flexion_r", 1.0),
+        ("hip_flexion_l", 1.0),
+        ("knee_angle_r", -1.0),
+        ("knee_angle_l", -1.0),
+        ("ankle_angle_r", 1.0),
+        ("ankle_angle_l", 1.0),
+    ] {
+        let (rho, rmsd) = agreement(&ours, &reference, column, sign, (5.0, 24.0));
+        assert!(
+            rho >= 0.97 && rmsd <= 4.0,
+            "{}: {column}: ρ {rho:.3}, RMSD {rmsd:.2}°",
+            rec.display()
+        );
+    }
+}
+
 #[test]
 fn an_xsens_walk_imports_and_its_joint_angles_follow_opensense() {
     let Some(dir) = stride_lab::testdata::shared_data("real/opensense_xsens_walk") else {
@@ -89,35 +124,7 @@ fn an_xsens_walk_imports_and_its_joint_angles_follow_opensense() {
         imported.contains("no gyroscope in the source"),
         "{imported}"
     );
-    succeeded(
-        &stride()
-            .arg("analyze")
-            .arg(&rec)
-            .arg("--out")
-            .arg(&out)
-            .output()
-            .expect("runs"),
-    );
-    let ours = Table::read(out.join("model_coordinates.mot")).expect("coordinates");
-    let reference = Table::read(
-        dir.join("reference/IKResults_full_trial/ik_MT_012005D6_009-001_orientations.mot"),
-    )
-    .expect("OpenSense IK");
-    // The walk (5–24 s). The built-in model flexes its knee negative, Rajagopal's positive.
-    for (column, sign) in [
-        ("hip_flexion_r", 1.0),
-        ("hip_flexion_l", 1.0),
-        ("knee_angle_r", -1.0),
-        ("knee_angle_l", -1.0),
-        ("ankle_angle_r", 1.0),
-        ("ankle_angle_l", 1.0),
-    ] {
-        let (rho, rmsd) = agreement(&ours, &reference, column, sign, (5.0, 24.0));
-        assert!(
-            rho >= 0.97 && rmsd <= 4.0,
-            "{column}: ρ {rho:.3}, RMSD {rmsd:.2}°"
-        );
-    }
+    analysis_follows_opensense(&dir, &rec, &out);
 }
 
 #[test]
@@ -346,36 +353,7 @@ fn raw_samples_import_through_the_hubs_fusion_and_follow_opensense() {
         7,
         "{imported}"
     );
-    succeeded(
-        &stride()
-            .arg("analyze")
-            .arg(&rec)
-            .arg("--out")
-            .arg(&out)
-            .output()
-            .expect("runs"),
-    );
-    let ours = Table::read(out.join("model_coordinates.mot")).expect("coordinates");
-    let reference = Table::read(
-        dir.join("reference/IKResults_full_trial/ik_MT_012005D6_009-001_orientations.mot"),
-    )
-    .expect("OpenSense IK");
-    for (column, sign) in [
-        ("hip_flexion_r", 1.0),
-        ("hip_flexion_l", 1.0),
-        ("knee_angle_r", -1.0),
-        ("knee_angle_l", -1.0),
-        ("ankle_angle_r", 1.0),
-        ("ankle_angle_l", 1.0),
-    ] {
-        // Measured (session 15): ρ 0.970–0.990, RMSD 1.6–3.6° — as close to OpenSense as the
-        // import of Xsens' own orientations.
-        let (rho, rmsd) = agreement(&ours, &reference, column, sign, (5.0, 24.0));
-        assert!(
-            rho >= 0.97 && rmsd <= 4.0,
-            "{column}: ρ {rho:.3}, RMSD {rmsd:.2}°"
-        );
-    }
+    analysis_follows_opensense(&dir, &rec, &out);
 }
 
 /// OpenSense's walk written as an Xsens MVN export (`.mvnx`: each sensor's orientation and free
@@ -461,30 +439,5 @@ fn an_mvnx_export_of_the_walk_imports_and_follows_opensense() {
     );
     assert!(imported.contains("from 8 sensors"), "{imported}");
     assert!(!imported.contains("fused by the hub"), "{imported}");
-    succeeded(
-        &stride()
-            .arg("analyze")
-            .arg(&rec)
-            .arg("--out")
-            .arg(&out)
-            .output()
-            .expect("runs"),
-    );
-    let ours = Table::read(out.join("model_coordinates.mot")).expect("coordinates");
-    let reference = Table::read(
-        dir.join("reference/IKResults_full_trial/ik_MT_012005D6_009-001_orientations.mot"),
-    )
-    .expect("OpenSense IK");
-    for (column, sign) in [
-        ("hip_flexion_r", 1.0),
-        ("knee_angle_r", -1.0),
-        ("knee_angle_l", -1.0),
-        ("ankle_angle_l", 1.0),
-    ] {
-        let (rho, rmsd) = agreement(&ours, &reference, column, sign, (5.0, 24.0));
-        assert!(
-            rho >= 0.97 && rmsd <= 4.0,
-            "{column}: ρ {rho:.3}, RMSD {rmsd:.2}°"
-        );
-    }
+    analysis_follows_opensense(&dir, &rec, &out);
 }

@@ -147,15 +147,6 @@ fn depth(s: Segment) -> usize {
     std::iter::successors(Some(s), |s| s.parent()).count() - 1
 }
 
-/// A thigh, shank or foot: a segment that swings about a lateral flexion axis in walking.
-fn is_leg(s: Segment) -> bool {
-    use Segment::*;
-    matches!(
-        s,
-        RightUpperLeg | RightLowerLeg | RightFoot | LeftUpperLeg | LeftLowerLeg | LeftFoot
-    )
-}
-
 /// Each sensor's turn about up onto the heading sensor's global frame, found from the gait
 /// ([`super::heading`]), with what was found.
 #[allow(clippy::too_many_arguments)]
@@ -222,7 +213,8 @@ fn gait_headings(
             rate,
         );
         let seg = placed[i].segment;
-        let leg = is_leg(seg);
+        // A thigh, shank or foot swings about a lateral flexion axis in walking.
+        let leg = seg.is_leg();
         let series = ImuSeries {
             orientation: Some(
                 sampled[i]

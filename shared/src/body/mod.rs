@@ -54,6 +54,19 @@ impl Segment {
         self as usize
     }
 
+    /// A thigh, shank or foot.
+    pub const fn is_leg(self) -> bool {
+        matches!(
+            self,
+            Segment::RightUpperLeg
+                | Segment::RightLowerLeg
+                | Segment::RightFoot
+                | Segment::LeftUpperLeg
+                | Segment::LeftLowerLeg
+                | Segment::LeftFoot
+        )
+    }
+
     pub fn from_index(i: usize) -> Option<Segment> {
         Segment::ALL.get(i).copied()
     }

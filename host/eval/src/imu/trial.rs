@@ -36,16 +36,12 @@ use stride_sim::imu::Motion;
 pub const MAX_LAG_S: f64 = 0.5;
 /// The lag grid, s (refined between grid points by a parabola).
 const LAG_STEP_S: f64 = 0.005;
-/// Segments a lower-limb IMU may sit on.
-const LEG_SEGMENTS: [Segment; 7] = [
-    Segment::Pelvis,
-    Segment::RightUpperLeg,
-    Segment::RightLowerLeg,
-    Segment::RightFoot,
-    Segment::LeftUpperLeg,
-    Segment::LeftLowerLeg,
-    Segment::LeftFoot,
-];
+/// Segments a lower-limb IMU may sit on: the pelvis and the legs.
+fn leg_segments() -> impl Iterator<Item = Segment> {
+    Segment::ALL
+        .into_iter()
+        .filter(|s| *s == Segment::Pelvis || s.is_leg())
+}
 
 /// Where one sensor was found.
 #[derive(Clone, Debug, PartialEq)]
@@ -234,9 +230,8 @@ pub fn evaluate_trial_imus(path: &Path) -> Result<TrialImuReport, EvalError> {
         .copied()
         .filter(|t| (t0..=t1).contains(t))
         .collect();
-    let reference: BTreeMap<Segment, Vec<(f64, f64)>> = LEG_SEGMENTS
-        .iter()
-        .map(|&s| {
+    let reference: BTreeMap<Segment, Vec<(f64, f64)>> = leg_segments()
+        .map(|s| {
             (
                 s,
                 t_ref
@@ -302,9 +297,8 @@ pub fn evaluate_trial_imus(path: &Path) -> Result<TrialImuReport, EvalError> {
         for i in 0..fused.series.len() {
             // Every segment, whatever the trial gives: the clock is found from the motion alone,
             // so a placement given wrongly shows against it.
-            total += LEG_SEGMENTS
-                .iter()
-                .filter_map(|&seg| rho(i, seg, lag))
+            total += leg_segments()
+                .filter_map(|seg| rho(i, seg, lag))
                 .fold(None, |m: Option<f64>, r| Some(m.map_or(r, |m| m.max(r))))?;
         }
         Some(total / fused.series.len() as f64)
@@ -337,9 +331,8 @@ pub fn evaluate_trial_imus(path: &Path) -> Result<TrialImuReport, EvalError> {
     };
     let mut placements = Vec::new();
     for (i, s) in fused.series.iter().enumerate() {
-        let fits: Vec<(Segment, f64)> = LEG_SEGMENTS
-            .iter()
-            .filter_map(|&seg| rho(i, seg, time_offset_s).map(|r| (seg, r)))
+        let fits: Vec<(Segment, f64)> = leg_segments()
+            .filter_map(|seg| rho(i, seg, time_offset_s).map(|r| (seg, r)))
             .collect();
         let Some(&(best_seg, best_rho)) = fits.iter().max_by(|a, b| a.1.total_cmp(&b.1)) else {
             return Err(EvalError::ImuReference {
