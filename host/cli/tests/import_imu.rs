@@ -98,19 +98,21 @@ fn an_xsens_walk_imports_and_its_joint_angles_follow_opensense() {
     let rec = scratch("import-imu", "xsens.rec");
     let out = scratch("import-imu", "analysis");
     let _ = std::fs::remove_dir_all(&out);
-    let imported = succeeded(
-        &stride()
-            .args(["import", "imu"])
-            .arg(dir.join("IMUData"))
-            .arg("--mapping")
-            .arg(dir.join("myIMUMappings.xml"))
-            .arg("--placer")
-            .arg(dir.join("myIMUPlacer_Setup.xml"))
-            .args(["--height", "1.8", "--mass", "75.3", "-o"])
-            .arg(&rec)
-            .output()
-            .expect("runs"),
-    );
+    let run = stride()
+        .args(["import", "imu"])
+        .arg(dir.join("IMUData"))
+        .arg("--mapping")
+        .arg(dir.join("myIMUMappings.xml"))
+        .arg("--placer")
+        .arg(dir.join("myIMUPlacer_Setup.xml"))
+        .args(["--height", "1.8", "--mass", "75.3", "-o"])
+        .arg(&rec)
+        .output()
+        .expect("runs");
+    let imported = succeeded(&run);
+    // The sensors are where the mapping says: no warning that the legs look swapped.
+    let warned = String::from_utf8_lossy(&run.stderr);
+    assert!(!warned.contains("swapped"), "{warned}");
     // The unequal files are cut to the span they share, and it is said.
     assert!(
         imported.contains("2432 frames at 100.00 Hz from 8 sensors"),
@@ -125,6 +127,40 @@ fn an_xsens_walk_imports_and_its_joint_angles_follow_opensense() {
         "{imported}"
     );
     analysis_follows_opensense(&dir, &rec, &out);
+}
+
+#[test]
+fn shank_sensors_given_to_the_wrong_legs_are_a_warning() {
+    let Some(dir) = stride_lab::testdata::shared_data("real/opensense_xsens_walk") else {
+        return;
+    };
+    let rec = scratch("import-imu", "swapped.rec");
+    let _ = std::fs::remove_file(&rec);
+    let out = stride()
+        .args(["import", "imu"])
+        .arg(dir.join("IMUData"))
+        .arg("--mapping")
+        .arg(dir.join("myIMUMappings.xml"))
+        .arg("--placer")
+        .arg(dir.join("myIMUPlacer_Setup.xml"))
+        // The mapping's tibia_r_imu and tibia_l_imu, each given to the other leg.
+        .args([
+            "--sensor",
+            "00B4227D=tibia_l_imu",
+            "--sensor",
+            "00B421ED=tibia_r_imu",
+        ])
+        .args(["--height", "1.8", "-o"])
+        .arg(&rec)
+        .output()
+        .expect("runs");
+    succeeded(&out);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("right_lower_leg swings with the left_upper_leg")
+            && err.contains("left_lower_leg swings with the right_upper_leg"),
+        "{err}"
+    );
 }
 
 #[test]

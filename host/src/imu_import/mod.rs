@@ -10,6 +10,7 @@
 //! - [`functional`]: sensor-to-segment calibration from the motion (a leg's flexion axes,
 //!   their signs, sagittal inclinations and the knee) where the placement is not known;
 //! - [`heading`]: the heading between sensors fused without a magnetometer, from the gait;
+//! - [`plausibility`]: whether the sensors sit where the mapping says, from the motion alone;
 //! - [`orientations`]: orientation sources → calibrated segment frames;
 //! - [`error`]: what stops an import.
 
@@ -17,6 +18,7 @@ pub mod error;
 pub mod functional;
 pub mod heading;
 pub mod orientations;
+pub mod plausibility;
 pub mod replay;
 pub mod sensors;
 

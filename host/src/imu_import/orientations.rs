@@ -64,6 +64,8 @@ pub struct ImportedImus {
     pub sensed: u32,
     /// What was assumed or cut, said with the import.
     pub notes: Vec<String>,
+    /// What looks wrong in the sensors' placement ([`super::plausibility`]).
+    pub warnings: Vec<String>,
 }
 
 type Q = UnitQuaternion<f64>;
@@ -551,11 +553,13 @@ pub fn frames_from_orientations(
         ["x", "y", "z"][opts.heading.axis],
         opts.calibrate_s
     ));
+    let warnings = super::plausibility::swapped_legs(&frames, sensed, rate);
     Ok(ImportedImus {
         frames,
         rate_hz: rate,
         sensed,
         notes,
+        warnings,
     })
 }
 

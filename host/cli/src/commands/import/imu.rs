@@ -449,11 +449,15 @@ pub fn run(a: ImuArgs) -> Result<(), CliError> {
                 "height_m": a.height,
                 "mass_kg": a.mass,
                 "notes": notes,
+                "warnings": imp.warnings,
             })
         );
     } else {
         for n in &notes {
             println!("assumed: {n}");
+        }
+        for w in &imp.warnings {
+            eprintln!("warning: {}: {w}", a.source.display());
         }
         println!(
             "wrote {}: {} frames at {:.2} Hz from {} sensors{}",
