@@ -477,3 +477,37 @@ fn an_mvnx_export_of_the_walk_imports_and_follows_opensense() {
     assert!(!imported.contains("fused by the hub"), "{imported}");
     analysis_follows_opensense(&dir, &rec, &out);
 }
+
+/// `stride eval imu --trial … --json`: the components as `eval kinetics` names them, what the
+/// sensor set cannot estimate listed apart (never zeros), the placements and the clock.
+#[test]
+fn eval_imu_trial_writes_the_json_the_issue_names() {
+    if stride_lab::testdata::shared_data("real/kineticstoolkit_walk").is_none() {
+        return;
+    }
+    let json = scratch("import-imu", "kt.json");
+    let _ = std::fs::remove_file(&json);
+    succeeded(
+        &stride()
+            .args(["eval", "imu", "--trial"])
+            .arg(stride_lab::testdata::repo_root().join("trials/kineticstoolkit_walk.toml"))
+            .arg("--json")
+            .arg(&json)
+            .output()
+            .expect("runs"),
+    );
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&json).expect("written")).expect("JSON");
+    let rho = v["components"]["knee_flexion"]["rho"]
+        .as_f64()
+        .expect("knee ρ");
+    assert!(rho >= 0.95, "{rho}");
+    assert!(
+        v["components"].get("grf_vertical").is_none(),
+        "absent, not zero"
+    );
+    assert!(v["not_estimated"]["grf_vertical"].is_string());
+    assert_eq!(v["placements"].as_array().map(Vec::len), Some(8));
+    let offset = v["time_offset_s"].as_f64().expect("offset");
+    assert!((0.14..=0.16).contains(&offset), "{offset}");
+}

@@ -44,6 +44,19 @@ fn delsys_sensors_are_placed_synchronised_and_give_the_cgm_knee() {
         r.time_offset_s
     );
     assert!(!r.absolute, "the file has no standing period");
+    // Thighs and shanks only: no hip, ankle or ground reaction, said, not zeroed.
+    let missing: Vec<&str> = r.not_estimated.iter().map(|(c, _)| c.as_str()).collect();
+    assert_eq!(
+        missing,
+        [
+            "hip_flexion",
+            "ankle_flexion",
+            "grf_vertical",
+            "grf_ap",
+            "grf_ml"
+        ]
+    );
+    assert!(r.components.keys().all(|k| !missing.contains(&k.as_str())));
     assert_eq!(r.knees.len(), 8, "two thigh × two shank sensors per leg");
     // Measured (session 15): knee ρ 0.928–0.971 per pair, 0.956 over all; RMSD 3.4–6.4° with
     // the trial's mean knee flexion (28–30°) taken out.

@@ -101,6 +101,9 @@ pub struct TrialImuReport {
     pub components: BTreeMap<String, Agreement>,
     /// Whether the angles are absolute (a standing period) or about their means.
     pub absolute: bool,
+    /// The components `eval kinetics` reports that this sensor set cannot estimate, each with
+    /// why (absent from `components`, never zeros).
+    pub not_estimated: Vec<(String, String)>,
     pub notes: Vec<String>,
     /// Placements that contradict the markers.
     pub warnings: Vec<String>,
@@ -552,6 +555,25 @@ pub fn evaluate_trial_imus(path: &Path) -> Result<TrialImuReport, EvalError> {
         .into_iter()
         .map(|(k, pairs)| (k.to_string(), agreement(&pairs)))
         .collect();
+    let on_any = |seg: Segment| placements.iter().any(|p| p.segment == seg);
+    let mut not_estimated = Vec::new();
+    if !on_any(Segment::Pelvis) {
+        not_estimated.push(("hip_flexion".to_string(), "no pelvis sensor".to_string()));
+    }
+    if !(on_any(Segment::LeftFoot) && on_any(Segment::RightFoot)) {
+        not_estimated.push((
+            "ankle_flexion".to_string(),
+            "a foot without a sensor".to_string(),
+        ));
+    }
+    if !(on_any(Segment::Pelvis) && on_any(Segment::LeftFoot) && on_any(Segment::RightFoot)) {
+        for c in ["grf_vertical", "grf_ap", "grf_ml"] {
+            not_estimated.push((
+                c.to_string(),
+                "the ground reaction needs the pelvis and both feet sensed".to_string(),
+            ));
+        }
+    }
     if relative {
         notes.push("the angles are relative (no standing period): each RMSD is after the mean difference is taken out, and that offset is given".into());
     }
@@ -565,6 +587,7 @@ pub fn evaluate_trial_imus(path: &Path) -> Result<TrialImuReport, EvalError> {
         knee_reference,
         components,
         absolute,
+        not_estimated,
         notes,
         warnings,
     })

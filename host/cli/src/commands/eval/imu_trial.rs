@@ -71,6 +71,9 @@ pub fn run(trial: &Path, json: Option<&Path>) -> Result<(), CliError> {
             a.rho, a.rmsd, a.curves
         );
     }
+    for (c, why) in &r.not_estimated {
+        println!("  {c:<18} not estimated: {why}");
+    }
     if let Some(path) = json {
         write_json(path, &report_json(&r))?;
     }
@@ -88,6 +91,7 @@ fn report_json(r: &TrialImuReport) -> serde_json::Value {
         "trial": r.trial,
         "components": r.components.iter().map(|(k, a)| (k.clone(), agreement_json(a))).collect::<serde_json::Map<_, _>>(),
         "absolute": r.absolute,
+        "not_estimated": r.not_estimated.iter().map(|(c, why)| (c.clone(), serde_json::json!(why))).collect::<serde_json::Map<_, _>>(),
         "time_offset_s": r.time_offset_s,
         "inclination_lag_s": r.inclination_lag_s,
         "placements": r.placements.iter().map(|p| serde_json::json!({
