@@ -90,6 +90,33 @@ fn analysis_follows_opensense(dir: &std::path::Path, rec: &std::path::Path, out:
     }
 }
 
+/// `stride import imu SOURCE [extra] --placer … --height 1.8 --mass 75.3` into a fresh
+/// recording `<name>.rec`; its stdout, the recording and an analysis folder for it.
+fn import_with_placer(
+    dir: &std::path::Path,
+    source: &std::path::Path,
+    extra: &[&std::ffi::OsStr],
+    name: &str,
+) -> (String, std::path::PathBuf, std::path::PathBuf) {
+    let rec = scratch("import-imu", &format!("{name}.rec"));
+    let out = scratch("import-imu", &format!("{name}-analysis"));
+    let _ = std::fs::remove_file(&rec);
+    let _ = std::fs::remove_dir_all(&out);
+    let imported = succeeded(
+        &stride()
+            .args(["import", "imu"])
+            .arg(source)
+            .args(extra)
+            .arg("--placer")
+            .arg(dir.join("myIMUPlacer_Setup.xml"))
+            .args(["--height", "1.8", "--mass", "75.3", "-o"])
+            .arg(&rec)
+            .output()
+            .expect("runs"),
+    );
+    (imported, rec, out)
+}
+
 #[test]
 fn an_xsens_walk_imports_and_its_joint_angles_follow_opensense() {
     let Some(dir) = stride_lab::testdata::shared_data("real/opensense_xsens_walk") else {
@@ -361,22 +388,11 @@ fn raw_samples_import_through_the_hubs_fusion_and_follow_opensense() {
     let map_path = scratch("import-imu", "raw_map.toml");
     std::fs::write(&csv_path, csv).expect("writes the CSV");
     std::fs::write(&map_path, map).expect("writes the map");
-    let rec = scratch("import-imu", "raw.rec");
-    let out = scratch("import-imu", "raw-analysis");
-    let _ = std::fs::remove_file(&rec);
-    let _ = std::fs::remove_dir_all(&out);
-    let imported = succeeded(
-        &stride()
-            .args(["import", "imu"])
-            .arg(&csv_path)
-            .arg("--map")
-            .arg(&map_path)
-            .arg("--placer")
-            .arg(dir.join("myIMUPlacer_Setup.xml"))
-            .args(["--height", "1.8", "--mass", "75.3", "-o"])
-            .arg(&rec)
-            .output()
-            .expect("runs"),
+    let (imported, rec, out) = import_with_placer(
+        &dir,
+        &csv_path,
+        &["--map".as_ref(), map_path.as_os_str()],
+        "raw",
     );
     assert!(
         imported.contains("fused by the hub's filter")
@@ -458,21 +474,7 @@ fn an_mvnx_export_of_the_walk_imports_and_follows_opensense() {
     xml += "</frames>\n</subject>\n</mvnx>\n";
     let path = scratch("import-imu", "walk.mvnx");
     std::fs::write(&path, xml).expect("writes the MVNX");
-    let rec = scratch("import-imu", "mvnx.rec");
-    let out = scratch("import-imu", "mvnx-analysis");
-    let _ = std::fs::remove_file(&rec);
-    let _ = std::fs::remove_dir_all(&out);
-    let imported = succeeded(
-        &stride()
-            .args(["import", "imu"])
-            .arg(&path)
-            .arg("--placer")
-            .arg(dir.join("myIMUPlacer_Setup.xml"))
-            .args(["--height", "1.8", "--mass", "75.3", "-o"])
-            .arg(&rec)
-            .output()
-            .expect("runs"),
-    );
+    let (imported, rec, out) = import_with_placer(&dir, &path, &[], "mvnx");
     assert!(imported.contains("from 8 sensors"), "{imported}");
     assert!(!imported.contains("fused by the hub"), "{imported}");
     analysis_follows_opensense(&dir, &rec, &out);
